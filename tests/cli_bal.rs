@@ -1,22 +1,16 @@
 //! `packmap bal` on the shared BAL problems (bundle.md §9 acceptance; cli.md JSON contract).
 //!
 //! Data: `$PACKMAP_DATA/bal/` (default `../shared/data` relative to the workspace root). When the files are
-//! absent the tests print that they skip and pass.
+//! absent the tests print that they skip and pass (and fail under `PACKMAP_REQUIRE_DATA=1`).
 
 use std::path::PathBuf;
 use std::process::Command;
 
+#[path = "support/external.rs"]
+mod external;
+
 fn data(name: &str) -> Option<PathBuf> {
-    let base = std::env::var_os("PACKMAP_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    let p = base.join("bal").join(name);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found (set PACKMAP_DATA)", p.display());
-        None
-    }
+    external::data_file(&format!("bal/{name}"))
 }
 
 fn run_json(path: &PathBuf) -> serde_json::Value {
@@ -73,7 +67,7 @@ fn problem_49_7776_gradient_norms_check_the_jacobian() {
     };
     let text = std::fs::read_to_string(&path).expect("read");
     let p = packmap::bundle::bal::parse(&text).expect("parse");
-    let (max, two) = packmap::bundle::bal::gradient_norms(&p);
+    let (max, two) = packmap::bundle::bal::gradient_norms(&p).expect("one thread cannot fail");
     // ‖g‖₂ = 2.39615629e7 (6 digits reproduced by finite differences), ‖g‖∞ = 8.568e6 (§9).
     assert!(
         ((two - 2.39615629e7) / 2.39615629e7).abs() < 1e-6,
@@ -116,4 +110,23 @@ fn malformed_file_names_line_and_token() {
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn more_threads_than_cores_is_refused_before_reading_the_file() {
+    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .args(["bal", "no-such-problem.txt", "--threads", "100000"])
+        .output()
+        .expect("run packmap");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--threads 100000: allowed is 1 to "),
+        "stderr: {err}"
+    );
+    let zero = Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .args(["bal", "no-such-problem.txt", "--threads", "0"])
+        .output()
+        .expect("run packmap");
+    assert_eq!(zero.status.code(), Some(1));
 }

@@ -7,21 +7,11 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn data_dir() -> PathBuf {
-    match std::env::var_os("PACKMAP_DATA") {
-        Some(dir) => PathBuf::from(dir),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"),
-    }
-}
+#[path = "support/external.rs"]
+mod external;
 
 fn capture(name: &str) -> Option<PathBuf> {
-    let path = data_dir().join("novatel").join(name);
-    if path.exists() {
-        Some(path)
-    } else {
-        println!("skipping: {} not found (set PACKMAP_DATA)", path.display());
-        None
-    }
+    external::data_file(&format!("novatel/{name}"))
 }
 
 fn packmap(args: &[&std::ffi::OsStr]) -> Output {

@@ -4,6 +4,9 @@
 //! binary itself waits on conditions (status.json, the fake's tee); this test only waits for it to
 //! exit.
 
+#[path = "support/external.rs"]
+mod external;
+
 use std::process::Command;
 use std::time::Instant;
 
@@ -108,11 +111,9 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
 fn report_renders_in_chromium(report: &std::path::Path, scratch: &std::path::Path) {
     let chromium = std::path::Path::new("/usr/bin/chromium");
     if !chromium.exists() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI installs chromium to render the report"
+        external::missing(
+            "the browser check: /usr/bin/chromium not installed (apt-get install chromium)",
         );
-        println!("skipping the browser check: /usr/bin/chromium not installed");
         return;
     }
     let artifacts = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/ci-artifacts");

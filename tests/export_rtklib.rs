@@ -2,16 +2,13 @@
 //! capture equals the capture byte for byte, and `convbin -r nov` makes identical RINEX from both
 //! (same file name in separate directories, the `PGM / RUN BY / DATE` line dropped).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use packmap::postprocess::export::export_raw;
 
-fn data_dir() -> PathBuf {
-    std::env::var_os("PACKMAP_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"))
-}
+#[path = "support/external.rs"]
+mod external;
 
 /// Replay a byte capture through the daemon's decode path, export its raw channel, return both.
 fn replay_and_export(capture: &Path, dir: &Path) -> (Vec<u8>, Vec<u8>) {
@@ -83,11 +80,8 @@ fn check(capture: &Path) {
         capture.display()
     );
     if !convbin_available() {
-        if std::env::var_os("CI").is_some() {
-            panic!("convbin (Debian package rtklib) is missing; .ci/run installs it");
-        }
-        eprintln!(
-            "skipping the RINEX comparison: convbin is not installed (apt-get install rtklib)"
+        external::missing(
+            "the RINEX comparison: convbin is not installed (apt-get install rtklib)",
         );
         return;
     }
@@ -104,14 +98,10 @@ fn check(capture: &Path) {
 
 #[test]
 fn rtklib_oemv_capture_round_trips() {
-    let capture = data_dir().join("novatel/oemv_200911218.gps");
-    if !capture.exists() {
-        eprintln!(
-            "skipping: {} is absent (RTKLIB test/data/rcvraw/oemv_200911218.gps)",
-            capture.display()
-        );
+    // RTKLIB's test/data/rcvraw/oemv_200911218.gps.
+    let Some(capture) = external::data_file("novatel/oemv_200911218.gps") else {
         return;
-    }
+    };
     check(&capture);
 }
 
@@ -133,11 +123,9 @@ fn simulated_stream_round_trips_through_rtklib() {
 #[test]
 fn shared_oem7_captures_round_trip() {
     for name in ["oem7_bestpos.gps", "oem7_align.gps", "oem3_20090410.gps"] {
-        let capture = data_dir().join("novatel").join(name);
-        if !capture.exists() {
-            eprintln!("skipping {name}: absent");
+        let Some(capture) = external::data_file(&format!("novatel/{name}")) else {
             continue;
-        }
+        };
         let dir = tempfile::tempdir().expect("tmp");
         let (original, exported) = replay_and_export(&capture, dir.path());
         assert!(

@@ -4,6 +4,9 @@
 //! `target/ci-artifacts/pick-browser.png`. Without Chromium the test fails under CI (env `CI`) and
 //! is skipped with a message elsewhere.
 
+#[path = "support/external.rs"]
+mod external;
+
 mod pick_support;
 
 use std::path::{Path, PathBuf};
@@ -134,14 +137,9 @@ fn artifacts() -> PathBuf {
 #[test]
 fn measure_a_target_in_headless_chromium_and_export() {
     if !(Path::new(CHROMIUM).exists() && Path::new(DRIVER).exists()) {
-        if std::env::var_os("CI").is_some() {
-            panic!(
-                "{CHROMIUM} or {DRIVER} missing: CI must install the Debian packages chromium and chromium-driver"
-            );
-        }
-        println!(
-            "skipped: {CHROMIUM} or {DRIVER} not installed (apt-get install chromium chromium-driver)"
-        );
+        external::missing(&format!(
+            "{CHROMIUM} or {DRIVER} not installed (apt-get install chromium chromium-driver)"
+        ));
         return;
     }
     let tmp = tempfile::tempdir().expect("tmp");

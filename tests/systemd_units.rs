@@ -4,6 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "support/external.rs"]
+mod external;
+
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -16,11 +19,9 @@ fn tool(name: &str) -> Option<PathBuf> {
             .find(|candidate| candidate.is_file())
     });
     if found.is_none() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "{name} is required in CI (.ci/run installs the systemd package)"
-        );
-        eprintln!("skipping: {name} not found on PATH");
+        external::missing(&format!(
+            "{name} not found on PATH (.ci/run installs the systemd package)"
+        ));
     }
     found
 }

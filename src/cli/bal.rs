@@ -17,7 +17,8 @@ pub struct BalArgs {
     /// Print one JSON object (cli.md) instead of the text summary.
     #[arg(long)]
     pub json: bool,
-    /// Worker threads for evaluation and the Schur complement (default: available cores, at most 2).
+    /// Worker threads for evaluation and the Schur complement, 1 to the number of cores (default:
+    /// available cores, at most 2). More threads than cores only slow the solve.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Maximum number of LM iterations.
@@ -29,19 +30,20 @@ pub struct BalArgs {
 }
 
 pub fn run(args: BalArgs) -> anyhow::Result<()> {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let threads = match args.threads {
+        None => cores.min(2),
+        Some(t) if (1..=cores).contains(&t) => t,
+        Some(t) => anyhow::bail!(
+            "--threads {t}: allowed is 1 to {cores}, the number of cores of this machine"
+        ),
+    };
     let text = std::fs::read_to_string(&args.file)
         .with_context(|| format!("reading {}", args.file.display()))?;
     let mut problem = bal::parse(&text)
         .with_context(|| format!("{}: not a valid BAL problem", args.file.display()))?;
-    let threads = args
-        .threads
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-                .min(2)
-        })
-        .max(1);
     let options = BalOptions {
         threads,
         max_iterations: args.max_iterations,

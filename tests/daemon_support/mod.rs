@@ -5,6 +5,9 @@
 
 #![allow(dead_code)]
 
+#[path = "../support/external.rs"]
+mod external;
+
 use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -255,17 +258,11 @@ pub fn python() -> Option<PathBuf> {
     if path.exists() {
         return Some(path);
     }
-    if std::env::var_os("CI").is_some() {
-        panic!(
-            "{}: no Python with mcap and jsonschema (set PACKMAP_PYTHON or install \
-             tests/python/requirements.txt into .venv)",
-            path.display()
-        );
-    }
-    eprintln!(
-        "skipping the Python mcap checks: {} not found (set PACKMAP_PYTHON)",
+    external::missing(&format!(
+        "the Python mcap checks: {} not found (set PACKMAP_PYTHON or install \
+         tests/python/requirements.txt into .venv)",
         path.display()
-    );
+    ));
     None
 }
 

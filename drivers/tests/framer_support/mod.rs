@@ -3,29 +3,17 @@
 
 #![allow(dead_code)] // each test binary uses a different subset
 
-use std::path::PathBuf;
-
 use packmap_drivers::novatel::crc::crc32;
 use packmap_drivers::novatel::frame::{Event, Format, ResponseForm};
 use packmap_drivers::novatel::framer::Framer;
 
-/// The shared data folder: `PACKMAP_DATA`, else `../shared/data` beside the workspace root.
-pub fn data_dir() -> PathBuf {
-    match std::env::var_os("PACKMAP_DATA") {
-        Some(dir) => PathBuf::from(dir),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"),
-    }
-}
+#[path = "../../../tests/support/external.rs"]
+mod external;
 
 /// The bytes of a capture in `novatel/`, or `None` (after saying so) when the data folder is absent, so
-/// the suite passes on a machine without the shared captures.
+/// the suite passes on a machine without the shared captures; a failure under `PACKMAP_REQUIRE_DATA=1`.
 pub fn capture(name: &str) -> Option<Vec<u8>> {
-    let path = data_dir().join("novatel").join(name);
-    if !path.exists() {
-        println!("skipping: {} not found (set PACKMAP_DATA)", path.display());
-        return None;
-    }
-    Some(std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
+    external::data_bytes(&format!("novatel/{name}"))
 }
 
 /// Every capture listed in novatel.md §7.

@@ -3,9 +3,11 @@
 pub mod model;
 pub mod parse;
 pub mod solve;
+mod workers;
 
 pub use parse::{BalParseError, parse};
 pub use solve::{BalOptions, BalSummary, Termination, gradient_norms, initial_cost, solve};
+pub use workers::WorkerFailure;
 
 /// One image observation: camera, point, measured (x, y) in the BAL image frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

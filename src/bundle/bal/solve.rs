@@ -6,6 +6,7 @@
 
 use super::BalProblem;
 use super::model::{Linearised, linearise, residual};
+use super::workers::{WorkerFailure, Workers};
 use crate::bundle::solver::cholesky::Cholesky;
 use crate::bundle::solver::lm::{Method, TrustRegion, scaled_damping_diagonal};
 
@@ -17,6 +18,9 @@ pub struct BalOptions {
     pub gradient_tolerance: f64,
     pub parameter_tolerance: f64,
     pub threads: usize,
+    /// Unit tests only: the worker that panics on purpose, to prove a lost share fails the solve.
+    #[cfg(test)]
+    pub(crate) panic_in_worker: Option<usize>,
 }
 
 impl Default for BalOptions {
@@ -27,6 +31,8 @@ impl Default for BalOptions {
             gradient_tolerance: 1e-10,
             parameter_tolerance: 1e-8,
             threads: 1,
+            #[cfg(test)]
+            panic_in_worker: None,
         }
     }
 }
@@ -95,28 +101,10 @@ fn layout(p: &BalProblem) -> Layout {
     Layout { order, point_start }
 }
 
-/// Run `f` over `items` split into `threads` contiguous chunks.
-fn par_chunks<T: Send, F>(threads: usize, items: &mut [T], f: F)
-where
-    F: Fn(usize, &mut [T]) + Sync,
-{
-    if threads <= 1 || items.len() < 1024 {
-        f(0, items);
-        return;
-    }
-    let chunk = items.len().div_ceil(threads);
-    std::thread::scope(|s| {
-        for (k, c) in items.chunks_mut(chunk).enumerate() {
-            let f = &f;
-            s.spawn(move || f(k * chunk, c));
-        }
-    });
-}
-
 struct State<'a> {
     p: &'a BalProblem,
     lay: Layout,
-    threads: usize,
+    workers: Workers,
     lin: Vec<Linearised>,
     /// Per camera: `Σ JcᵀJc` (9×9 row-major) and `Σ Jcᵀr`.
     u: Vec<[f64; 81]>,
@@ -128,11 +116,15 @@ struct State<'a> {
     w: Vec<[f64; 27]>,
 }
 
-fn cost_of(p: &BalProblem, cams: &[[f64; 9]], pts: &[[f64; 3]], threads: usize) -> (f64, usize) {
-    let mut partial: Vec<(f64, usize)> = vec![(0.0, 0); threads.max(1)];
+fn cost_of(
+    p: &BalProblem,
+    cams: &[[f64; 9]],
+    pts: &[[f64; 3]],
+    workers: Workers,
+) -> Result<(f64, usize), WorkerFailure> {
     let n = p.observations.len();
-    let chunk = n.div_ceil(threads.max(1));
-    let work = |k: usize| {
+    let chunk = n.div_ceil(workers.threads.max(1));
+    let partial = workers.map(|k| {
         let mut c = 0.0;
         let mut behind = 0;
         for o in &p.observations[(k * chunk).min(n)..((k + 1) * chunk).min(n)] {
@@ -141,28 +133,18 @@ fn cost_of(p: &BalProblem, cams: &[[f64; 9]], pts: &[[f64; 3]], threads: usize) 
             behind += b as usize;
         }
         (c, behind)
-    };
-    if threads <= 1 {
-        partial[0] = work(0);
-    } else {
-        std::thread::scope(|s| {
-            let hs: Vec<_> = (0..threads).map(|k| s.spawn(move || work(k))).collect();
-            for (k, h) in hs.into_iter().enumerate() {
-                partial[k] = h.join().unwrap_or((f64::NAN, 0));
-            }
-        });
-    }
+    })?;
     let (c, b) = partial.iter().fold((0.0, 0), |a, x| (a.0 + x.0, a.1 + x.1));
-    (0.5 * c, b)
+    Ok((0.5 * c, b))
 }
 
 impl<'a> State<'a> {
-    fn new(p: &'a BalProblem, threads: usize) -> Self {
+    fn new(p: &'a BalProblem, workers: Workers) -> Self {
         let n = p.observations.len();
         State {
             p,
             lay: layout(p),
-            threads,
+            workers,
             lin: vec![Linearised::default(); n],
             u: vec![[0.0; 81]; p.cameras.len()],
             gc: vec![[0.0; 9]; p.cameras.len()],
@@ -173,7 +155,7 @@ impl<'a> State<'a> {
     }
 
     /// Linearise at (cams, pts) and form the μ-independent blocks.
-    fn linearise(&mut self, cams: &[[f64; 9]], pts: &[[f64; 3]]) {
+    fn linearise(&mut self, cams: &[[f64; 9]], pts: &[[f64; 3]]) -> Result<(), WorkerFailure> {
         let p = self.p;
         let order = &self.lay.order;
         let mut both: Vec<(Linearised, [f64; 27])> = self
@@ -182,7 +164,16 @@ impl<'a> State<'a> {
             .zip(&self.w)
             .map(|(l, w)| (*l, *w))
             .collect();
-        par_chunks(self.threads, &mut both, |start, chunk| {
+        // Small problems run on one thread: the split would cost more than it saves.
+        let workers = if both.len() < 1024 {
+            Workers {
+                threads: 1,
+                ..self.workers
+            }
+        } else {
+            self.workers
+        };
+        workers.for_chunks(&mut both, |start, chunk| {
             for (k, slot) in chunk.iter_mut().enumerate() {
                 let o = &p.observations[order[start + k]];
                 let (l, _) = linearise(&cams[o.camera], &pts[o.point], &o.xy);
@@ -194,7 +185,7 @@ impl<'a> State<'a> {
                 }
                 *slot = (l, w);
             }
-        });
+        })?;
         for (k, (l, w)) in both.into_iter().enumerate() {
             self.lin[k] = l;
             self.w[k] = w;
@@ -239,6 +230,7 @@ impl<'a> State<'a> {
             self.v[j] = v;
             self.gp[j] = g;
         }
+        Ok(())
     }
 
     fn gradient_max_and_norm(&self) -> (f64, f64) {
@@ -256,7 +248,8 @@ impl<'a> State<'a> {
     }
 
     /// Solve the damped normals `(N + μD)δ = −g` by eliminating points (§5.2). Returns (δc, δp).
-    fn solve(&self, mu: f64) -> Option<BalStep> {
+    /// `Ok(None)`: the damped system is singular or gave a non-finite step.
+    fn solve(&self, mu: f64) -> Result<Option<BalStep>, WorkerFailure> {
         let p = self.p;
         let nc = p.cameras.len();
         let n = 9 * nc;
@@ -268,11 +261,21 @@ impl<'a> State<'a> {
             for a in 0..3 {
                 v[a * 4] += mu * scaled_damping_diagonal(v[a * 4]);
             }
-            vinv[j] = invert3(&v)?;
+            let Some(inverse) = invert3(&v) else {
+                return Ok(None);
+            };
+            vinv[j] = inverse;
         }
         // Small problems run on one thread: the split would cost more than it saves.
-        let threads = if np < 1024 { 1 } else { self.threads.max(1) };
-        let chunk = np.div_ceil(threads);
+        let workers = if np < 1024 {
+            Workers {
+                threads: 1,
+                ..self.workers
+            }
+        } else {
+            self.workers
+        };
+        let chunk = np.div_ceil(workers.threads.max(1));
         let order = &self.lay.order;
         let ps = &self.lay.point_start;
         let build = |k: usize| -> (Vec<f64>, Vec<f64>) {
@@ -332,25 +335,18 @@ impl<'a> State<'a> {
             }
             (s, rhs)
         };
-        let (mut s, mut rhs) = if threads == 1 {
-            build(0)
-        } else {
-            let parts: Vec<(Vec<f64>, Vec<f64>)> = std::thread::scope(|sc| {
-                let hs: Vec<_> = (0..threads).map(|k| sc.spawn(move || build(k))).collect();
-                hs.into_iter().filter_map(|h| h.join().ok()).collect()
-            });
-            let mut it = parts.into_iter();
-            let (mut s, mut rhs) = it.next()?;
-            for (s2, r2) in it {
-                for i in 0..n {
-                    for j in 0..=i {
-                        s[i * n + j] += s2[i * n + j];
-                    }
-                    rhs[i] += r2[i];
-                }
-            }
-            (s, rhs)
+        let mut parts = workers.map(build)?.into_iter();
+        let Some((mut s, mut rhs)) = parts.next() else {
+            return Ok(None);
         };
+        for (s2, r2) in parts {
+            for i in 0..n {
+                for j in 0..=i {
+                    s[i * n + j] += s2[i * n + j];
+                }
+                rhs[i] += r2[i];
+            }
+        }
         for c in 0..nc {
             let u = &self.u[c];
             for r in 0..9 {
@@ -368,7 +364,9 @@ impl<'a> State<'a> {
                 s[i * n + j] = 0.0;
             }
         }
-        let ch = Cholesky::factor(n, s).ok()?;
+        let Ok(ch) = Cholesky::factor(n, s) else {
+            return Ok(None);
+        };
         ch.solve_in_place(&mut rhs);
         let dc: Vec<[f64; 9]> = (0..nc)
             .map(|c| std::array::from_fn(|r| rhs[c * 9 + r]))
@@ -397,9 +395,9 @@ impl<'a> State<'a> {
             .chain(dp.iter().flatten())
             .any(|x| !x.is_finite())
         {
-            return None;
+            return Ok(None);
         }
-        Some((dc, dp))
+        Ok(Some((dc, dp)))
     }
 
     /// Predicted decrease `−(gᵀδ + ½‖Jδ‖²)` of the linear model.
@@ -451,51 +449,86 @@ fn invert3(m: &[f64; 9]) -> Option<[f64; 9]> {
 }
 
 /// The initial cost ½Σ‖r‖² and the number of points behind their camera.
-pub fn initial_cost(p: &BalProblem) -> (f64, usize) {
-    cost_of(p, &p.cameras, &p.points, 1)
+pub fn initial_cost(p: &BalProblem) -> Result<(f64, usize), WorkerFailure> {
+    cost_of(p, &p.cameras, &p.points, Workers::one())
 }
 
 /// The gradient `Jᵀr` at the problem's parameters: (max norm, 2-norm) — the §10.7 Jacobian check.
-pub fn gradient_norms(p: &BalProblem) -> (f64, f64) {
-    let mut st = State::new(p, 1);
-    st.linearise(&p.cameras, &p.points);
-    st.gradient_max_and_norm()
+pub fn gradient_norms(p: &BalProblem) -> Result<(f64, f64), WorkerFailure> {
+    let mut st = State::new(p, Workers::one());
+    st.linearise(&p.cameras, &p.points)?;
+    Ok(st.gradient_max_and_norm())
 }
 
 /// Solve in place with Levenberg–Marquardt (§9: Ceres' defaults, no gauge fixing).
+///
+/// A worker thread that fails (cannot start, or panics) ends the solve with
+/// `Termination::Failed` naming it, and leaves the problem's parameters as they were.
 pub fn solve(problem: &mut BalProblem, opt: &BalOptions) -> BalSummary {
-    let threads = opt.threads.max(1);
-    let mut cams = problem.cameras.clone();
-    let mut pts = problem.points.clone();
-    let (mut cost, behind0) = cost_of(problem, &cams, &pts, threads);
-    let mut st = State::new(problem, threads);
-    st.linearise(&cams, &pts);
-    let (g_max, g_norm) = st.gradient_max_and_norm();
+    let workers = Workers {
+        threads: opt.threads.max(1),
+        #[cfg(test)]
+        panic_in: opt.panic_in_worker,
+        #[cfg(not(test))]
+        panic_in: None,
+    };
     let mut summary = BalSummary {
-        initial_cost: cost,
-        final_cost: cost,
+        initial_cost: f64::NAN,
+        final_cost: f64::NAN,
         iterations: 0,
         termination: Termination::NoConvergence,
-        behind_camera_initial: behind0,
-        behind_camera_final: behind0,
-        initial_gradient_max_norm: g_max,
-        initial_gradient_norm: g_norm,
+        behind_camera_initial: 0,
+        behind_camera_final: 0,
+        initial_gradient_max_norm: f64::NAN,
+        initial_gradient_norm: f64::NAN,
         trace: Vec::new(),
     };
+    match iterate(problem, opt, workers, &mut summary) {
+        Ok(Some((cams, pts))) => {
+            problem.cameras = cams;
+            problem.points = pts;
+        }
+        Ok(None) => {}
+        Err(failure) => summary.termination = Termination::Failed(failure.to_string()),
+    }
+    summary
+}
+
+/// The LM loop of `solve`, filling `summary`; returns the final parameters, or `None` when the
+/// start was already final (non-finite cost, or the gradient tolerance met).
+#[allow(clippy::type_complexity)]
+fn iterate(
+    problem: &BalProblem,
+    opt: &BalOptions,
+    workers: Workers,
+    summary: &mut BalSummary,
+) -> Result<Option<(Vec<[f64; 9]>, Vec<[f64; 3]>)>, WorkerFailure> {
+    let mut cams = problem.cameras.clone();
+    let mut pts = problem.points.clone();
+    let (mut cost, behind0) = cost_of(problem, &cams, &pts, workers)?;
+    summary.initial_cost = cost;
+    summary.final_cost = cost;
+    summary.behind_camera_initial = behind0;
+    summary.behind_camera_final = behind0;
     if !cost.is_finite() {
         summary.termination = Termination::Failed("the initial cost is not finite".into());
-        return summary;
+        return Ok(None);
     }
+    let mut st = State::new(problem, workers);
+    st.linearise(&cams, &pts)?;
+    let (g_max, g_norm) = st.gradient_max_and_norm();
+    summary.initial_gradient_max_norm = g_max;
+    summary.initial_gradient_norm = g_norm;
     if g_max <= opt.gradient_tolerance {
         summary.termination = Termination::Converged("gradient tolerance");
-        return summary;
+        return Ok(None);
     }
     let mut tr = TrustRegion::new(Method::LevenbergMarquardt);
     let mut new_cams = cams.clone();
     let mut new_pts = pts.clone();
     while summary.iterations < opt.max_iterations {
         summary.iterations += 1;
-        let Some((dc, dp)) = st.solve(tr.mu()) else {
+        let Some((dc, dp)) = st.solve(tr.mu())? else {
             tr.step_failed();
             summary.trace.push(BalIteration {
                 cost,
@@ -542,7 +575,7 @@ pub fn solve(problem: &mut BalProblem, opt: &BalOptions) -> BalSummary {
         for (c, (x, d)) in new_pts.iter_mut().zip(pts.iter().zip(&dp)) {
             *c = std::array::from_fn(|k| x[k] + d[k]);
         }
-        let (new_cost, _) = cost_of(problem, &new_cams, &new_pts, threads);
+        let (new_cost, _) = cost_of(problem, &new_cams, &new_pts, workers)?;
         let change = cost - new_cost;
         // Ceres checks the function tolerance on every evaluated candidate, accepted or not.
         if new_cost.is_finite() && change.abs() <= opt.function_tolerance * cost {
@@ -569,7 +602,7 @@ pub fn solve(problem: &mut BalProblem, opt: &BalOptions) -> BalSummary {
             std::mem::swap(&mut cams, &mut new_cams);
             std::mem::swap(&mut pts, &mut new_pts);
             cost = new_cost;
-            st.linearise(&cams, &pts);
+            st.linearise(&cams, &pts)?;
             let (gm, _) = st.gradient_max_and_norm();
             if gm <= opt.gradient_tolerance {
                 summary.termination = Termination::Converged("gradient tolerance");
@@ -583,12 +616,10 @@ pub fn solve(problem: &mut BalProblem, opt: &BalOptions) -> BalSummary {
             }
         }
     }
-    let (final_cost, behind) = cost_of(problem, &cams, &pts, threads);
+    let (final_cost, behind) = cost_of(problem, &cams, &pts, workers)?;
     summary.final_cost = final_cost;
     summary.behind_camera_final = behind;
-    problem.cameras = cams;
-    problem.points = pts;
-    summary
+    Ok(Some((cams, pts)))
 }
 
 #[cfg(test)]
@@ -639,14 +670,18 @@ mod tests {
     #[test]
     fn schur_step_equals_the_dense_damped_solve() {
         let p = small();
-        let mut st = State::new(&p, 1);
-        st.linearise(&p.cameras, &p.points);
+        let mut st = State::new(&p, Workers::one());
+        st.linearise(&p.cameras, &p.points).unwrap();
         let mu = 1e-4;
-        let (dc, dp) = st.solve(mu).expect("solves");
+        let (dc, dp) = st.solve(mu).unwrap().expect("solves");
         // The threaded path gives the same step (small problems fall back to one thread).
-        let mut st2 = State::new(&p, 2);
-        st2.linearise(&p.cameras, &p.points);
-        let (dc2, dp2) = st2.solve(mu).expect("solves");
+        let two = Workers {
+            threads: 2,
+            panic_in: None,
+        };
+        let mut st2 = State::new(&p, two);
+        st2.linearise(&p.cameras, &p.points).unwrap();
+        let (dc2, dp2) = st2.solve(mu).unwrap().expect("solves");
         assert_eq!((dc.clone(), dp.clone()), (dc2, dp2));
         // Dense J (2m × 48), then (JᵀJ + μ clamp(diag))δ = −Jᵀr.
         let n = 9 * 3 + 3 * 7;
@@ -690,5 +725,29 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_panicking_worker_fails_the_solve_and_keeps_the_input() {
+        let mut p = small();
+        let before = (p.cameras.clone(), p.points.clone());
+        for worker in [0, 1] {
+            let opt = BalOptions {
+                threads: 2,
+                panic_in_worker: Some(worker),
+                ..BalOptions::default()
+            };
+            let summary = solve(&mut p, &opt);
+            assert_eq!(
+                summary.termination,
+                Termination::Failed(format!(
+                    "BAL worker thread {worker} of 2 panicked: injected failure of worker {worker}"
+                ))
+            );
+            assert_eq!((p.cameras.clone(), p.points.clone()), before);
+        }
+        // Without the injected failure the same problem solves.
+        let summary = solve(&mut p, &BalOptions::default());
+        assert!(matches!(summary.termination, Termination::Converged(_)));
     }
 }
