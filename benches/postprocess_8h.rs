@@ -11,9 +11,9 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::time::Instant;
 
+use packmap::geodesy::{Geodetic, LocalLevel};
 use packmap::record::{self, AttitudeRecord, CameraMark, Header, TimeFields};
 use packmap::recorder::sink::{McapSink, RawChannelInfo};
-use packmap::sim::geodesy::{Geodetic, LocalLevel};
 
 const WEEK: u32 = 2421;
 const START: f64 = 100_000.0;
@@ -69,7 +69,7 @@ fn main() {
     );
     for k in 0..=(duration as usize) {
         let t = k as f64;
-        let g = packmap::sim::geodesy::ecef_to_geodetic(&position(t));
+        let g = packmap::geodesy::ecef_to_geodetic(&position(t));
         let _ = writeln!(
             pos,
             "{WEEK} {:10.3} {:14.9} {:14.9} {:10.4}   1  14   0.0100   0.0100   0.0200   0.0000   0.0000   0.0000   1.00  999.9",

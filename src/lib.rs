@@ -9,6 +9,7 @@ pub mod cli;
 pub mod config;
 pub mod decode;
 pub mod demo;
+pub mod geodesy;
 pub mod pick;
 pub mod postprocess;
 pub mod record;

@@ -5,7 +5,7 @@
 
 use nalgebra::{Vector2, Vector3};
 
-use packmap::bundle::frames::ecef_to_geodetic;
+use packmap::geodesy::ecef_to_geodetic_rad;
 use packmap::pick::centring::{Options, centre};
 use packmap::pick::geometry::{Orientation, distance_to_polyline, epipolar};
 use packmap::sim::render::{Degradation, TARGET_DIAMETER_M, interior, photo};
@@ -47,7 +47,7 @@ fn epipolar_curves_pass_through_the_true_conjugates() {
         .exposures
         .iter()
         .map(|e| {
-            let (lat, lon, hgt) = ecef_to_geodetic(&e.pose.antenna_ecef);
+            let (lat, lon, hgt) = ecef_to_geodetic_rad(&e.pose.antenna_ecef);
             let a = e.pose.attitude;
             Orientation::from_antenna_attitude(
                 &e.photo,

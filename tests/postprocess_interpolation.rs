@@ -3,7 +3,7 @@
 //! component within 4σ; random-walk (time-correlated) noise with `"bound"` is never optimistic.
 
 use nalgebra::{Matrix3, Vector3};
-use packmap::postprocess::GpsTime;
+use packmap::geodesy::gpstime::GpsTime;
 use packmap::postprocess::interpolate::{Correlation, Settings, interpolate};
 use packmap::postprocess::trajectory::{Epoch, Quality};
 use packmap::sim::rng::Rng;

@@ -3,11 +3,11 @@
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
-use packmap::postprocess::GpsTime;
+use packmap::geodesy::gpstime::GpsTime;
+use packmap::geodesy::{Geodetic, ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 use packmap::postprocess::trajectory::csv_map::{CsvMap, parse_csv};
 use packmap::postprocess::trajectory::pos::parse_pos;
 use packmap::postprocess::trajectory::{Quality, Trajectory, enu_cov};
-use packmap::sim::geodesy::{Geodetic, ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 
 const LEGEND: &str = "% (lat/lon/height=WGS84/ellipsoidal,Q=1:fix,2:float,3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)";
 

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
+use packmap::geodesy::{Geodetic, ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 use packmap::postprocess::pipeline;
-use packmap::sim::geodesy::{Geodetic, ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 use packmap::sim::scenario::Scenario;
 
 struct Truth {

@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use super::accel::AccelCalibration;
 use super::error::{CalibrateError, Result};
-use super::gravity::STANDARD_GRAVITY;
+use crate::geodesy::gravity::STANDARD_GRAVITY;
 
 /// The correction post-processing applies: `f = (f_raw − b)/(1 + s)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -268,7 +268,7 @@ pub fn write_project(
         let (Some(g), Some(a)) = (&ph.gps, &ph.attitude) else {
             continue;
         };
-        let (la, lo, hh) = crate::bundle::frames::ecef_to_geodetic(&net.frame.to_ecef(&g.position));
+        let (la, lo, hh) = crate::geodesy::ecef_to_geodetic_rad(&net.frame.to_ecef(&g.position));
         let r = a.roll_pitch_yaw.map(f64::to_degrees);
         let s = cfg.compass_sigma_deg;
         let _ = writeln!(

@@ -26,7 +26,6 @@ pub mod camera_compare;
 pub mod camera_file;
 pub mod error;
 pub mod field_sim;
-pub mod gravity;
 pub mod layout_file;
 pub mod raw_records;
 pub mod six_position;

@@ -19,9 +19,9 @@ use packmap_drivers::attitude::record::unescape;
 use serde::Deserialize;
 
 use super::error::{CalibrateError, Result};
-use super::gravity::STANDARD_GRAVITY;
 use super::static_periods::AccelSample;
 use crate::decode::{Decoder, Item};
+use crate::geodesy::gravity::STANDARD_GRAVITY;
 use crate::record::{self, Record};
 use crate::records_from_logs::{RecordBuilder, RecordsConfig};
 

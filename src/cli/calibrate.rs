@@ -8,10 +8,10 @@ use anyhow::{Context, bail};
 
 use crate::calibrate::accel::{self, AccelCalibration, AccelOptions};
 use crate::calibrate::accel_file::{self, AccelFile};
-use crate::calibrate::gravity::normal_gravity;
 use crate::calibrate::layout_file::read_accel_layout;
 use crate::calibrate::raw_records;
 use crate::calibrate::six_position::POSITION_NAMES;
+use crate::geodesy::gravity::normal_gravity;
 use crate::sim::six_position::{self as six_sim, SixPositionScenario};
 use packmap_drivers::attitude::dmc_table::RecordLayout;
 use packmap_drivers::attitude::reassembly::PassFamily;

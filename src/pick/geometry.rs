@@ -6,8 +6,8 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::bundle::camera::{Interior, image_of};
-use crate::bundle::frames::{ecef_to_enu, geodetic_to_ecef};
 use crate::bundle::rotation::{from_opk, from_roll_pitch_yaw};
+use crate::geodesy::{ecef_to_enu_rad, geodetic_to_ecef_rad};
 
 /// The exterior orientation of one photo in ECEF.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,9 +35,10 @@ impl Orientation {
         let [roll, pitch, az] = roll_pitch_azimuth_deg.map(f64::to_radians);
         let (lat, lon) = (lat_deg.to_radians(), lon_deg.to_radians());
         let [bo, bp, bk] = boresight_deg.map(f64::to_radians);
-        let r_ec =
-            from_opk(bo, bp, bk) * from_roll_pitch_yaw(roll, pitch, -az) * ecef_to_enu(lat, lon);
-        let antenna = geodetic_to_ecef(lat, lon, h_m);
+        let r_ec = from_opk(bo, bp, bk)
+            * from_roll_pitch_yaw(roll, pitch, -az)
+            * ecef_to_enu_rad(lat, lon);
+        let antenna = geodetic_to_ecef_rad(lat, lon, h_m);
         Orientation {
             photo: photo.to_string(),
             centre: antenna - r_ec.transpose() * Vector3::from(lever_arm),
@@ -173,7 +174,7 @@ mod tests {
             [0.0, 0.0, 0.0],
             [-90.0, 0.0, 180.0],
         );
-        let enu = ecef_to_enu(51.08f64.to_radians(), (-114.13f64).to_radians());
+        let enu = ecef_to_enu_rad(51.08f64.to_radians(), (-114.13f64).to_radians());
         let north = o.centre + enu.transpose() * Vector3::new(0.0, 10.0, 0.0);
         let uv = o.project(&io, &north).expect("in front");
         assert!((uv - Vector2::new(768.0, 512.0)).amax() < 1e-6, "{uv:?}");

@@ -9,7 +9,8 @@ use nalgebra::Vector3;
 
 use super::geometry::Orientation;
 use super::project::CameraFile;
-use crate::bundle::frames::{MappingFrame, geodetic_to_ecef};
+use crate::bundle::frames::MappingFrame;
+use crate::geodesy::geodetic_to_ecef_rad;
 
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
@@ -157,7 +158,7 @@ pub fn read_exposures(
             lever,
             bore,
         );
-        let antenna = geodetic_to_ecef(v[0].to_radians(), v[1].to_radians(), v[2]);
+        let antenna = geodetic_to_ecef_rad(v[0].to_radians(), v[1].to_radians(), v[2]);
         out.push((o, antenna));
     }
     Ok(out)
@@ -182,7 +183,7 @@ pub fn read_orientations(
     let (header, rows) = table(path, &cols)?;
     let r_em = match frame {
         MappingFrame::Ecef => nalgebra::Matrix3::identity(),
-        MappingFrame::LocalLevel { lat, lon, .. } => crate::bundle::frames::ecef_to_enu(*lat, *lon),
+        MappingFrame::LocalLevel { lat, lon, .. } => crate::geodesy::ecef_to_enu_rad(*lat, *lon),
     };
     let mut out = Vec::new();
     for (line, row) in rows {
@@ -247,8 +248,8 @@ pub fn read_roles(path: &Path) -> Result<Vec<(String, String)>, InputError> {
 mod tests {
     use super::*;
     use crate::bundle::camera::Interior;
-    use crate::bundle::frames::ecef_to_enu;
     use crate::bundle::rotation::to_opk;
+    use crate::geodesy::ecef_to_enu_rad;
 
     #[test]
     fn adjusted_orientations_round_trip_through_the_mapping_frame() {
@@ -268,7 +269,7 @@ mod tests {
             [-90.4, 0.3, 179.5],
         );
         // As `packmap adjust` writes it: R_M^c as ω φ κ (5 decimals), the centre in the mapping frame.
-        let (o, p, k) = to_opk(&(truth.r_ec * ecef_to_enu(lat, lon).transpose()));
+        let (o, p, k) = to_opk(&(truth.r_ec * ecef_to_enu_rad(lat, lon).transpose()));
         let pc = frame.from_ecef(&truth.centre);
         let dir = tempfile::tempdir().expect("tmp");
         let path = dir.path().join("orientations.csv");

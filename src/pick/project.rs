@@ -6,7 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::bundle::camera::Interior;
-use crate::bundle::frames::{MappingFrame, geodetic_to_ecef};
+use crate::bundle::frames::MappingFrame;
+use crate::geodesy::geodetic_to_ecef_rad;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ProjectError {
@@ -238,8 +239,8 @@ impl Project {
         if let Some(f) = &self.frame {
             return f.clone();
         }
-        let x = mean_antenna.unwrap_or_else(|| geodetic_to_ecef(0.0, 0.0, 0.0));
-        let (lat, lon, h) = crate::bundle::frames::ecef_to_geodetic(&x);
+        let x = mean_antenna.unwrap_or_else(|| geodetic_to_ecef_rad(0.0, 0.0, 0.0));
+        let (lat, lon, h) = crate::geodesy::ecef_to_geodetic_rad(&x);
         MappingFrame::LocalLevel { lat, lon, h }
     }
 }

@@ -1,6 +1,6 @@
 //! Mark time → GPS time → mid-exposure time (postprocess.md §2, attitude.md §7).
 
-use super::gpstime::{GpsTime, mark_event_time};
+use crate::geodesy::gpstime::{GpsTime, mark_event_time};
 use crate::record::CameraMark;
 
 /// NovAtel time status FINE (160): below it a mark gets flag `time_status` (§2 "Checks").

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use super::error::{PostError, Result};
-use super::gpstime::{GpsTime, tow_9};
+use crate::geodesy::gpstime::{GpsTime, tow_9};
 
 /// The columns, in order (§5.1).
 pub const COLUMNS: [&str; 37] = [

@@ -4,8 +4,8 @@
 
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-use super::gpstime::GpsTime;
 use super::trajectory::{Epoch, Quality};
+use crate::geodesy::gpstime::GpsTime;
 
 /// `error_correlation` (§3 "σ").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

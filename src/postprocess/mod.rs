@@ -8,12 +8,10 @@
 
 pub mod attitude;
 pub mod chain;
-pub mod declination;
 pub mod error;
 pub mod export;
 pub mod exposure_time;
 pub mod exposures;
-pub mod gpstime;
 pub mod images;
 pub mod interpolate;
 pub mod matching;
@@ -25,4 +23,3 @@ pub mod session;
 pub mod trajectory;
 
 pub use error::PostError;
-pub use gpstime::GpsTime;

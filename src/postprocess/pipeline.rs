@@ -6,11 +6,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Vector3};
 
 use super::attitude::{self, AttitudeResult};
-use super::declination::{Declination, wmm};
 use super::error::{PostError, Result};
 use super::exposure_time::{ExposureOffset, MarkEvent, exposure_time, mark_events};
 use super::exposures::{ExposureRow, RowAttitude, RowPosition, write_exposures};
-use super::gpstime::GpsTime;
 use super::images::{ExifInfo, Image, list_images, read_exif};
 use super::interpolate::{self, Interpolated};
 use super::matching::{self, Pairing};
@@ -22,8 +20,10 @@ use super::session::{ReadOptions, Session, expand_session_paths, read_session};
 use super::trajectory::{
     Quality, Trajectory, csv_map::parse_csv, ecef_cov_to_enu, pos::parse_pos, receiver,
 };
+use crate::geodesy::declination::{Declination, DeclinationError, wmm};
+use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
 use crate::record::time::{builtin_leap_seconds, leap_seconds_from_utc_offset};
-use crate::sim::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
 
 /// GPS − UTC and where it came from (postprocess.md §1.1).
 #[derive(Debug, Clone, PartialEq)]
@@ -484,14 +484,16 @@ pub fn process(project: Project, progress: &mut dyn FnMut(&str, usize, usize)) -
                             project.path.display()
                         ))
                     })?;
-                    wmm(
-                        g.lat_deg,
-                        g.lon_deg,
-                        g.h_m,
-                        t.utc_date(leap.seconds),
-                        &project.path.display().to_string(),
-                    )
-                    .map_err(PostError::Refused)?
+                    wmm(g.lat_deg, g.lon_deg, g.h_m, t.utc_date(leap.seconds)).map_err(|e| {
+                        PostError::Refused(match e {
+                            DeclinationError::OutsideModel(..) => format!(
+                                "declination: {e}; set [attitude.declination] source = \"fixed\" \
+                                 and deg = … in {}",
+                                project.path.display()
+                            ),
+                            DeclinationError::Model { .. } => e.to_string(),
+                        })
+                    })?
                 }
             };
             if d.warning {

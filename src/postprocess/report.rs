@@ -4,10 +4,10 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::gpstime::GpsTime;
 use super::matching::format_offset;
 use super::pipeline::Run;
 use super::project::MatchMode;
+use crate::geodesy::gpstime::GpsTime;
 
 fn t_opt(t: Option<GpsTime>) -> String {
     t.map_or("-".into(), |t| t.to_string())

@@ -10,7 +10,7 @@ use mcap::read::Options;
 use serde::Deserialize;
 
 use super::error::{PostError, Result};
-use super::gpstime::GpsTime;
+use crate::geodesy::gpstime::GpsTime;
 use crate::record::{self, BestPos, CameraMark, MarkPos, ReceiverTime};
 
 /// One message of a segment, as the streaming reader yields it.

@@ -13,11 +13,11 @@ use nalgebra::{Matrix2, Matrix3, Vector3};
 
 use crate::bundle::adjust::Adjustment;
 use crate::bundle::camera::{XO, YO};
-use crate::bundle::frames::{ecef_to_enu, ecef_to_geodetic};
 use crate::bundle::observations::Kind;
 use crate::bundle::problem::{Network, Role};
 use crate::bundle::project::load::Loaded;
 use crate::bundle::rotation;
+use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad};
 
 /// One adjusted point, in a local east-north-up frame centred on the network.
 #[derive(Debug, Clone)]
@@ -124,8 +124,8 @@ pub fn gather(
     } else {
         ecef.iter().sum::<Vector3<f64>>() / ecef.len() as f64
     };
-    let (lat, lon, _) = ecef_to_geodetic(&centre);
-    let r_enu: Matrix3<f64> = ecef_to_enu(lat, lon);
+    let (lat, lon, _) = ecef_to_geodetic_rad(&centre);
+    let r_enu: Matrix3<f64> = ecef_to_enu_rad(lat, lon);
     let to_enu = |x: &Vector3<f64>| r_enu * (net.frame.to_ecef(x) - centre);
 
     let points = point_cofactors

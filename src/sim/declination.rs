@@ -1,43 +1,27 @@
-//! Magnetic declination of the scenario: the World Magnetic Model at the site and the survey date
-//! (attitude.md §6), or a fixed value. The compass records carry magnetic azimuth = true − D.
-
-use world_magnetic_model::GeomagneticField;
-use world_magnetic_model::time::{Date, Month};
-use world_magnetic_model::uom::si::angle::degree;
-use world_magnetic_model::uom::si::f32::{Angle, Length};
-use world_magnetic_model::uom::si::length::meter;
+//! Magnetic declination of the scenario: the World Magnetic Model (`geodesy::declination`) at the site
+//! and the survey date (attitude.md §6), or a fixed value. The compass records carry magnetic
+//! azimuth = true − D.
 
 use super::scenario::Scenario;
-use super::survey::{GpsTime, week_seconds};
+use super::survey::{GpsSeconds, week_seconds};
+use crate::geodesy::declination::wmm;
 use crate::record::time::{GPS_EPOCH_UNIX_S, civil_from_days};
 
 /// (D, σ_D) in degrees, east positive, at the GPS time `t`.
-pub fn declination(s: &Scenario, t: GpsTime) -> Result<(f64, f64), String> {
+pub fn declination(s: &Scenario, t: GpsSeconds) -> Result<(f64, f64), String> {
     if s.declination.source == "fixed" {
         return Ok((s.declination.deg, 0.0));
     }
     let (week, seconds) = week_seconds(t);
     let unix = GPS_EPOCH_UNIX_S + i64::from(week) * 604_800 + seconds as i64 - s.time.leap_seconds;
     let (y, m, d) = civil_from_days(unix.div_euclid(86_400));
-    let month = Month::try_from(m as u8).map_err(|e| e.to_string())?;
-    let date = Date::from_calendar_date(y, month, d as u8).map_err(|e| e.to_string())?;
-    let lon = (s.site.lon_deg + 180.0).rem_euclid(360.0) - 180.0;
-    let field = GeomagneticField::new(
-        Length::new::<meter>(s.site.h_m as f32),
-        Angle::new::<degree>(s.site.lat_deg as f32),
-        Angle::new::<degree>(lon as f32),
-        date,
-    )
-    .map_err(|e| {
+    let field = wmm(s.site.lat_deg, s.site.lon_deg, s.site.h_m, (y, m, d)).map_err(|e| {
         format!(
-            "survey date {y:04}-{m:02}-{d:02} at {}°, {}°: {e}; set [declination] source = \"fixed\" and deg = …",
+            "{e} at {}°, {}°; set [declination] source = \"fixed\" and deg = …",
             s.site.lat_deg, s.site.lon_deg
         )
     })?;
-    Ok((
-        f64::from(field.declination().get::<degree>()),
-        f64::from(field.declination_uncertainty().get::<degree>()),
-    ))
+    Ok((field.deg, field.sigma_deg))
 }
 
 #[cfg(test)]

@@ -4,7 +4,6 @@
 pub mod camera;
 pub mod declination;
 pub mod files;
-pub mod geodesy;
 pub mod output;
 pub mod passcom;
 pub mod ranges;

@@ -5,19 +5,19 @@
 
 use packmap_drivers::attitude::dmc_encode::encode_angles;
 
-use super::survey::{GpsTime, Survey};
+use super::survey::{GpsSeconds, Survey};
 
 /// One byte of the compass line and when its stop bit ended (its receive time, attitude.md §1.2).
 #[derive(Debug, Clone, Copy)]
 pub struct LineByte {
     pub byte: u8,
-    pub time: GpsTime,
+    pub time: GpsSeconds,
 }
 
 /// A closed pass-through chunk and its time tag (the close time, to the receiver's ms).
 #[derive(Debug, Clone)]
 pub struct Chunk {
-    pub tag: GpsTime,
+    pub tag: GpsSeconds,
     pub data: Vec<u8>,
 }
 
@@ -52,7 +52,7 @@ pub fn compass_line(v: &Survey) -> Vec<LineByte> {
 
 /// Rounds a time up to the next millisecond: the receiver tags a chunk after it closes, and header
 /// times have ms resolution (novatel.md §1.2).
-pub fn ceil_ms(t: GpsTime) -> GpsTime {
+pub fn ceil_ms(t: GpsSeconds) -> GpsSeconds {
     (t * 1000.0 - 1e-6).ceil() / 1000.0
 }
 

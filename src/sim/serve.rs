@@ -19,7 +19,7 @@ use tokio::io::unix::AsyncFd;
 use super::receiver::FakeReceiver;
 use super::rng::{self, Rng};
 use super::scenario::Scenario;
-use super::survey::{GpsTime, Survey};
+use super::survey::{GpsSeconds, Survey};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
@@ -198,7 +198,7 @@ impl Session<'_> {
         self.started.elapsed().as_secs_f64()
     }
 
-    fn sim_now(&self) -> GpsTime {
+    fn sim_now(&self) -> GpsSeconds {
         let start = self.rx.survey().start;
         self.clock_start.map_or(start, |c| {
             start + c.elapsed().as_secs_f64() * self.options.speed

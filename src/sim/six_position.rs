@@ -26,7 +26,7 @@ use super::passcom::{LineByte, char_time, chunks};
 use super::receiver::logs::pass_id;
 use super::rng::Rng;
 use super::survey::{gps_time, week_seconds};
-use crate::calibrate::gravity::{STANDARD_GRAVITY, normal_gravity};
+use crate::geodesy::gravity::{STANDARD_GRAVITY, normal_gravity};
 
 /// Random stream ids of this scenario (separate from the survey simulator's).
 const STREAM_TILT: u64 = 11;

@@ -5,20 +5,21 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::camera;
-use super::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
 use super::rng::{self, Rng};
 use super::scenario::Scenario;
 use crate::bundle::rotation::{self, from_opk, from_roll_pitch_yaw};
+use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
 
-/// A GPS time as seconds since the GPS epoch (f64 keeps ~0.1 µs at current epochs).
-pub type GpsTime = f64;
+/// The simulator's clock: seconds since the GPS epoch as f64 (~0.2 µs resolution at current epochs,
+/// finer than any simulated error). Recorded data use the exact `geodesy::gpstime::GpsTime`.
+pub type GpsSeconds = f64;
 
-pub fn gps_time(week: u32, seconds: f64) -> GpsTime {
+pub fn gps_time(week: u32, seconds: f64) -> GpsSeconds {
     f64::from(week) * 604_800.0 + seconds
 }
 
 /// (week, seconds of week) of a GPS time.
-pub fn week_seconds(t: GpsTime) -> (u32, f64) {
+pub fn week_seconds(t: GpsSeconds) -> (u32, f64) {
     let week = (t / 604_800.0).floor();
     (week as u32, t - week * 604_800.0)
 }
@@ -47,9 +48,9 @@ pub struct Exposure {
     /// 1-based mark number on the mark input.
     pub mark: u64,
     /// Flash edge (the MARKxTIME event), GPS time.
-    pub mark_time: GpsTime,
+    pub mark_time: GpsSeconds,
     /// Mid-exposure: mark + exposure offset.
-    pub exposure_time: GpsTime,
+    pub exposure_time: GpsSeconds,
     pub pose: Pose,
 }
 
@@ -75,7 +76,7 @@ pub struct Measurement {
 /// A noisy antenna position, as the GNSS solution reports it.
 #[derive(Debug, Clone, Copy)]
 pub struct GnssSample {
-    pub time: GpsTime,
+    pub time: GpsSeconds,
     pub truth_ecef: Vector3<f64>,
     pub measured: Geodetic,
     pub measured_ecef: Vector3<f64>,
@@ -86,7 +87,7 @@ pub struct GnssSample {
 /// One compass measurement: the record's first byte goes on the wire at `time`.
 #[derive(Debug, Clone, Copy)]
 pub struct CompassSample {
-    pub time: GpsTime,
+    pub time: GpsSeconds,
     pub truth: Attitude,
     /// Measured roll, pitch and *magnetic* azimuth (true − declination), deg.
     pub roll_deg: f64,
@@ -98,11 +99,11 @@ pub struct CompassSample {
 pub struct Survey {
     pub scenario: Scenario,
     pub frame: LocalLevel,
-    pub start: GpsTime,
+    pub start: GpsSeconds,
     /// Receiver time becomes COARSE, then FINESTEERING.
-    pub coarse_from: GpsTime,
-    pub fine_from: GpsTime,
-    pub end: GpsTime,
+    pub coarse_from: GpsSeconds,
+    pub fine_from: GpsSeconds,
+    pub end: GpsSeconds,
     pub declination_deg: f64,
     pub declination_sigma_deg: f64,
     /// The true `R_b^c`: the calibrated boresight with the scenario's knock applied.
@@ -134,8 +135,8 @@ pub enum SurveyError {
 /// One leg of the walk: stand at a station, or move between two.
 #[derive(Debug, Clone, Copy)]
 struct Leg {
-    t0: GpsTime,
-    t1: GpsTime,
+    t0: GpsSeconds,
+    t1: GpsSeconds,
     from: usize,
     to: usize,
     /// Standing at a station for its exposure (not the lead-in).
@@ -177,7 +178,7 @@ impl Survey {
         // The walk: stand at station 0 until the fine-time epoch + lead-in; dwell at each station with
         // the exposure in the middle; walk in straight lines between them.
         let legs = walk_legs(s, start, fine_from);
-        let exposure_times: Vec<GpsTime> = legs
+        let exposure_times: Vec<GpsSeconds> = legs
             .iter()
             .filter(|l| l.dwell)
             .map(|l| (l.t0 + l.t1) / 2.0)
@@ -205,7 +206,7 @@ impl Survey {
             compass: Vec::new(),
             legs: legs.clone(),
         };
-        let pose_at = |t: GpsTime| survey_pose(s, &frame, &boresight, &lever_arm, &legs, t);
+        let pose_at = |t: GpsSeconds| survey_pose(s, &frame, &boresight, &lever_arm, &legs, t);
 
         let offset = s.mark.exposure_offset_ms / 1000.0;
         survey.exposures = s
@@ -292,11 +293,11 @@ impl Survey {
     }
 
     /// The pose at any time of the survey (the same walk the samples came from).
-    pub fn gnss_at(&self, t: GpsTime) -> GnssSample {
+    pub fn gnss_at(&self, t: GpsSeconds) -> GnssSample {
         gnss_sample(&self.scenario, &self.gnss_offset_enu, t, &self.pose_at(t))
     }
 
-    pub fn pose_at(&self, t: GpsTime) -> Pose {
+    pub fn pose_at(&self, t: GpsSeconds) -> Pose {
         survey_pose(
             &self.scenario,
             &self.frame,
@@ -308,7 +309,7 @@ impl Survey {
     }
 }
 
-fn walk_legs(s: &Scenario, start: GpsTime, fine_from: GpsTime) -> Vec<Leg> {
+fn walk_legs(s: &Scenario, start: GpsSeconds, fine_from: GpsSeconds) -> Vec<Leg> {
     let mut t = fine_from + s.walk.lead_in_s;
     let mut legs = vec![Leg {
         t0: start,
@@ -352,7 +353,7 @@ fn survey_pose(
     boresight: &Matrix3<f64>,
     lever_arm: &Vector3<f64>,
     legs: &[Leg],
-    t: GpsTime,
+    t: GpsSeconds,
 ) -> Pose {
     let leg = legs
         .iter()
@@ -465,7 +466,7 @@ fn measure(
 
 /// The GNSS solution at `t`. Its noise is a pure function of (seed, t to the µs), so BESTPOS, MARKPOS
 /// and the trajectory file agree wherever they share an epoch, whatever logs are requested.
-fn gnss_sample(s: &Scenario, offset: &[f64; 3], t: GpsTime, pose: &Pose) -> GnssSample {
+fn gnss_sample(s: &Scenario, offset: &[f64; 3], t: GpsSeconds, pose: &Pose) -> GnssSample {
     let epoch_us = (t * 1e6).round() as u64;
     let mut rng = Rng::new(s.scenario.seed ^ epoch_us, rng::STREAM_GNSS);
     let rng = &mut rng;

@@ -325,8 +325,7 @@ pub const EXPOSURES_HEADER: &str = "photo,camera,lat_deg,lon_deg,h_m,se_m,sn_m,s
 pub fn exposures_row(net: &Network, photo: &packmap::bundle::problem::Photo) -> String {
     let gps = photo.gps.as_ref().expect("gps");
     let att = photo.attitude.as_ref().expect("attitude");
-    let (lat, lon, h) =
-        packmap::bundle::frames::ecef_to_geodetic(&net.frame.to_ecef(&gps.position));
+    let (lat, lon, h) = packmap::geodesy::ecef_to_geodetic_rad(&net.frame.to_ecef(&gps.position));
     let rpy = att.roll_pitch_yaw.map(f64::to_degrees);
     format!(
         "{},dc260,{:.10},{:.10},{:.4},0.05,0.05,0.08,{:.5},{:.5},{:.5},0.5,0.5,1.0,true,\n",

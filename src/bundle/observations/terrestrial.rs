@@ -7,10 +7,11 @@
 use nalgebra::{Matrix3, RowVector3, Vector3};
 
 use super::{Kind, Row};
-use crate::bundle::frames::{MappingFrame, ecef_to_enu, ecef_to_geodetic};
+use crate::bundle::frames::MappingFrame;
 use crate::bundle::params::Layout;
 use crate::bundle::problem::{Network, Station, TerrestrialKind, TerrestrialObservation};
 use crate::bundle::rotation::{skew, wrap};
+use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad};
 
 /// Position of a station and its Jacobians: (reduced first column, 3×3 block) pairs and, for an
 /// eliminated point, its index.
@@ -108,8 +109,8 @@ fn quantity(kind: TerrestrialKind, d: &Vector3<f64>) -> (f64, RowVector3<f64>) {
 fn height(frame: &MappingFrame, x: &Vector3<f64>) -> (f64, RowVector3<f64>) {
     match frame {
         MappingFrame::Ecef => {
-            let (lat, lon, h) = ecef_to_geodetic(x);
-            (h, ecef_to_enu(lat, lon).row(2).into_owned())
+            let (lat, lon, h) = ecef_to_geodetic_rad(x);
+            (h, ecef_to_enu_rad(lat, lon).row(2).into_owned())
         }
         MappingFrame::LocalLevel { .. } => (x.z, RowVector3::new(0.0, 0.0, 1.0)),
     }
@@ -255,7 +256,7 @@ mod tests {
         cam.lever_arm = Vector3::new(0.02, 0.45, -0.1);
         cam.estimate_lever_arm = true;
         let origin = match frame {
-            MappingFrame::Ecef => crate::bundle::frames::geodetic_to_ecef(0.9, -2.0, 1100.0),
+            MappingFrame::Ecef => crate::geodesy::geodetic_to_ecef_rad(0.9, -2.0, 1100.0),
             MappingFrame::LocalLevel { .. } => Vector3::zeros(),
         };
         let photo = Photo {

@@ -13,7 +13,7 @@ use crate::bundle::adjust::{Datum, Options};
 use crate::bundle::camera::{IO_NAMES, Interior};
 use crate::bundle::cascade::{CascadeLimits, Removal};
 use crate::bundle::datum::InnerRows;
-use crate::bundle::frames::{MappingFrame, ecef_to_geodetic, geodetic_to_ecef};
+use crate::bundle::frames::MappingFrame;
 use crate::bundle::initial::{Source, dlt, intersection, navigation, resection};
 use crate::bundle::problem::{
     AttitudeModel, AttitudeObservation, Camera, GnssOffset, GpsObservation, ImageObservation,
@@ -22,6 +22,7 @@ use crate::bundle::problem::{
 use crate::bundle::rotation;
 use crate::bundle::solver::lm::Method;
 use crate::bundle::solver::normals::LinearSolver;
+use crate::geodesy::{ecef_to_geodetic_rad, geodetic_to_ecef_rad};
 
 /// A bad input: the file and what is wrong with it.
 #[derive(Debug, thiserror::Error)]
@@ -417,7 +418,7 @@ fn read_exposures(
         let num = |n: &str| number(row, col(n), n).map_err(|m| invalid(ep, m));
         let ecef = match (num("lat_deg")?, num("lon_deg")?, num("h_m")?) {
             (Some(la), Some(lo), Some(h)) => {
-                Some(geodetic_to_ecef(la.to_radians(), lo.to_radians(), h))
+                Some(geodetic_to_ecef_rad(la.to_radians(), lo.to_radians(), h))
             }
             (None, None, None) => None,
             _ => {
@@ -612,7 +613,7 @@ fn mapping_frame(
                             "[project] origin: not given, and no exposure has a position to take the mean of",
                         ));
                     }
-                    ecef_to_geodetic(&(with.iter().sum::<Vector3<f64>>() / with.len() as f64))
+                    ecef_to_geodetic_rad(&(with.iter().sum::<Vector3<f64>>() / with.len() as f64))
                 }
             };
             MappingFrame::LocalLevel { lat, lon, h }

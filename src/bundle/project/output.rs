@@ -9,11 +9,11 @@ use nalgebra::{Matrix3, Vector3};
 use super::load::Loaded;
 use crate::bundle::adjust::{Adjustment, Datum, describe};
 use crate::bundle::camera::IO_NAMES;
-use crate::bundle::frames::ecef_to_geodetic;
 use crate::bundle::observations::Kind;
 use crate::bundle::problem::{Network, Role};
 use crate::bundle::rotation;
 use crate::bundle::stats::{self, CheckStatistics};
+use crate::geodesy::ecef_to_geodetic_rad;
 
 /// Per-point results.
 #[derive(Debug, Clone)]
@@ -227,7 +227,7 @@ fn points_geojson(net: &Network, points: &[PointResult]) -> serde_json::Value {
         .iter()
         .map(|p| {
             let pt = &net.points[p.index];
-            let (lat, lon, h) = ecef_to_geodetic(&net.frame.to_ecef(&pt.position));
+            let (lat, lon, h) = ecef_to_geodetic_rad(&net.frame.to_ecef(&pt.position));
             serde_json::json!({
                 "type": "Feature",
                 "geometry": {"type": "Point", "coordinates": [lon.to_degrees(), lat.to_degrees(), h]},

@@ -8,10 +8,10 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 
 use super::{Epoch, Quality, Trajectory, enu_cov, enu_cov_to_ecef, llh_to_ecef};
+use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::{Geodetic, LocalLevel, ecef_to_geodetic};
 use crate::postprocess::error::{PostError, Result};
-use crate::postprocess::gpstime::GpsTime;
 use crate::record::time::builtin_leap_seconds;
-use crate::sim::geodesy::{Geodetic, LocalLevel, ecef_to_geodetic};
 
 fn comma() -> String {
     ",".into()

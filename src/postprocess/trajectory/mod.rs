@@ -8,8 +8,8 @@ pub mod receiver;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::gpstime::GpsTime;
-use crate::sim::geodesy::{Geodetic, ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
+use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::{Geodetic, ecef_to_enu_rotation, ecef_to_geodetic, geodetic_to_ecef};
 
 /// Solution quality, RTKLIB's Q codes (postprocess.md §1.2) with BESTPOS types mapped onto them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -12,10 +12,10 @@ use nalgebra::{Matrix3, Vector3};
 use super::{
     Epoch, Quality, Trajectory, enu_cov, enu_cov_to_ecef, llh_to_ecef, signed_root_to_cov,
 };
+use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic};
 use crate::postprocess::error::{PostError, Result};
-use crate::postprocess::gpstime::GpsTime;
 use crate::record::time::builtin_leap_seconds;
-use crate::sim::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Variant {

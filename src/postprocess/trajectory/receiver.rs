@@ -4,8 +4,8 @@
 use nalgebra::Matrix3;
 
 use super::{Epoch, Quality, Trajectory, enu_cov_to_ecef, llh_to_ecef};
+use crate::geodesy::gpstime::GpsTime;
 use crate::postprocess::error::{PostError, Result};
-use crate::postprocess::gpstime::GpsTime;
 use crate::record::BestPos;
 
 /// The default `accept_types`: the RTK integer and float solutions (postprocess.md §1.2).

@@ -19,7 +19,7 @@ use packmap_drivers::novatel::{Body, EncodeError, LongHeader, encode_ascii, enco
 use crate::record::time::{GPS_EPOCH_UNIX_S, civil_from_days};
 use crate::sim::passcom::{self, Chunk};
 use crate::sim::ranges::{self, Satellite};
-use crate::sim::survey::{GnssSample, GpsTime, Survey, week_seconds};
+use crate::sim::survey::{GnssSample, GpsSeconds, Survey, week_seconds};
 
 /// A log the simulator can produce.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -106,7 +106,7 @@ pub enum OutputFormat {
 /// One frame and when it leaves the receiver.
 #[derive(Debug, Clone)]
 pub struct Emission {
-    pub time: GpsTime,
+    pub time: GpsSeconds,
     pub kind: LogKind,
     pub bytes: Vec<u8>,
 }
@@ -148,7 +148,7 @@ impl<'a> LogFactory<'a> {
     }
 
     /// The time status the receiver reports at `t` (UNKNOWN → COARSE → FINESTEERING, recording.md §5).
-    pub fn time_status(&self, t: GpsTime) -> TimeStatus {
+    pub fn time_status(&self, t: GpsSeconds) -> TimeStatus {
         if t < self.survey.coarse_from {
             TimeStatus::UNKNOWN
         } else if t < self.survey.fine_from {
@@ -160,7 +160,7 @@ impl<'a> LogFactory<'a> {
 
     /// A header for `id` at GPS time `t` (truncated to the ms). Before time is known the week is 0 and
     /// the milliseconds count from power-on, as in the OEMV capture (novatel.md §1.8).
-    pub fn header(&self, id: u16, t: GpsTime, format: OutputFormat) -> LongHeader {
+    pub fn header(&self, id: u16, t: GpsSeconds, format: OutputFormat) -> LongHeader {
         let r = &self.survey.scenario.receiver;
         let status = self.time_status(t);
         let (week, ms) = if status == TimeStatus::UNKNOWN {
@@ -215,11 +215,11 @@ impl<'a> LogFactory<'a> {
         kind: LogKind,
         format: OutputFormat,
         period_s: f64,
-        at: GpsTime,
+        at: GpsSeconds,
     ) -> Result<Vec<Emission>, EncodeError> {
         let v = self.survey;
         let mut out = Vec::new();
-        let mut push = |time: GpsTime, bytes: Vec<u8>| out.push(Emission { time, kind, bytes });
+        let mut push = |time: GpsSeconds, bytes: Vec<u8>| out.push(Emission { time, kind, bytes });
         match kind {
             LogKind::Time | LogKind::RangeCmp | LogKind::BestPos => {
                 let p = period_s.max(0.05);
@@ -300,7 +300,7 @@ impl<'a> LogFactory<'a> {
         Ok(out)
     }
 
-    fn time_body(&self, t: GpsTime) -> Time {
+    fn time_body(&self, t: GpsSeconds) -> Time {
         let s = &self.survey.scenario;
         let status = self.time_status(t);
         if status == TimeStatus::UNKNOWN {
@@ -335,7 +335,7 @@ impl<'a> LogFactory<'a> {
         }
     }
 
-    fn mark_body(&self, mark_time: GpsTime) -> MarkTime {
+    fn mark_body(&self, mark_time: GpsSeconds) -> MarkTime {
         let m = &self.survey.scenario.mark;
         let (week, sec) = week_seconds(mark_time);
         // Receiver-clock seconds = GPS + offset (attitude.md §7: GPS = seconds − offset), at 10 ns
@@ -351,7 +351,7 @@ impl<'a> LogFactory<'a> {
         }
     }
 
-    fn bestpos_body(&self, t: GpsTime, g: &GnssSample) -> BestPos {
+    fn bestpos_body(&self, t: GpsSeconds, g: &GnssSample) -> BestPos {
         let s = &self.survey.scenario;
         let status = self.time_status(t);
         if status == TimeStatus::UNKNOWN {

@@ -12,7 +12,7 @@ use packmap_drivers::novatel::command::{LogFormat, LogMessage};
 
 use self::command::{Rejection, Request, Trigger};
 use self::logs::{Emission, LogFactory, LogKind, OutputFormat};
-use super::survey::{GpsTime, Survey};
+use super::survey::{GpsSeconds, Survey};
 
 /// A requested log and its remaining frames.
 struct Active {
@@ -70,7 +70,7 @@ impl<'a> FakeReceiver<'a> {
     }
 
     /// Handles one command line received at scenario time `now`.
-    pub fn command(&mut self, line: &str, now: GpsTime) -> Result<Answer, EncodeError> {
+    pub fn command(&mut self, line: &str, now: GpsSeconds) -> Result<Answer, EncodeError> {
         let upper = line.trim().to_ascii_uppercase();
         if !upper.is_empty() && self.error_on.iter().any(|p| upper.contains(p.as_str())) {
             return Ok(Answer {
@@ -160,7 +160,7 @@ impl<'a> FakeReceiver<'a> {
         kind: LogKind,
         format: OutputFormat,
         trigger: Trigger,
-        now: GpsTime,
+        now: GpsSeconds,
         immediate: &mut Vec<Emission>,
     ) -> Result<(), EncodeError> {
         let key = (kind, format == OutputFormat::Ascii);
@@ -188,7 +188,7 @@ impl<'a> FakeReceiver<'a> {
     }
 
     /// Time of the next frame of any requested log.
-    pub fn next_due(&self) -> Option<GpsTime> {
+    pub fn next_due(&self) -> Option<GpsSeconds> {
         self.active
             .values()
             .filter_map(|a| a.frames.get(a.next))
@@ -197,7 +197,7 @@ impl<'a> FakeReceiver<'a> {
     }
 
     /// Every frame due at or before `t`, in time order (ties in log order).
-    pub fn take_until(&mut self, t: GpsTime) -> Vec<Emission> {
+    pub fn take_until(&mut self, t: GpsSeconds) -> Vec<Emission> {
         let mut out = Vec::new();
         loop {
             let next = self
