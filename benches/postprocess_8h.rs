@@ -12,8 +12,8 @@ use std::io::BufWriter;
 use std::time::Instant;
 
 use packmap::geodesy::{Geodetic, LocalLevel};
+use packmap::record::sink::{McapSink, RawChannelInfo};
 use packmap::record::{self, AttitudeRecord, CameraMark, Header, TimeFields};
-use packmap::recorder::sink::{McapSink, RawChannelInfo};
 
 const WEEK: u32 = 2421;
 const START: f64 = 100_000.0;

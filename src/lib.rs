@@ -10,6 +10,7 @@ pub mod config;
 pub mod decode;
 pub mod demo;
 pub mod geodesy;
+pub mod imaging;
 pub mod pick;
 pub mod postprocess;
 pub mod record;

@@ -2,7 +2,12 @@
 //! post-processing (recording.md §1; architecture.md "One contract"). The recorder, `replay` and
 //! post-processing all read and write these types; nothing else defines a topic or a schema.
 
+pub mod clock;
+pub mod latch;
+pub mod metadata;
 pub mod schemas;
+pub mod session;
+pub mod sink;
 pub mod time;
 
 use std::collections::BTreeMap;

@@ -6,9 +6,12 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
+use packmap_drivers::attitude::config::DecoderConfig;
 use packmap_drivers::attitude::config::{PortConfig, PortConfigError};
 use packmap_drivers::attitude::decoder::Measurement;
+use packmap_drivers::attitude::dmc::{DmcConfig, TrailerCheck};
 use packmap_drivers::attitude::port::CompassPort;
+use packmap_drivers::attitude::reassembly::PassFamily;
 use packmap_drivers::attitude::reassembly::{Chunk, GapEvidence};
 use packmap_drivers::attitude::record::CompassRecord;
 use packmap_drivers::attitude::sources::{oem3_pass_log_source, pass_log_source};
@@ -19,6 +22,8 @@ use packmap_drivers::novatel::logs::mark::mark_of_message;
 use packmap_drivers::novatel::logs::rxstatus::GROUP_NAMES;
 use packmap_drivers::novatel::{Body, Message};
 use serde_json::{Value, json};
+
+use crate::config::{CompassDecoder, Config, Family};
 
 use crate::record::time::{self, TimeFields};
 use crate::record::{
@@ -519,5 +524,38 @@ pub fn attitude_record(r: &CompassRecord, host_time_ns: u64) -> AttitudeRecord {
                 record_bytes: c.record_bytes as u32,
             })
             .collect(),
+    }
+}
+
+/// The conversion settings of a configuration (recording.md §3.1 keys `mark`, `compass`, `attitude`).
+pub fn records_config(config: &Config) -> RecordsConfig {
+    let family = if config.receiver.family == Family::Oem3 {
+        PassFamily::Oem3
+    } else {
+        PassFamily::Oem4Plus
+    };
+    let compass = match (config.compass.enabled, config.compass.decoder) {
+        (false, _) | (_, CompassDecoder::Raw) => None,
+        (true, CompassDecoder::LeicaDmc) => {
+            let mut port = PortConfig::leica_dmc(family);
+            port.decoder = DecoderConfig::LeicaDmc(DmcConfig {
+                counts_per_rev: config.compass.dmc_counts_per_rev,
+                trailer_check: match config.attitude.trailer_check {
+                    crate::config::TrailerCheck::Sum8 => TrailerCheck::Sum8,
+                    _ => TrailerCheck::Off,
+                },
+                ..DmcConfig::default()
+            });
+            port.reassembly.line.baud = config.compass.baud;
+            Some((config.compass.port.clone(), port))
+        }
+        (true, CompassDecoder::Hmr3000) => Some((
+            config.compass.port.clone(),
+            PortConfig::hmr3000(family, config.compass.baud),
+        )),
+    };
+    RecordsConfig {
+        exposure_offset_s: config.mark.exposure_offset_ms / 1000.0,
+        compass,
     }
 }

@@ -11,15 +11,12 @@ use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
 
-use packmap_drivers::attitude::config::{DecoderConfig, PortConfig};
-use packmap_drivers::attitude::dmc::{DmcConfig, TrailerCheck};
-use packmap_drivers::attitude::reassembly::PassFamily;
-
-use crate::config::{CompassDecoder, Config, Family};
+use crate::config::Config;
 use crate::decode::{Decoder, Item};
+use crate::record::metadata::{raw_channel_info, receiver_metadata, sensors_metadata};
+use crate::record::sink::{McapSink, SinkError};
 use crate::record::{self, RAW, Record, TOPICS};
-use crate::recorder::sink::{McapSink, RawChannelInfo, SinkError};
-use crate::records_from_logs::{RecordBuilder, RecordsConfig};
+use crate::records_from_logs::{RecordBuilder, RecordsConfig, records_config};
 
 /// Bytes per raw block for byte files: the daemon's `serial.read_buffer_bytes` default.
 pub const BLOCK_BYTES: usize = 4096;
@@ -42,89 +39,6 @@ pub enum ReplayError {
     Sink(#[from] SinkError),
     #[error("compass configuration: {0}")]
     Compass(String),
-}
-
-/// The conversion settings of a configuration (recording.md §3.1 keys `mark`, `compass`, `attitude`).
-pub fn records_config(config: &Config) -> RecordsConfig {
-    let family = if config.receiver.family == Family::Oem3 {
-        PassFamily::Oem3
-    } else {
-        PassFamily::Oem4Plus
-    };
-    let compass = match (config.compass.enabled, config.compass.decoder) {
-        (false, _) | (_, CompassDecoder::Raw) => None,
-        (true, CompassDecoder::LeicaDmc) => {
-            let mut port = PortConfig::leica_dmc(family);
-            port.decoder = DecoderConfig::LeicaDmc(DmcConfig {
-                counts_per_rev: config.compass.dmc_counts_per_rev,
-                trailer_check: match config.attitude.trailer_check {
-                    crate::config::TrailerCheck::Sum8 => TrailerCheck::Sum8,
-                    _ => TrailerCheck::Off,
-                },
-                ..DmcConfig::default()
-            });
-            port.reassembly.line.baud = config.compass.baud;
-            Some((config.compass.port.clone(), port))
-        }
-        (true, CompassDecoder::Hmr3000) => Some((
-            config.compass.port.clone(),
-            PortConfig::hmr3000(family, config.compass.baud),
-        )),
-    };
-    RecordsConfig {
-        exposure_offset_s: config.mark.exposure_offset_ms / 1000.0,
-        compass,
-    }
-}
-
-/// The raw channel's metadata of a configuration (recording.md §1.1).
-pub fn raw_channel_info(config: &Config) -> RawChannelInfo {
-    RawChannelInfo {
-        port: config.serial.path.clone(),
-        baud: config.serial.baud,
-        receiver_family: format!("{:?}", config.receiver.family).to_lowercase(),
-        receiver_port: config.receiver.port.clone(),
-    }
-}
-
-/// The `sensors` metadata record (recording.md §1.6).
-pub fn sensors_metadata(config: &Config) -> BTreeMap<String, String> {
-    let s = &config.sensors;
-    let json = |v: &[f64; 3]| serde_json::to_string(v).unwrap_or_default();
-    BTreeMap::from([
-        ("lever_arm_m".to_string(), json(&s.lever_arm_m)),
-        ("lever_arm_sigma_m".to_string(), json(&s.lever_arm_sigma_m)),
-        ("boresight_deg".to_string(), json(&s.boresight_deg)),
-        (
-            "boresight_sigma_deg".to_string(),
-            json(&s.boresight_sigma_deg),
-        ),
-        ("antenna_type".to_string(), s.antenna_type.clone()),
-        ("camera".to_string(), s.camera.clone()),
-        (
-            "compass_decoder".to_string(),
-            format!("{:?}", config.compass.decoder),
-        ),
-        ("compass_port".to_string(), config.compass.port.clone()),
-        ("compass_baud".to_string(), config.compass.baud.to_string()),
-        (
-            "dmc_counts_per_rev".to_string(),
-            config.compass.dmc_counts_per_rev.to_string(),
-        ),
-        ("mark_input".to_string(), config.mark.input.clone()),
-        (
-            "mark_polarity".to_string(),
-            format!("{:?}", config.mark.polarity).to_lowercase(),
-        ),
-        (
-            "mark_time_guard_ms".to_string(),
-            config.mark.time_guard_ms.to_string(),
-        ),
-        (
-            "exposure_offset_ms".to_string(),
-            config.mark.exposure_offset_ms.to_string(),
-        ),
-    ])
 }
 
 /// Counts of what a replay wrote.
@@ -251,26 +165,6 @@ impl<W: Write + Seek> Replayer<W> {
     }
 }
 
-/// The `receiver` metadata record from a decoded VERSION (recording.md §1.6).
-pub fn receiver_metadata(v: &record::ReceiverVersion) -> BTreeMap<String, String> {
-    let first = v.components.first();
-    let get =
-        |f: fn(&record::VersionComponent) -> &String| first.map(f).cloned().unwrap_or_default();
-    BTreeMap::from([
-        ("model".to_string(), get(|c| &c.model)),
-        ("psn".to_string(), get(|c| &c.psn)),
-        ("hw_version".to_string(), get(|c| &c.hw_version)),
-        ("sw_version".to_string(), get(|c| &c.sw_version)),
-        ("boot_version".to_string(), get(|c| &c.boot_version)),
-        ("compile_date".to_string(), get(|c| &c.compile_date)),
-        ("compile_time".to_string(), get(|c| &c.compile_time)),
-        (
-            "components".to_string(),
-            serde_json::to_string(&v.components).unwrap_or_default(),
-        ),
-    ])
-}
-
 /// Host times for the blocks of a byte file, which has none: each block gets the receiver time (Unix
 /// ns, built-in leap seconds) of the last validly timed frame that ended in it or before; blocks before
 /// the first such frame get the first one's time. Deterministic, so the same file gives the same MCAP
@@ -382,7 +276,7 @@ fn session_metadata(
         ("hostname".to_string(), String::new()),
         (
             "started_utc".to_string(),
-            crate::recorder::clock::utc_text(started_ns),
+            crate::record::clock::utc_text(started_ns),
         ),
         ("started_unix_ns".to_string(), started_ns.to_string()),
         ("config_path".to_string(), String::new()),

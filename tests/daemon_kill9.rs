@@ -70,9 +70,10 @@ fn marks_in(bytes: &[u8]) -> u64 {
 /// are not counted: the count is a lower bound of what was due.
 fn records_in(bytes: &[u8], config_toml: &str) -> (u64, u64) {
     let config = packmap::config::Config::parse(config_toml, "the test's packmap.toml").unwrap();
-    let mut builder =
-        packmap::records_from_logs::RecordBuilder::new(packmap::replay::records_config(&config))
-            .unwrap();
+    let mut builder = packmap::records_from_logs::RecordBuilder::new(
+        packmap::records_from_logs::records_config(&config),
+    )
+    .unwrap();
     let mut decoder = Decoder::new();
     decoder.push(bytes);
     let mut records = Vec::new();

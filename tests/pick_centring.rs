@@ -3,8 +3,8 @@
 //! noisy, unevenly exposed targets of 20–60 px diameter to a mean error ≤ 0.05 px and a maximum
 //! ≤ 0.2 px, and refuse clearly what they cannot centre.
 
-use packmap::pick::centring::ellipse::Ellipse;
-use packmap::pick::centring::{Options, Refusal, centre};
+use packmap::imaging::centring::ellipse::Ellipse;
+use packmap::imaging::centring::{Options, Refusal, centre};
 use packmap::sim::render::{Degradation, target_image};
 use packmap::sim::rng::Rng;
 

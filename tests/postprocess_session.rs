@@ -6,9 +6,9 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use packmap::postprocess::session::{ReadOptions, expand_session_paths, read_session};
+use packmap::record::session::{ReadOptions, expand_session_paths, read_session};
+use packmap::record::sink::{McapSink, RawChannelInfo};
 use packmap::record::{self, CameraMark, Header, TimeFields};
-use packmap::recorder::sink::{McapSink, RawChannelInfo};
 
 fn mark(number: u64, seconds: f64) -> CameraMark {
     CameraMark {

@@ -62,4 +62,11 @@ impl CalibrateError {
     }
 }
 
+/// A session that cannot be read is bad calibration data; its message names the file.
+impl From<crate::record::session::SessionError> for CalibrateError {
+    fn from(e: crate::record::session::SessionError) -> Self {
+        CalibrateError::Data(e.to_string())
+    }
+}
+
 pub type Result<T> = std::result::Result<T, CalibrateError>;

@@ -174,16 +174,15 @@ pub fn samples_from_mcap(segments: &[PathBuf], layout: &RecordLayout) -> Result<
     let fields = AccelFields::of(layout)?;
     let mut read = RawRead::default();
     for path in segments {
-        let visit = |m: crate::postprocess::session::SegmentMessage<'_>| {
+        let visit = |m: crate::record::session::SegmentMessage<'_>| {
             if m.topic == record::ATTITUDE_RECORD.topic {
                 let a: AttitudeText = serde_json::from_slice(m.data).map_err(|e| {
-                    crate::postprocess::error::PostError::in_file(
-                        path,
-                        format!(
-                            "{} message {}: not a valid record: {e}",
-                            m.topic, m.sequence
-                        ),
-                    )
+                    CalibrateError::Data(format!(
+                        "{}: {} message {}: not a valid record: {e}",
+                        path.display(),
+                        m.topic,
+                        m.sequence
+                    ))
                 })?;
                 take(
                     &mut read,
@@ -196,8 +195,7 @@ pub fn samples_from_mcap(segments: &[PathBuf], layout: &RecordLayout) -> Result<
             }
             Ok(())
         };
-        crate::postprocess::session::for_each_message(path, visit)
-            .map_err(|e| CalibrateError::Data(e.to_string()))?;
+        crate::record::session::for_each_message::<CalibrateError, _>(path, visit)?;
     }
     sort(&mut read);
     Ok(read)
@@ -215,8 +213,7 @@ pub fn samples_from_path(
         let bytes = std::fs::read(path).map_err(|e| CalibrateError::read(path, e))?;
         return samples_from_stream(&bytes, port, layout, family, max_idle_s);
     }
-    let segments = crate::postprocess::session::expand_session_paths(&[path.to_path_buf()])
-        .map_err(|e| CalibrateError::Data(e.to_string()))?;
+    let segments = crate::record::session::expand_session_paths(&[path.to_path_buf()])?;
     samples_from_mcap(&segments, layout)
 }
 

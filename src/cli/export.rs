@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use crate::postprocess::export::{export_csv, export_raw};
-use crate::postprocess::session::expand_session_paths;
+use crate::record::session::expand_session_paths;
 
 /// Export a session: the receiver byte stream, or one CSV per decoded topic.
 #[derive(Debug, clap::Args)]

@@ -2,11 +2,9 @@
 //! SQLite project database: view photos, measure points (automatically centred on circular targets),
 //! see epipolar lines and back-projected points, export `measurements.csv` (bundle.md §8).
 
-pub mod centring;
 pub mod db;
 pub mod geometry;
 pub mod inputs;
 pub mod measurements_csv;
 pub mod project;
-pub mod raster;
 pub mod server;

@@ -9,8 +9,8 @@ use packmap_drivers::attitude::circular::{circular_mean, wrap_180, wrap_360};
 use packmap_drivers::attitude::tilt::{roll_pitch_from_accelerometers, tilt_compensated_azimuth};
 
 use super::interpolate::polynomial_weights;
-use super::session::{CompassSample, window};
 use crate::geodesy::gpstime::GpsTime;
+use crate::record::session::{CompassSample, window};
 
 /// Where the averaging window sits relative to the exposure (`window`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

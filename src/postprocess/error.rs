@@ -59,4 +59,14 @@ impl PostError {
     }
 }
 
+impl From<crate::record::session::SessionError> for PostError {
+    fn from(e: crate::record::session::SessionError) -> Self {
+        use crate::record::session::SessionError;
+        match e {
+            SessionError::InFile { path, message } => PostError::InFile { path, message },
+            SessionError::Read { path, error } => PostError::Read { path, error },
+        }
+    }
+}
+
 pub type Result<T> = std::result::Result<T, PostError>;

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
 
 use super::error::{PostError, Result};
-use super::session::{SegmentReport, for_each_message};
 use crate::record;
+use crate::record::session::{SegmentReport, for_each_message};
 
 /// Concatenate the `/novatel/raw` payloads of the segments, in order, byte-exact; `.part` files are read
 /// with skip-end-magic and nothing is inserted at gaps. Returns per-segment reports and the byte count.
@@ -22,7 +22,7 @@ pub fn export_raw(
     let mut bytes = 0u64;
     for path in segments {
         let mut messages = 0;
-        let truncated = for_each_message(path, |m| {
+        let truncated = for_each_message::<PostError, _>(path, |m| {
             messages += 1;
             if m.topic == record::RAW.topic {
                 out.write_all(m.data)
@@ -147,7 +147,7 @@ struct TopicRows {
 pub fn export_csv(segments: &[PathBuf], dir: &Path) -> Result<Vec<(PathBuf, usize)>> {
     let mut topics: BTreeMap<String, TopicRows> = BTreeMap::new();
     for path in segments {
-        for_each_message(path, |m| {
+        for_each_message::<PostError, _>(path, |m| {
             if m.topic == record::RAW.topic {
                 return Ok(());
             }

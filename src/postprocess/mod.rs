@@ -19,7 +19,6 @@ pub mod orientation;
 pub mod pipeline;
 pub mod project;
 pub mod report;
-pub mod session;
 pub mod trajectory;
 
 pub use error::PostError;

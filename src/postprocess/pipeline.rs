@@ -16,13 +16,13 @@ use super::orientation::{TrueAttitude, approximate_camera, boresight_matrix};
 use super::project::{
     DeclinationSource, MappingFrame, MatchMode, OnGap, Project, TrajectorySource,
 };
-use super::session::{ReadOptions, Session, expand_session_paths, read_session};
 use super::trajectory::{
     Quality, Trajectory, csv_map::parse_csv, ecef_cov_to_enu, pos::parse_pos, receiver,
 };
 use crate::geodesy::declination::{Declination, DeclinationError, wmm};
 use crate::geodesy::gpstime::GpsTime;
 use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
+use crate::record::session::{ReadOptions, Session, expand_session_paths, read_session};
 use crate::record::time::{builtin_leap_seconds, leap_seconds_from_utc_offset};
 
 /// GPS − UTC and where it came from (postprocess.md §1.1).

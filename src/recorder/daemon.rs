@@ -19,9 +19,9 @@ use tokio::signal::unix::{Signal, SignalKind, signal};
 use tokio_serial::SerialStream;
 
 use crate::config::Config;
-use crate::replay::{raw_channel_info, records_config, sensors_metadata};
+use crate::record::metadata::{raw_channel_info, sensors_metadata};
+use crate::records_from_logs::records_config;
 
-use super::clock::{self, now_unix_ns};
 use super::fsutil::hostname;
 use super::handshake::SetupError;
 use super::link::{self, ConnectError, Connected};
@@ -37,6 +37,7 @@ use super::session_handle::SessionHandle;
 use super::setup_plan::{self, Step};
 use super::status::{Operator, StatusInputs};
 use super::writer::{WriterConfig, WriterShared, WriterThread};
+use crate::record::clock::{self, now_unix_ns};
 
 const MIB: f64 = (1u64 << 20) as f64;
 /// How long shutdown waits for the writer to drain and finish (the 2 s budget, §3.3).

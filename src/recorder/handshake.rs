@@ -14,8 +14,8 @@ use tokio::io::{AsyncRead, AsyncReadExt, AsyncWrite, AsyncWriteExt};
 use crate::config::Family;
 use crate::record::{CommandResponse, TimeFields};
 
-use super::clock::now_unix_ns;
 use super::setup_plan::{OnError, Step};
+use crate::record::clock::now_unix_ns;
 
 /// What the decode path found in a block that matters to the handshake.
 #[derive(Debug, Clone, PartialEq)]

@@ -10,11 +10,11 @@ use tokio_serial::SerialStream;
 
 use crate::config::{Config, Family};
 
-use super::clock::now_unix_ns;
 use super::handshake::{Context, Handshake, SetupError, Warning};
 use super::pipeline::Pipeline;
 use super::serial::{self, OpenError};
 use super::setup_plan::Step;
+use crate::record::clock::now_unix_ns;
 
 /// How long the probe listens before asking (§3.2 step 4).
 const PROBE_LISTEN: Duration = Duration::from_millis(1200);

@@ -15,8 +15,8 @@ use tracing_subscriber::{EnvFilter, Layer as _};
 
 use crate::record::{FoxgloveTime, LogRecord, PACKMAP_LOG, TimeFields};
 
-use super::clock::now_unix_ns;
 use super::queue::{Item, QueueSender};
+use crate::record::clock::now_unix_ns;
 
 const JOURNAL_SOCKET: &str = "/run/systemd/journal/socket";
 

@@ -5,12 +5,10 @@
 //! `handshake`); the MCAP writer is synchronous on its own thread behind a byte-bounded queue
 //! (`queue`, `writer`, `sink`, `segment`).
 
-pub mod clock;
 pub mod daemon;
 pub mod flush_policy;
 pub mod fsutil;
 pub mod handshake;
-pub mod latch;
 pub mod link;
 pub mod live;
 pub mod lock;
@@ -26,7 +24,6 @@ pub mod serial;
 pub mod session;
 pub mod session_handle;
 pub mod setup_plan;
-pub mod sink;
 pub mod status;
 pub mod status_file;
 pub mod writer;

@@ -9,9 +9,9 @@ use packmap_drivers::novatel::frame::ResponseForm;
 use packmap_drivers::novatel::response::decode_response;
 
 use crate::decode::{Decoder, Item as Decoded};
+use crate::record::metadata::receiver_metadata;
 use crate::record::{CommandResponse, Record};
 use crate::records_from_logs::{RecordBuilder, RecordsConfig};
-use crate::replay::receiver_metadata;
 
 use super::handshake::{LinkSink, Reply};
 use super::live::Live;

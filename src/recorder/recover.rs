@@ -14,7 +14,7 @@ use nix::fcntl::{Flock, FlockArg};
 
 use super::fsutil::sync_dir;
 use super::salvage::{Salvage, SalvageError, salvage};
-use super::sink::write_options;
+use crate::record::sink::write_options;
 
 pub const PART_SUFFIX: &str = ".mcap.part";
 const RECOVERING_SUFFIX: &str = ".mcap.recovering";

@@ -13,7 +13,7 @@ use std::time::Instant;
 use nix::fcntl::{Flock, FlockArg};
 
 use super::fsutil::sync_dir;
-use super::sink::{McapSink, RawChannelInfo, SinkError};
+use crate::record::sink::{McapSink, RawChannelInfo, SinkError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SegmentError {

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::clock;
 use super::fsutil::{replace_file, sync_dir};
+use crate::record::clock;
 
 pub const SESSION_FILE: &str = "session.json";
 

@@ -9,7 +9,6 @@ use std::time::{Duration, Instant};
 use crate::config::Config;
 use crate::record::{Stats, TimeFields};
 
-use super::clock::{self, now_unix_ns};
 use super::pipeline::Pipeline;
 use super::procstat;
 use super::session_handle::SessionHandle;
@@ -17,6 +16,7 @@ use super::status_file::{
     DiskStatus, DurabilityStatus, QueueStatus, ReceiverStatus, SerialStatus, StatusFile,
 };
 use super::writer::WriterShared;
+use crate::record::clock::{self, now_unix_ns};
 
 /// Grace after set-up before "no fix" / "compass silent" are raised (novatel.md §4.4 step 16:
 /// TIMEB within 3 s, PASSCOM within 5 s).

@@ -16,7 +16,6 @@ use std::time::{Duration, Instant};
 
 use bytes::Bytes;
 
-use super::clock::now_unix_ns;
 use super::flush_policy::FlushPolicy;
 use super::fsutil::free_bytes;
 use super::queue::{Item, QueueReceiver, ShutdownReport};
@@ -24,7 +23,8 @@ use super::recover::recover_part;
 use super::segment::{Segment, finished_name};
 use super::session::State;
 use super::session_handle::SessionHandle;
-use super::sink::RawChannelInfo;
+use crate::record::clock::now_unix_ns;
+use crate::record::sink::RawChannelInfo;
 
 const DISK_RETRY: Duration = Duration::from_secs(5);
 const DISK_ERROR_REPEAT: Duration = Duration::from_secs(60);

@@ -12,8 +12,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::rng::Rng;
 use super::survey::Survey;
 use crate::bundle::camera::{Interior, image_of};
-use crate::pick::centring::ellipse::Ellipse;
-use crate::pick::raster::Gray;
+use crate::imaging::centring::ellipse::Ellipse;
+use crate::imaging::raster::Gray;
 
 /// Noise stream of the renderer (the simulator's streams 1–5 are taken, sim::rng).
 const STREAM_RENDER: u64 = 9;

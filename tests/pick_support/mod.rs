@@ -9,7 +9,7 @@ use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use packmap::pick::centring::ellipse::Ellipse;
+use packmap::imaging::centring::ellipse::Ellipse;
 use packmap::sim::render::{Degradation, target_image};
 
 pub struct Reply {
@@ -224,7 +224,7 @@ pub fn fixture(dir: &Path) -> Fixture {
             img = Some(match img {
                 None => t,
                 Some(mut acc) => {
-                    let acc_ref: &mut packmap::pick::raster::Gray = &mut acc;
+                    let acc_ref: &mut packmap::imaging::raster::Gray = &mut acc;
                     for j in 0..300 {
                         for i in 200..400 {
                             acc_ref.data[j * 400 + i] = t.data[j * 400 + i];

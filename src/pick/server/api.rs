@@ -14,10 +14,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use super::state::{AppState, Photo};
-use crate::pick::centring::{self, Centre};
+use crate::imaging::centring::{self, Centre};
+use crate::imaging::raster::Gray;
 use crate::pick::db::{DbError, Measurement, Method};
 use crate::pick::geometry;
-use crate::pick::raster::Gray;
 
 pub type Shared = Arc<AppState>;
 

@@ -9,12 +9,12 @@ use nalgebra::Vector3;
 use sha2::Digest as _;
 
 use crate::bundle::camera::Interior;
-use crate::pick::centring;
+use crate::imaging::centring;
+use crate::imaging::raster::Gray;
 use crate::pick::db::{Database, DbError, Image};
 use crate::pick::geometry::Orientation;
 use crate::pick::inputs::{self, InputError};
 use crate::pick::project::{CameraFile, Project, ProjectError, image_files};
-use crate::pick::raster::Gray;
 
 /// How a run is set up (`packmap pick` flags).
 #[derive(Debug, Clone, Default)]

@@ -9,9 +9,37 @@ use std::path::{Path, PathBuf};
 use mcap::read::Options;
 use serde::Deserialize;
 
-use super::error::{PostError, Result};
 use crate::geodesy::gpstime::GpsTime;
 use crate::record::{self, BestPos, CameraMark, MarkPos, ReceiverTime};
+
+/// A session that cannot be read; each message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    #[error("{path}: {message}")]
+    InFile { path: String, message: String },
+    // The I/O error is part of the message and not a `#[source]`, so that `{:#}` at the CLI does not
+    // print it twice.
+    #[error("{path}: cannot read: {error}")]
+    Read { path: String, error: std::io::Error },
+}
+
+impl SessionError {
+    fn in_file(path: &Path, message: impl Into<String>) -> Self {
+        SessionError::InFile {
+            path: path.display().to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn read(path: &Path, error: std::io::Error) -> Self {
+        SessionError::Read {
+            path: path.display().to_string(),
+            error,
+        }
+    }
+}
+
+type Result<T, E = SessionError> = std::result::Result<T, E>;
 
 /// One message of a segment, as the streaming reader yields it.
 pub struct SegmentMessage<'a> {
@@ -39,10 +67,10 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
     let mut out = Vec::new();
     for input in inputs {
         if input.is_dir() {
-            let entries = std::fs::read_dir(input).map_err(|e| PostError::read(input, e))?;
+            let entries = std::fs::read_dir(input).map_err(|e| SessionError::read(input, e))?;
             let mut segments: Vec<(u64, PathBuf)> = Vec::new();
             for entry in entries {
-                let path = entry.map_err(|e| PostError::read(input, e))?.path();
+                let path = entry.map_err(|e| SessionError::read(input, e))?.path();
                 let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
                     continue;
                 };
@@ -54,7 +82,7 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
                 }
             }
             if segments.is_empty() {
-                return Err(PostError::in_file(
+                return Err(SessionError::in_file(
                     input,
                     "no segments (NNNN.mcap or NNNN.mcap.part) in this session directory",
                 ));
@@ -64,7 +92,7 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
         } else if input.exists() {
             out.push(input.clone());
         } else {
-            return Err(PostError::in_file(
+            return Err(SessionError::in_file(
                 input,
                 "no such session file or directory",
             ));
@@ -76,13 +104,14 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
 /// Stream every message of one segment in file order. The end magic is not required, so finished and
 /// unfinished segments read alike; the first read error ends the segment and is returned as the
 /// truncation reason (the `packmap recover` rule: keep everything before the cut).
-pub fn for_each_message(
-    path: &Path,
-    mut visit: impl FnMut(SegmentMessage<'_>) -> Result<()>,
-) -> Result<Option<String>> {
-    let bytes = std::fs::read(path).map_err(|e| PostError::read(path, e))?;
+pub fn for_each_message<E, F>(path: &Path, mut visit: F) -> Result<Option<String>, E>
+where
+    E: From<SessionError>,
+    F: FnMut(SegmentMessage<'_>) -> Result<(), E>,
+{
+    let bytes = std::fs::read(path).map_err(|e| SessionError::read(path, e))?;
     let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
-        .map_err(|e| PostError::in_file(path, format!("not an MCAP file: {e}")))?;
+        .map_err(|e| SessionError::in_file(path, format!("not an MCAP file: {e}")))?;
     for message in stream {
         match message {
             Ok(m) => visit(SegmentMessage {
@@ -172,7 +201,7 @@ pub struct Session {
 
 fn parse_json<'a, T: Deserialize<'a>>(path: &Path, m: &SegmentMessage<'a>) -> Result<T> {
     serde_json::from_slice(m.data).map_err(|e| {
-        PostError::in_file(
+        SessionError::in_file(
             path,
             format!(
                 "{} message {} (channel {}): not a valid record: {e}",
@@ -209,7 +238,7 @@ pub fn read_session(
     let mut marks: Vec<(GpsTime, CameraMark)> = Vec::new();
     for (index, path) in segments.iter().enumerate() {
         if path.extension().is_some_and(|e| e == "gps") {
-            return Err(PostError::in_file(
+            return Err(SessionError::in_file(
                 path,
                 "a raw byte stream: replay it first (`packmap replay FILE -o OUT.mcap`) and list the .mcap",
             ));

@@ -7,7 +7,7 @@ pub mod blob;
 pub mod ellipse;
 pub mod moment;
 
-use crate::pick::raster::Gray;
+use crate::imaging::raster::Gray;
 use ellipse::Ellipse;
 
 /// Limits of the centring.

@@ -3,6 +3,8 @@
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
+use super::time::civil_from_days;
+
 /// Host receive time, Unix ns (`CLOCK_REALTIME`). A clock before 1970 reads as 0 rather than panic.
 pub fn now_unix_ns() -> u64 {
     SystemTime::now()
@@ -11,22 +13,8 @@ pub fn now_unix_ns() -> u64 {
         .unwrap_or(0)
 }
 
-/// Civil date from days since 1970-01-01 (H. Hinnant's algorithm), proleptic Gregorian.
-fn civil(days: i64) -> (i64, u32, u32) {
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    (year, month, day)
-}
-
 struct Parts {
-    year: i64,
+    year: i32,
     month: u32,
     day: u32,
     hour: u64,
@@ -37,7 +25,7 @@ struct Parts {
 
 fn parts(unix_ns: u64) -> Parts {
     let secs = unix_ns / 1_000_000_000;
-    let (year, month, day) = civil((secs / 86_400) as i64);
+    let (year, month, day) = civil_from_days((secs / 86_400) as i64);
     let rem = secs % 86_400;
     Parts {
         year,

@@ -2,7 +2,7 @@
 //! window around it. Its centroid and second moments seed the edge search (the thesis' picker also
 //! starts from a rough blob before the sub-pixel edges).
 
-use crate::pick::raster::Gray;
+use crate::imaging::raster::Gray;
 
 /// The rough target: centroid, the semi-axes and direction from the second moments, its area.
 #[derive(Debug, Clone, Copy, PartialEq)]

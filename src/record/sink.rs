@@ -14,7 +14,7 @@ use mcap::{Compression, WriteOptions, Writer};
 
 use crate::record::{self, TOPICS};
 
-use super::latch::{FailLatch, LatchState};
+use crate::record::latch::{FailLatch, LatchState};
 
 /// §2.2: the timed flush closes chunks long before they reach this.
 pub const CHUNK_SIZE: u64 = 1 << 20;
@@ -210,7 +210,7 @@ impl<W: Write + Seek> McapSink<W> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::recorder::latch::tests::FullAfter;
+    use crate::record::latch::tests::FullAfter;
     use std::io::Cursor;
 
     fn raw_info() -> RawChannelInfo {
