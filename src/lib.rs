@@ -13,6 +13,7 @@ pub mod geodesy;
 pub mod imaging;
 pub mod pick;
 pub mod postprocess;
+pub mod project;
 pub mod record;
 pub mod recorder;
 pub mod records_from_logs;

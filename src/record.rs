@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use time::{TimeFields, gps_to_unix_ns};
+pub use time::TimeFields;
 
 /// `packmap.schema_version` on decoded channels (§1.1, §1.4).
 pub const SCHEMA_VERSION: &str = "1";

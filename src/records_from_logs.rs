@@ -102,7 +102,7 @@ impl RecordBuilder {
     /// Leap seconds for the §1.3 conversion: the receiver's, else the built-in table for `week`.
     pub fn leap_seconds(&self, week: u32, seconds: f64) -> i64 {
         self.leap_s
-            .unwrap_or_else(|| time::builtin_leap_seconds(week, seconds))
+            .unwrap_or_else(|| crate::geodesy::gpstime::builtin_leap_seconds(week, seconds))
     }
 
     /// Whether the receiver has reported the leap seconds (else the table is in use: the caller warns).
@@ -161,7 +161,9 @@ impl RecordBuilder {
                     week += 1;
                 }
                 if m.clock_status.0 == 0 && self.leap_s.is_none() {
-                    self.leap_s = Some(time::leap_seconds_from_utc_offset(m.utc_offset_s));
+                    self.leap_s = Some(crate::geodesy::gpstime::leap_seconds_from_utc_offset(
+                        m.utc_offset_s,
+                    ));
                 }
                 let status = message.time_status().unwrap_or(TimeStatus::UNKNOWN);
                 let t = TimeFields::receiver(

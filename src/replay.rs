@@ -15,7 +15,7 @@ use crate::config::Config;
 use crate::decode::{Decoder, Item};
 use crate::record::metadata::{raw_channel_info, receiver_metadata, sensors_metadata};
 use crate::record::sink::{McapSink, SinkError};
-use crate::record::{self, RAW, Record, TOPICS};
+use crate::record::{RAW, Record, TOPICS};
 use crate::records_from_logs::{RecordBuilder, RecordsConfig, records_config};
 
 /// Bytes per raw block for byte files: the daemon's `serial.read_buffer_bytes` default.
@@ -183,8 +183,8 @@ pub fn synthetic_host_times(data: &[u8], block: usize) -> Vec<u64> {
                     continue;
                 };
                 if status.0 >= 100 {
-                    let leap = record::time::builtin_leap_seconds(week, seconds);
-                    if let Some(t) = record::gps_to_unix_ns(week, seconds, leap) {
+                    let leap = crate::geodesy::gpstime::builtin_leap_seconds(week, seconds);
+                    if let Some(t) = crate::geodesy::gpstime::gps_to_unix_ns(week, seconds, leap) {
                         last = Some(last.map_or(t, |l: u64| l.max(t)));
                     }
                 }

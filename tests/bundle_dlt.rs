@@ -13,7 +13,7 @@ use bundle_sim::{Config, observe, truth};
 use nalgebra::Vector3;
 use packmap::bundle::adjust;
 use packmap::bundle::problem::{Network, Role};
-use packmap::bundle::project::{self, load};
+use packmap::project::{self, load};
 
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("packmap-{name}-{}", std::process::id()));

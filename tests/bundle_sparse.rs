@@ -328,7 +328,7 @@ fn linear_solver_values_are_checked_by_the_project_loader() {
         .expect("write");
     };
     write("banded");
-    let err = packmap::bundle::project::load::load(&project)
+    let err = packmap::project::load::load(&project)
         .expect_err("refused")
         .to_string();
     assert!(
@@ -340,7 +340,7 @@ fn linear_solver_values_are_checked_by_the_project_loader() {
     // "sparse" is accepted: loading goes on to the (missing) camera file.
     for ok in ["auto", "dense", "sparse"] {
         write(ok);
-        let err = packmap::bundle::project::load::load(&project)
+        let err = packmap::project::load::load(&project)
             .expect_err("no camera file")
             .to_string();
         assert!(!err.contains("linear_solver"), "{ok}: {err}");

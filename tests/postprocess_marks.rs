@@ -7,9 +7,9 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
+use packmap::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
 use packmap::postprocess::pipeline;
 use packmap::record::sink::{McapSink, RawChannelInfo};
-use packmap::record::time::{GPS_EPOCH_UNIX_S, civil_from_days};
 use packmap::record::{self, CameraMark};
 
 /// A JPEG holding only an APP1 EXIF segment: IFD0 → Exif IFD with ExposureTime (1/4 s) and

@@ -15,7 +15,6 @@ pub mod initial;
 pub mod observations;
 pub mod params;
 pub mod problem;
-pub mod project;
 pub mod rotation;
 pub mod solver;
 pub mod stats;

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use crate::bundle::adjust::Termination;
-use crate::bundle::project;
+use crate::project;
 
 /// Run the bundle adjustment of a project and write summary.json, points.csv, points.geojson,
 /// orientations.csv and report.txt.

@@ -298,7 +298,7 @@ fn project_exposures(
     project: &std::path::Path,
 ) -> anyhow::Result<crate::calibrate::boresight_file::BoresightInput> {
     use crate::calibrate::{boresight_file::BoresightInput, target_field};
-    let loaded = crate::bundle::project::load::load(project)?;
+    let loaded = crate::project::load::load(project)?;
     let solution = target_field::adjust_on_targets(&loaded.net, &loaded.options)
         .with_context(|| format!("adjusting {} on its targets", project.display()))?;
     eprintln!(
@@ -525,10 +525,10 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
     // The project's camera files: read for the output's [camera] table (bundle.md §2.3 format).
     let text = std::fs::read_to_string(project)
         .with_context(|| format!("reading {}", project.display()))?;
-    let schema: crate::bundle::project::schema::ProjectFile =
+    let schema: crate::project::schema::ProjectFile =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", project.display()))?;
     let dir = project.parent().unwrap_or(std::path::Path::new("."));
-    let loaded = crate::bundle::project::load::load(project)?;
+    let loaded = crate::project::load::load(project)?;
     let index = match &args.camera {
         Some(id) => loaded
             .net

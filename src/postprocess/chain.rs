@@ -23,9 +23,8 @@ pub fn run_with_adjustment(
         .context("post-processing: copying exposures.csv")?;
 
     let exposures = dir.join("exposures.csv");
-    let (_, adj, mut summary) =
-        crate::bundle::project::adjust_project(project, Some(&exposures), dir)
-            .context("bundle adjustment")?;
+    let (_, adj, mut summary) = crate::project::adjust_project(project, Some(&exposures), dir)
+        .context("bundle adjustment")?;
     if adj.solution.termination == Termination::NoConvergence {
         bail!(
             "bundle adjustment: no convergence after {} iterations",

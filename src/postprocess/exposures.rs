@@ -6,47 +6,7 @@ use std::path::Path;
 
 use super::error::{PostError, Result};
 use crate::geodesy::gpstime::{GpsTime, tow_9};
-
-/// The columns, in order (§5.1).
-pub const COLUMNS: [&str; 37] = [
-    "photo",
-    "image",
-    "camera",
-    "mark",
-    "gps_week",
-    "gps_tow_s",
-    "lat_deg",
-    "lon_deg",
-    "h_m",
-    "sn_m",
-    "se_m",
-    "su_m",
-    "c_ne_m2",
-    "c_nu_m2",
-    "c_eu_m2",
-    "x_m",
-    "y_m",
-    "z_m",
-    "pos_source",
-    "pos_quality",
-    "roll_deg",
-    "pitch_deg",
-    "azimuth_deg",
-    "s_roll_deg",
-    "s_pitch_deg",
-    "s_azimuth_deg",
-    "r_roll_pitch",
-    "r_roll_azimuth",
-    "r_pitch_azimuth",
-    "azimuth_ref",
-    "declination_deg",
-    "s_declination_deg",
-    "att_samples",
-    "omega_deg",
-    "phi_deg",
-    "kappa_deg",
-    "flags",
-];
+use crate::project::exposures_columns::COLUMNS;
 
 /// The antenna position of a row.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use exif::{In, Tag, Value};
 
 use super::error::{PostError, Result};
-use crate::record::time::{GPS_EPOCH_UNIX_S, days_from_civil};
+use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, days_from_civil};
 
 /// What an image's EXIF gives post-processing.
 #[derive(Debug, Clone, PartialEq)]

@@ -21,9 +21,9 @@ use super::trajectory::{
 };
 use crate::geodesy::declination::{Declination, DeclinationError, wmm};
 use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::gpstime::{builtin_leap_seconds, leap_seconds_from_utc_offset};
 use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
 use crate::record::session::{ReadOptions, Session, expand_session_paths, read_session};
-use crate::record::time::{builtin_leap_seconds, leap_seconds_from_utc_offset};
 
 /// GPS − UTC and where it came from (postprocess.md §1.1).
 #[derive(Debug, Clone, PartialEq)]

@@ -3,7 +3,7 @@
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use super::time::civil_from_days;
+use crate::geodesy::gpstime::civil_from_days;
 
 /// Host receive time, Unix ns (`CLOCK_REALTIME`). A clock before 1970 reads as 0 rather than panic.
 pub fn now_unix_ns() -> u64 {

@@ -7,6 +7,7 @@ pub mod html;
 pub mod quality_plots;
 pub mod svg;
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use nalgebra::{Matrix2, Matrix3, Vector3};
@@ -15,7 +16,6 @@ use crate::bundle::adjust::Adjustment;
 use crate::bundle::camera::{XO, YO};
 use crate::bundle::observations::Kind;
 use crate::bundle::problem::{Network, Role};
-use crate::bundle::project::load::Loaded;
 use crate::bundle::rotation;
 use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad};
 
@@ -74,36 +74,24 @@ pub struct ReportData {
     pub warnings: Vec<String>,
 }
 
-/// GPS times of the photos from the project's exposures file (the `photo` and `gps_tow_s` columns),
-/// found among the inputs the loader read.
-fn exposure_times(loaded: &Loaded) -> std::collections::HashMap<String, f64> {
-    let mut out = std::collections::HashMap::new();
-    for (path, _) in &loaded.inputs {
-        let Ok(text) = std::fs::read_to_string(path) else {
-            continue;
-        };
-        let mut lines = text.lines();
-        let Some(header) = lines.next() else { continue };
-        let cols: Vec<&str> = header.split(',').collect();
-        let (Some(p), Some(t)) = (
-            cols.iter().position(|c| *c == "photo"),
-            cols.iter().position(|c| *c == "gps_tow_s"),
-        ) else {
-            continue;
-        };
-        for line in lines {
-            let f: Vec<&str> = line.split(',').collect();
-            if let (Some(id), Some(Ok(tow))) = (f.get(p), f.get(t).map(|s| s.parse::<f64>())) {
-                out.insert(id.to_string(), tow);
-            }
-        }
-    }
-    out
+/// What the project hands the report besides the network and the adjustment: the report renders
+/// these and reads no file.
+#[derive(Debug, Clone, Copy)]
+pub struct ReportInputs<'a> {
+    pub name: &'a str,
+    /// GPS time of week [s] per photo (the attitude plot's time axis).
+    pub exposure_times: &'a HashMap<String, f64>,
+    /// Cofactors scaled by σ0² (the project's `scale_covariance`).
+    pub scale_covariance: bool,
+    /// `report.txt` as written, carried in full on the page.
+    pub report_text: &'a str,
+    /// The loader's warnings (the adjustment's own follow them).
+    pub warnings: &'a [String],
 }
 
 /// Collect the report's data. `scale` is the factor applied to the cofactors (σ0² or 1).
 pub fn gather(
-    loaded: &Loaded,
+    inputs: &ReportInputs,
     net: &Network,
     adj: &Adjustment,
     summary: &serde_json::Value,
@@ -147,7 +135,7 @@ pub fn gather(
         })
         .collect();
 
-    let times = exposure_times(loaded);
+    let times = inputs.exposure_times;
     let mut photos: Vec<PhotoResult> = net
         .photos
         .iter()
@@ -222,14 +210,14 @@ pub fn gather(
         })
         .collect();
     ReportData {
-        name: loaded.name.clone(),
+        name: inputs.name.to_string(),
         summary: summary.clone(),
         points,
         photos,
         image_size: (w.max(1.0), h.max(1.0)),
         standardised,
         cameras,
-        warnings: loaded
+        warnings: inputs
             .warnings
             .iter()
             .chain(&adj.warnings)
@@ -241,21 +229,22 @@ pub fn gather(
 /// Write `report.html` into `dir`.
 pub fn write_html(
     dir: &Path,
-    loaded: &Loaded,
+    inputs: &ReportInputs,
     net: &Network,
     adj: &Adjustment,
     summary: &serde_json::Value,
 ) -> std::io::Result<()> {
-    let scale = if loaded.options.scale_covariance {
+    let scale = if inputs.scale_covariance {
         adj.solution.sigma0 * adj.solution.sigma0
     } else {
         1.0
     };
-    let data = gather(loaded, net, adj, summary, scale);
-    // The caller has just written report.txt; the page carries it in full so that one file holds
-    // every table bundle.md §8 lists.
-    let text = std::fs::read_to_string(dir.join("report.txt")).ok();
-    std::fs::write(dir.join("report.html"), html::page(&data, text.as_deref()))
+    let data = gather(inputs, net, adj, summary, scale);
+    // The page carries report.txt in full so that one file holds every table bundle.md §8 lists.
+    std::fs::write(
+        dir.join("report.html"),
+        html::page(&data, Some(inputs.report_text)),
+    )
 }
 
 /// Insert a text report (e.g. post-processing's sections, postprocess.md §5.2) as a section of an

@@ -5,7 +5,7 @@
 use super::scenario::Scenario;
 use super::survey::{GpsSeconds, week_seconds};
 use crate::geodesy::declination::wmm;
-use crate::record::time::{GPS_EPOCH_UNIX_S, civil_from_days};
+use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
 
 /// (D, σ_D) in degrees, east positive, at the GPS time `t`.
 pub fn declination(s: &Scenario, t: GpsSeconds) -> Result<(f64, f64), String> {

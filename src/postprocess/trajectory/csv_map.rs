@@ -9,9 +9,9 @@ use serde::Deserialize;
 
 use super::{Epoch, Quality, Trajectory, enu_cov, enu_cov_to_ecef, llh_to_ecef};
 use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::gpstime::builtin_leap_seconds;
 use crate::geodesy::{Geodetic, LocalLevel, ecef_to_geodetic};
 use crate::postprocess::error::{PostError, Result};
-use crate::record::time::builtin_leap_seconds;
 
 fn comma() -> String {
     ",".into()

@@ -13,9 +13,9 @@ use super::{
     Epoch, Quality, Trajectory, enu_cov, enu_cov_to_ecef, llh_to_ecef, signed_root_to_cov,
 };
 use crate::geodesy::gpstime::GpsTime;
+use crate::geodesy::gpstime::builtin_leap_seconds;
 use crate::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic};
 use crate::postprocess::error::{PostError, Result};
-use crate::record::time::builtin_leap_seconds;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Variant {

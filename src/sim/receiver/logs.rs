@@ -16,7 +16,7 @@ use packmap_drivers::novatel::message::ids;
 use packmap_drivers::novatel::text::FixedStr;
 use packmap_drivers::novatel::{Body, EncodeError, LongHeader, encode_ascii, encode_binary};
 
-use crate::record::time::{GPS_EPOCH_UNIX_S, civil_from_days};
+use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
 use crate::sim::passcom::{self, Chunk};
 use crate::sim::ranges::{self, Satellite};
 use crate::sim::survey::{GnssSample, GpsSeconds, Survey, week_seconds};

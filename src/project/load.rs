@@ -57,6 +57,8 @@ pub struct Loaded {
     pub removals: Vec<Removal>,
     /// Input files with their FNV-1a 64 checksums (the report's "inputs with checksums").
     pub inputs: Vec<(String, String)>,
+    /// GPS time of week [s] per photo, from exposures.csv's `gps_tow_s` (the report's time axis).
+    pub exposure_times: HashMap<String, f64>,
 }
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
@@ -132,8 +134,8 @@ fn load_camera(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<Camera
     Ok(cam)
 }
 
-/// `exposures.csv` is written by post-processing; its column list is that module's (postprocess.md §5.1).
-const EXPOSURE_COLUMNS: &[&str] = &crate::postprocess::exposures::COLUMNS;
+/// `exposures.csv` as post-processing writes it (postprocess.md §5.1).
+const EXPOSURE_COLUMNS: &[&str] = &super::exposures_columns::COLUMNS;
 
 /// The session's GNSS offset of `gps.offset_sigma_m` (bundle.md §3.2), its prior covariance rotated
 /// from the local level at the mean antenna position into the mapping frame.
@@ -219,6 +221,10 @@ pub fn load_with_exposures(
     ex.check_columns(EXPOSURE_COLUMNS, &["photo"])
         .map_err(|m| invalid(&ep, m))?;
     let raws = read_exposures(&ep, &ex, &pf, &cameras)?;
+    let exposure_times: HashMap<String, f64> = raws
+        .iter()
+        .filter_map(|r| Some((r.id.clone(), r.gps_tow_s?)))
+        .collect();
     let frame = mapping_frame(&pf, pp, &raws)?;
     let antennas: Vec<Vector3<f64>> = raws
         .iter()
@@ -314,6 +320,7 @@ pub fn load_with_exposures(
         sources,
         removals,
         inputs,
+        exposure_times,
     })
 }
 
@@ -352,6 +359,7 @@ fn apply_overrides(pf: &ProjectFile, pp: &Path, cameras: &mut [Camera]) -> Resul
 struct RawExposure {
     id: String,
     camera: usize,
+    gps_tow_s: Option<f64>,
     ecef: Option<Vector3<f64>>,
     /// Antenna covariance in ENU, σ scaled and floored (§3.2).
     c_enu: Option<Matrix3<f64>>,
@@ -443,6 +451,7 @@ fn read_exposures(
         raws.push(RawExposure {
             id,
             camera,
+            gps_tow_s: num("gps_tow_s")?,
             ecef,
             c_enu,
             rpy,

@@ -1,7 +1,12 @@
-//! The `packmap adjust` edge: project, camera and CSV files in (bundle.md §8, §2.3; postprocess.md §5.1),
-//! result files out. The numerics stay in the rest of `bundle/`.
+//! Projects (architecture.md layer 5): project, camera and CSV files in (bundle.md §8, §2.3;
+//! postprocess.md §5.1) → a network for the engine; the engine's results → files and the report. The
+//! numerics stay in `bundle/`, which reads and writes no file.
+
+// Index loops over photos and points that address several parallel arrays read clearer as indices.
+#![allow(clippy::needless_range_loop)]
 
 pub mod csv;
+pub mod exposures_columns;
 pub mod load;
 pub mod output;
 pub mod schema;

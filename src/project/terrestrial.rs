@@ -165,7 +165,7 @@ mod tests {
 
     use super::read;
     use crate::bundle::problem::{Station, TerrestrialKind};
-    use crate::bundle::project::csv::parse;
+    use crate::project::csv::parse;
 
     fn names() -> (HashMap<String, usize>, HashMap<String, usize>) {
         let photos = HashMap::from([("IMG_1".to_string(), 0)]);

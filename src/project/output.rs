@@ -171,11 +171,16 @@ pub fn write(
         dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
     )?;
-    std::fs::write(
-        dir.join("report.txt"),
-        report(loaded, net, adj, &res, seconds),
-    )?;
-    crate::report::write_html(dir, loaded, net, adj, &summary)?;
+    let report_text = report(loaded, net, adj, &res, seconds);
+    std::fs::write(dir.join("report.txt"), &report_text)?;
+    let inputs = crate::report::ReportInputs {
+        name: &loaded.name,
+        exposure_times: &loaded.exposure_times,
+        scale_covariance: loaded.options.scale_covariance,
+        report_text: &report_text,
+        warnings: &loaded.warnings,
+    };
+    crate::report::write_html(dir, &inputs, net, adj, &summary)?;
     Ok(summary)
 }
 
