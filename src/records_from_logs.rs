@@ -4,6 +4,8 @@
 //! pass-through chunks (attitude.md §1). The daemon's reader, `replay` and post-processing of raw
 //! streams use this one conversion after the one decode path (`decode.rs`).
 
+pub mod stream;
+
 use std::collections::{BTreeMap, VecDeque};
 
 use packmap_drivers::attitude::config::DecoderConfig;

@@ -16,7 +16,8 @@ use crate::decode::{Decoder, Item};
 use crate::record::metadata::{raw_channel_info, receiver_metadata, sensors_metadata};
 use crate::record::sink::{McapSink, SinkError};
 use crate::record::{RAW, Record, TOPICS};
-use crate::records_from_logs::{RecordBuilder, RecordsConfig, records_config};
+use crate::records_from_logs::stream::RecordStream;
+use crate::records_from_logs::{RecordsConfig, records_config};
 
 /// Bytes per raw block for byte files: the daemon's `serial.read_buffer_bytes` default.
 pub const BLOCK_BYTES: usize = 4096;
@@ -54,8 +55,7 @@ pub struct ReplaySummary {
 
 /// The decode path plus the sink: one block in, raw message and records out.
 pub struct Replayer<W: Write + Seek> {
-    decoder: Decoder,
-    builder: RecordBuilder,
+    stream: RecordStream,
     sink: McapSink<W>,
     sequences: [u32; 13],
     summary: ReplaySummary,
@@ -64,11 +64,9 @@ pub struct Replayer<W: Write + Seek> {
 
 impl<W: Write + Seek> Replayer<W> {
     pub fn new(sink: McapSink<W>, records: RecordsConfig) -> Result<Self, ReplayError> {
-        let builder =
-            RecordBuilder::new(records).map_err(|e| ReplayError::Compass(e.to_string()))?;
+        let stream = RecordStream::new(records).map_err(|e| ReplayError::Compass(e.to_string()))?;
         Ok(Replayer {
-            decoder: Decoder::new(),
-            builder,
+            stream,
             sink,
             sequences: [0; 13],
             summary: ReplaySummary::default(),
@@ -90,7 +88,7 @@ impl<W: Write + Seek> Replayer<W> {
     ) -> Result<(), ReplayError> {
         for rec in records {
             let topic = rec.topic();
-            let log_time = self.builder.log_time_ns(&rec);
+            let log_time = self.stream.builder().log_time_ns(&rec);
             let seq = self.next_sequence(topic.id);
             self.sink
                 .write_message(topic.id, seq, log_time, host_time_ns, &rec.to_json())?;
@@ -124,36 +122,16 @@ impl<W: Write + Seek> Replayer<W> {
             .entry(RAW.topic.to_string())
             .or_insert(0) += 1;
         let mut records = Vec::new();
-        self.decoder.push(bytes);
-        let Replayer {
-            decoder, builder, ..
-        } = self;
-        while let Some(item) = decoder.next_item() {
-            if let Item::Message { message, .. } = item {
-                builder.push(&message, host_time_ns, &mut records);
-            }
-        }
-        if bytes.is_empty() {
-            builder.link_lost(host_time_ns, &mut records);
-        }
+        self.stream.push(bytes, host_time_ns, &mut records);
         self.write_records(records, host_time_ns)
     }
 
     /// End of input: held-back compass records, then the MCAP summary.
     pub fn finish(mut self, host_time_ns: u64) -> Result<ReplaySummary, ReplayError> {
         let mut records = Vec::new();
-        self.decoder.finish();
-        let Replayer {
-            decoder, builder, ..
-        } = &mut self;
-        while let Some(item) = decoder.next_item() {
-            if let Item::Message { message, .. } = item {
-                builder.push(&message, host_time_ns, &mut records);
-            }
-        }
-        builder.finish(host_time_ns, &mut records);
+        self.stream.finish(host_time_ns, &mut records);
         self.write_records(records, host_time_ns)?;
-        self.summary.leap_seconds_from_table = !self.builder.leap_seconds_known();
+        self.summary.leap_seconds_from_table = !self.stream.builder().leap_seconds_known();
         for t in TOPICS.iter() {
             self.summary
                 .by_topic

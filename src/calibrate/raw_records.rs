@@ -20,10 +20,10 @@ use serde::Deserialize;
 
 use super::error::{CalibrateError, Result};
 use super::static_periods::AccelSample;
-use crate::decode::{Decoder, Item};
 use crate::geodesy::gravity::STANDARD_GRAVITY;
 use crate::record::{self, Record};
-use crate::records_from_logs::{RecordBuilder, RecordsConfig};
+use crate::records_from_logs::RecordsConfig;
+use crate::records_from_logs::stream::RecordStream;
 
 /// Where the accelerometer fields sit in a layout, and their unit in m/s².
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,21 +107,15 @@ pub fn samples_from_stream(
         ..DmcConfig::default()
     });
     port_config.reassembly.max_idle_s = max_idle_s;
-    let mut builder = RecordBuilder::new(RecordsConfig {
+    let mut stream = RecordStream::new(RecordsConfig {
         exposure_offset_s: 0.0,
         compass: Some((port.to_string(), port_config)),
     })
     .map_err(|e| CalibrateError::Data(format!("record layout {:?}: {e}", layout.name)))?;
-    let mut decoder = Decoder::new();
     let mut records = Vec::new();
-    decoder.push(bytes);
-    decoder.finish();
-    while let Some(item) = decoder.next_item() {
-        if let Item::Message { message, .. } = item {
-            builder.push(&message, 0, &mut records);
-        }
-    }
-    builder.finish(0, &mut records);
+    // A file has no host receive times: 0 (unknown).
+    stream.push(bytes, 0, &mut records);
+    stream.finish(0, &mut records);
     let mut read = RawRead::default();
     for r in records {
         if let Record::Attitude(a) = r {

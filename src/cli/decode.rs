@@ -15,9 +15,10 @@ use packmap_drivers::novatel::response::decode_response;
 use serde::Serialize;
 use serde_json::json;
 
-use crate::decode::{Decoder, Item, Summary};
+use crate::decode::{Item, Summary};
 use crate::record::Record;
-use crate::records_from_logs::{RecordBuilder, RecordsConfig};
+use crate::records_from_logs::RecordsConfig;
+use crate::records_from_logs::stream::RecordStream;
 
 /// Decode a raw receiver byte stream; summary per message; `--records` prints NDJSON.
 ///
@@ -139,14 +140,15 @@ pub fn decode_file(
     mut records: Option<&mut dyn Write>,
 ) -> anyhow::Result<DecodeReport> {
     let mut file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let mut builder = RecordBuilder::new(RecordsConfig {
+    let mut stream = RecordStream::new(RecordsConfig {
         compass,
         ..RecordsConfig::default()
     })
     .map_err(|err| anyhow::anyhow!("compass configuration: {err}"))?;
     let mut attitude = BTreeMap::new();
-    let mut decoder = Decoder::new();
+    let mut converted = Vec::new();
     let mut block = vec![0u8; BLOCK];
+    // A file has no host receive times; the records' host time is 0 (unknown).
     loop {
         let read = match file.read(&mut block) {
             Ok(0) => break,
@@ -154,39 +156,34 @@ pub fn decode_file(
             Err(err) if err.kind() == std::io::ErrorKind::Interrupted => continue,
             Err(err) => return Err(err).with_context(|| format!("reading {}", path.display())),
         };
-        decoder.push(block.get(..read).unwrap_or_default());
-        drain(&mut decoder, &mut builder, &mut attitude, &mut records)?;
+        stream.push_with(
+            block.get(..read).unwrap_or_default(),
+            0,
+            &mut converted,
+            |item, converted| drain_item(item, converted, &mut attitude, &mut records),
+        )?;
     }
-    decoder.finish();
-    drain(&mut decoder, &mut builder, &mut attitude, &mut records)?;
-    let mut tail = Vec::new();
-    builder.finish(0, &mut tail);
-    emit(tail, &mut attitude, &mut records)?;
+    stream.finish_with(0, &mut converted, |item, converted| {
+        drain_item(item, converted, &mut attitude, &mut records)
+    })?;
+    emit(converted, &mut attitude, &mut records)?;
     Ok(DecodeReport {
-        summary: decoder.summary(),
+        summary: stream.summary(),
         attitude,
     })
 }
 
-fn drain(
-    decoder: &mut Decoder,
-    builder: &mut RecordBuilder,
+fn drain_item(
+    item: &Item<'_>,
+    converted: &mut Vec<crate::record::Record>,
     attitude: &mut BTreeMap<String, AttitudeCount>,
     records: &mut Option<&mut dyn Write>,
 ) -> anyhow::Result<()> {
-    let mut converted = Vec::new();
-    while let Some(item) = decoder.next_item() {
-        if let Some(out) = records {
-            serde_json::to_writer(&mut **out, &record(&item)).context("writing records")?;
-            writeln!(out).context("writing records")?;
-        }
-        if let Item::Message { message, .. } = &item {
-            // A file has no host receive times; the records' host time is 0 (unknown).
-            builder.push(message, 0, &mut converted);
-        }
-        emit(std::mem::take(&mut converted), attitude, records)?;
+    if let Some(out) = records {
+        serde_json::to_writer(&mut **out, &record(item)).context("writing records")?;
+        writeln!(out).context("writing records")?;
     }
-    Ok(())
+    emit(std::mem::take(converted), attitude, records)
 }
 
 /// Counts compass records per source port and prints every record (the MCAP contract's JSON) with

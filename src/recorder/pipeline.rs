@@ -8,10 +8,11 @@ use bytes::Bytes;
 use packmap_drivers::novatel::frame::ResponseForm;
 use packmap_drivers::novatel::response::decode_response;
 
-use crate::decode::{Decoder, Item as Decoded};
+use crate::decode::Item as Decoded;
 use crate::record::metadata::receiver_metadata;
 use crate::record::{CommandResponse, Record};
-use crate::records_from_logs::{RecordBuilder, RecordsConfig};
+use crate::records_from_logs::RecordsConfig;
+use crate::records_from_logs::stream::RecordStream;
 
 use super::handshake::{LinkSink, Reply};
 use super::live::Live;
@@ -50,8 +51,7 @@ pub struct Limits {
 
 pub struct Pipeline {
     queue: QueueSender,
-    decoder: Decoder,
-    builder: RecordBuilder,
+    stream: RecordStream,
     records: Vec<Record>,
     limits: Limits,
     session: Option<SessionHandle>,
@@ -70,11 +70,10 @@ impl Pipeline {
         limits: Limits,
         session: Option<SessionHandle>,
     ) -> Result<Pipeline, String> {
-        let builder = RecordBuilder::new(records_config).map_err(|e| e.to_string())?;
+        let stream = RecordStream::new(records_config).map_err(|e| e.to_string())?;
         Ok(Pipeline {
             queue,
-            decoder: Decoder::new(),
-            builder,
+            stream,
             records: Vec::new(),
             limits,
             session,
@@ -91,7 +90,7 @@ impl Pipeline {
     }
 
     pub fn summary(&self) -> crate::decode::Summary {
-        self.decoder.summary()
+        self.stream.summary()
     }
 
     fn send(&mut self, item: Item) {
@@ -114,7 +113,7 @@ impl Pipeline {
             }
         }
         let topic = record.topic();
-        let log_time = self.builder.log_time_ns(&record);
+        let log_time = self.stream.builder().log_time_ns(&record);
         if let Record::ReceiverTime(t) = &record {
             if t.time.time_source == crate::record::time::SOURCE_RECEIVER {
                 let diff_ms = (t.time.host_time_ns as f64 - log_time as f64) / 1e6;
@@ -158,7 +157,7 @@ impl Pipeline {
         } else if self.decode_suspended && queued < self.limits.soft_bytes / 4 {
             self.decode_suspended = false;
             // A fresh framer: the bytes in between were not seen by this one.
-            self.decoder = Decoder::new();
+            self.stream.restart_decoder();
             let undecoded = self.undecoded_bytes;
             tracing::warn!(
                 "decoding resumed after {undecoded} undecoded bytes; `packmap replay` the session \
@@ -195,24 +194,15 @@ impl LinkSink for Pipeline {
             return Vec::new();
         }
         let mut replies = Vec::new();
-        self.decoder.push(bytes);
         let Pipeline {
-            decoder,
-            builder,
-            records,
-            ..
+            stream, records, ..
         } = self;
-        while let Some(item) = decoder.next_item() {
-            if let Some(reply) = reply_of(&item) {
+        let _ = stream.push_with(bytes, host_ns, records, |item, _| {
+            if let Some(reply) = reply_of(item) {
                 replies.push(reply);
             }
-            if let Decoded::Message { message, .. } = &item {
-                builder.push(message, host_ns, records);
-            }
-        }
-        if bytes.is_empty() {
-            builder.link_lost(host_ns, records);
-        }
+            Ok::<(), std::convert::Infallible>(())
+        });
         let mut out = std::mem::take(&mut self.records);
         for record in out.drain(..) {
             self.record(record);
@@ -230,19 +220,7 @@ impl Pipeline {
     /// End of recording: a candidate still pending is decided, and records the compass
     /// re-assembly holds back are released, as `replay` does at the end of its input.
     pub fn finish(&mut self, host_ns: u64) {
-        self.decoder.finish();
-        let Pipeline {
-            decoder,
-            builder,
-            records,
-            ..
-        } = self;
-        while let Some(item) = decoder.next_item() {
-            if let Decoded::Message { message, .. } = &item {
-                builder.push(message, host_ns, records);
-            }
-        }
-        builder.finish(host_ns, records);
+        self.stream.finish(host_ns, &mut self.records);
         let mut out = std::mem::take(&mut self.records);
         for record in out.drain(..) {
             self.record(record);
