@@ -7,7 +7,8 @@ use std::process::Command;
 use packmap::bundle::adjust::Options;
 use packmap::bundle::camera::{self, IO_NAMES};
 use packmap::bundle::rotation;
-use packmap::calibrate::{accel_file, camera_file, field_sim, target_field};
+use packmap::calibrate::{accel_file, field_sim, target_field};
+use packmap::project::camera_file;
 
 fn packmap(args: &[&str], dir: &Path) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
@@ -192,8 +193,8 @@ fn camera_comparison_writes_the_mean_with_priors() {
             camera: camera_file::CameraSection {
                 id: "dc260".into(),
                 model: Some("Kodak DC260".into()),
-                width_px: 1536,
-                height_px: 1024,
+                width_px: Some(1536),
+                height_px: Some(1024),
                 pixel_size_um: Some(4.85),
             },
             interior: camera_file::InteriorSection::from_values(v, {
@@ -207,7 +208,7 @@ fn camera_comparison_writes_the_mean_with_priors() {
                 }
                 s
             }),
-            estimate: None,
+            estimate: Default::default(),
             lever_arm: None,
             boresight: None,
         };
@@ -224,7 +225,7 @@ fn camera_comparison_writes_the_mean_with_priors() {
         stdout.contains("winter") && stdout.contains("sample σ"),
         "{stdout}"
     );
-    let mean = camera_file::read(&dir.path().join("mean.toml")).expect("mean file");
+    let mean = camera_file::CameraFile::read(&dir.path().join("mean.toml")).expect("mean file");
     let c = mean.interior.values()[camera::C];
     assert!((c - truth.values[camera::C]).abs() < 1e-9, "{c}");
     // Sample σ of c·(1, 1.002, 0.998) = 0.002·c.
@@ -319,7 +320,7 @@ fn boresight_and_self_calibration_from_a_project() {
         stdout.contains("self-calibration of camera dc260"),
         "{stdout}"
     );
-    let cal = camera_file::read(&dir.path().join("cal.toml")).expect("camera file");
+    let cal = camera_file::CameraFile::read(&dir.path().join("cal.toml")).expect("camera file");
     let truth = field_sim::dc260().values;
     let values = cal.interior.values();
     let sigma = cal.interior.sigma.to_array();

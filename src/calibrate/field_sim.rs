@@ -308,13 +308,24 @@ pub fn write_project(
         );
     }
     let io = net.cameras[0].interior.values;
-    let camera = format!(
-        "[camera]\nid = \"dc260\"\nmodel = \"Kodak DC260\"\nwidth_px = {}\nheight_px = {}\npixel_size_um = 4.85\n\n\
-         [interior]\nc = {}\nxo = {}\nyo = {}\nk1 = {:e}\nk2 = {:e}\n\n\
-         [lever_arm]\nxyz_m = [0.0, 0.0, 0.0]\n\n\
-         [boresight]\nomega_phi_kappa_deg = [-90.0, 0.0, 180.0]\n",
-        cfg.width_px, cfg.height_px, io[0], io[1], io[2], io[3], io[4]
-    );
+    let camera = crate::project::camera_file::CameraFile {
+        camera: crate::project::camera_file::CameraSection {
+            id: "dc260".into(),
+            model: Some("Kodak DC260".into()),
+            width_px: Some(cfg.width_px.round() as u32),
+            height_px: Some(cfg.height_px.round() as u32),
+            pixel_size_um: Some(4.85),
+        },
+        // The observed network's c, xo, yo, k1, k2; no other distortion, no priors.
+        interior: crate::project::camera_file::InteriorSection::from_values(
+            [io[0], io[1], io[2], io[3], io[4], 0.0, 0.0, 0.0, 0.0, 0.0],
+            [None; 10],
+        ),
+        estimate: Default::default(),
+        lever_arm: None,
+        boresight: None,
+    }
+    .to_toml();
     let project = format!(
         "[project]\nname = \"target-field-{}\"\nframe = \"local_level\"\norigin = {{ lat_deg = {}, lon_deg = {}, h_m = {} }}\n\n\
          [inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"measurements.csv\"\ncontrol = \"control.csv\"\n\

@@ -5,7 +5,7 @@
 //! Pure numerics take values and return values: [`static_periods`], [`six_position`], [`accel`],
 //! [`boresight`], [`camera_compare`]; [`target_field`] runs the bundle engine (`bundle::adjust`) on a
 //! target-field network. Files are read and written at the edge: [`raw_records`] (raw DMC records from
-//! byte streams or MCAP), [`layout_file`], [`accel_file`], [`boresight_file`], [`camera_file`].
+//! byte streams or MCAP), [`layout_file`], [`accel_file`], [`boresight_file`]; camera files are `project::camera_file`.
 //! [`field_sim`] simulates target-field sessions for tests and demonstrations; the six-position
 //! scenario lives with the simulator (`sim::six_position`).
 //!
@@ -23,7 +23,6 @@ pub mod accel_file;
 pub mod boresight;
 pub mod boresight_file;
 pub mod camera_compare;
-pub mod camera_file;
 pub mod error;
 pub mod field_sim;
 pub mod layout_file;

@@ -445,24 +445,20 @@ fn run_camera(args: CameraArgs) -> anyhow::Result<()> {
         return run_self_calibration(&args, project);
     }
     use crate::calibrate::camera_compare::{self, Calibration};
-    use crate::calibrate::camera_file::{self, InteriorSection};
+    use crate::project::camera_file::{CameraFile, InteriorSection};
     let mut files = Vec::new();
     for path in &args.inputs {
-        files.push((path, camera_file::read(path)?));
+        files.push((path, CameraFile::read(path)?));
     }
     let (first_path, first) = &files[0];
+    let (width, height) = first.image_size(first_path)?;
     for (path, f) in &files[1..] {
-        if (f.camera.width_px, f.camera.height_px)
-            != (first.camera.width_px, first.camera.height_px)
-        {
+        let (w, h) = f.image_size(path)?;
+        if (w, h) != (width, height) {
             bail!(
-                "{}: image {}×{} px differs from {} ({}×{} px); expected calibrations of one camera",
+                "{}: image {w}×{h} px differs from {} ({width}×{height} px); expected calibrations of one camera",
                 path.display(),
-                f.camera.width_px,
-                f.camera.height_px,
                 first_path.display(),
-                first.camera.width_px,
-                first.camera.height_px
             );
         }
     }
@@ -477,18 +473,16 @@ fn run_camera(args: CameraArgs) -> anyhow::Result<()> {
             sigma: f.interior.sigma.to_array(),
         })
         .collect();
-    let cmp = camera_compare::compare(
-        &cals,
-        f64::from(first.camera.width_px),
-        f64::from(first.camera.height_px),
-    )?;
+    let cmp = camera_compare::compare(&cals, f64::from(width), f64::from(height))?;
     print!("{}", camera_compare::table_text(&cmp));
     if let Some(out) = &args.output {
         let mut values = first.interior.values();
         let mut sigma = [None; 10];
         for row in &cmp.rows {
             values[row.index] = row.mean;
-            sigma[row.index] = row.spread;
+            // Calibrations that agree exactly give a spread of 0, which is no usable prior (a camera
+            // file's σ must be > 0): the parameter is written without σ, i.e. fixed unless estimated.
+            sigma[row.index] = row.spread.filter(|s| *s > 0.0);
         }
         let mut file = first.clone();
         file.interior = InteriorSection::from_values(values, sigma);
@@ -507,8 +501,8 @@ fn run_camera(args: CameraArgs) -> anyhow::Result<()> {
 fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow::Result<()> {
     use crate::bundle::camera::IO_NAMES;
     use crate::calibrate::camera_compare::{self, Calibration};
-    use crate::calibrate::camera_file::{self, InteriorSection};
     use crate::calibrate::target_field;
+    use crate::project::camera_file::{CameraFile, InteriorSection};
     let Some(output) = &args.output else {
         bail!("calibrate camera --project: -o FILE is required");
     };
@@ -541,8 +535,12 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
         None => 0,
     };
     let camera_path = schema.inputs.cameras.get(index).map(|c| dir.join(c));
-    let mut file = match &camera_path {
-        Some(p) => camera_file::read(p)?,
+    let (mut file, (width, height)) = match &camera_path {
+        Some(p) => {
+            let f = CameraFile::read(p)?;
+            let size = f.image_size(p)?;
+            (f, size)
+        }
         None => bail!("{}: [inputs] cameras is empty", project.display()),
     };
     let cal = target_field::self_calibrate(&loaded.net, index, &estimate, &loaded.options)
@@ -562,8 +560,8 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
             values: cal.values,
             sigma: cal.sigma,
         }],
-        f64::from(file.camera.width_px),
-        f64::from(file.camera.height_px),
+        f64::from(width),
+        f64::from(height),
     )?;
     print!("{}", camera_compare::table_text(&cmp));
     for (a, b, rho) in &cal.high_correlations {

@@ -20,7 +20,7 @@ pub enum ProjectError {
     Invalid { path: PathBuf, message: String },
 }
 
-/// A camera file's contents the picker uses (bundle.md §2.3).
+/// What the picker uses of a camera file (bundle.md §2.3), read by `project::camera_file`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraFile {
     pub id: String,
@@ -71,69 +71,29 @@ fn num(v: &toml::Value, path: &Path, key: &str) -> Result<f64, ProjectError> {
         .ok_or_else(|| invalid(path, format!("{key}: expected a number")))
 }
 
-fn triple(t: &toml::Value, path: &Path, key: &str) -> Result<[f64; 3], ProjectError> {
-    let a = t
-        .as_array()
-        .filter(|a| a.len() == 3)
-        .ok_or_else(|| invalid(path, format!("{key}: expected an array of 3 numbers")))?;
-    Ok([
-        num(&a[0], path, key)?,
-        num(&a[1], path, key)?,
-        num(&a[2], path, key)?,
-    ])
-}
-
-/// Reads a camera file (bundle.md §2.3).
+/// Reads a camera file (bundle.md §2.3) through the one camera-file reader; the picker needs the
+/// image size.
 pub fn read_camera(path: &Path) -> Result<CameraFile, ProjectError> {
-    let text = read(path)?;
-    let doc: toml::Value = toml::from_str(&text).map_err(|e| invalid(path, e.to_string()))?;
-    let cam = doc
-        .get("camera")
-        .ok_or_else(|| invalid(path, "expected a [camera] table"))?;
-    let id = cam
-        .get("id")
-        .and_then(|v| v.as_str())
-        .ok_or_else(|| invalid(path, "camera.id: expected a string"))?
-        .to_string();
-    let dim = |k: &str| -> Result<u32, ProjectError> {
-        cam.get(k)
-            .and_then(toml::Value::as_integer)
-            .and_then(|v| u32::try_from(v).ok())
-            .filter(|v| *v > 0)
-            .ok_or_else(|| invalid(path, format!("camera.{k}: expected a positive integer")))
-    };
-    let io = doc
-        .get("interior")
-        .ok_or_else(|| invalid(path, "expected an [interior] table"))?;
-    let mut values = [0.0; 10];
-    for (k, name) in crate::bundle::camera::IO_NAMES.iter().enumerate() {
-        match io.get(*name) {
-            Some(v) => values[k] = num(v, path, &format!("interior.{name}"))?,
-            None if k < 3 => {
-                return Err(invalid(path, format!("interior.{name}: required")));
-            }
-            None => {}
-        }
-    }
-    let lever_arm = match doc.get("lever_arm").and_then(|t| t.get("xyz_m")) {
-        Some(v) => triple(v, path, "lever_arm.xyz_m")?,
-        None => [0.0; 3],
-    };
-    // Without a boresight the nominal mount P_b^c (bundle.md §1: (−90°, 0°, 180°)).
-    let boresight_deg = match doc
-        .get("boresight")
-        .and_then(|t| t.get("omega_phi_kappa_deg"))
-    {
-        Some(v) => triple(v, path, "boresight.omega_phi_kappa_deg")?,
-        None => [-90.0, 0.0, 180.0],
-    };
+    use crate::project::camera_file::{self, CameraFileError};
+    let f = camera_file::CameraFile::read(path).map_err(|e| match e {
+        CameraFileError::Read { error, .. } => ProjectError::Read {
+            path: path.to_path_buf(),
+            source: error,
+        },
+        CameraFileError::Invalid { message, .. } => invalid(path, message),
+    })?;
+    let (width, height) = f
+        .image_size(path)
+        .map_err(|e| invalid(path, e.to_string()))?;
     Ok(CameraFile {
-        id,
-        width: dim("width_px")?,
-        height: dim("height_px")?,
-        interior: Interior { values },
-        lever_arm,
-        boresight_deg,
+        id: f.camera.id.clone(),
+        width,
+        height,
+        interior: Interior {
+            values: f.interior.values(),
+        },
+        lever_arm: f.lever_arm_m(),
+        boresight_deg: f.boresight_deg(),
     })
 }
 

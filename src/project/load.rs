@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
+use super::camera_file::{CameraFile, CameraFileError};
 use super::csv::{self, Table, number};
-use super::schema::{AttitudeSection, CameraFile, GpsSection, ProjectFile};
+use super::schema::{AttitudeSection, GpsSection, ProjectFile};
 use super::terrestrial;
 use crate::bundle::adjust::{Datum, Options};
 use crate::bundle::camera::{IO_NAMES, Interior};
@@ -85,39 +86,21 @@ fn io_index(name: &str) -> Option<usize> {
 
 fn load_camera(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<Camera, LoadError> {
     let text = read(path, inputs)?;
-    let f: CameraFile = toml::from_str(&text).map_err(|e| invalid(path, e.to_string()))?;
-    let i = &f.interior;
-    let io = Interior {
-        values: [i.c, i.xo, i.yo, i.k1, i.k2, i.k3, i.p1, i.p2, i.b1, i.b2],
-    };
-    let mut cam = Camera::fixed(&f.camera.id, io);
-    for (k, s) in &i.sigma {
-        let n = io_index(k).ok_or_else(|| {
-            invalid(
-                path,
-                format!(
-                    "[interior.sigma] {k}: unknown parameter (expected one of {})",
-                    IO_NAMES.join(", ")
-                ),
-            )
-        })?;
-        if s.is_nan() || *s <= 0.0 {
-            return Err(invalid(
-                path,
-                format!("[interior.sigma] {k} = {s}: expected σ > 0"),
-            ));
-        }
-        cam.interior_sigma[n] = Some(*s);
-    }
-    for k in &f.estimate.interior {
-        let n = io_index(k).ok_or_else(|| {
-            invalid(
-                path,
-                format!("[estimate] interior: unknown parameter {k:?}"),
-            )
-        })?;
-        cam.estimate_interior[n] = true;
-    }
+    let f = CameraFile::parse(&text, path).map_err(|e| match e {
+        CameraFileError::Invalid { message, .. } => invalid(path, message),
+        CameraFileError::Read { error, .. } => LoadError::Io {
+            path: path.to_path_buf(),
+            source: error,
+        },
+    })?;
+    let mut cam = Camera::fixed(
+        &f.camera.id,
+        Interior {
+            values: f.interior.values(),
+        },
+    );
+    cam.interior_sigma = f.interior.sigma.to_array();
+    cam.estimate_interior = f.estimate_flags();
     if let Some(l) = &f.lever_arm {
         cam.lever_arm = Vector3::from(l.xyz_m);
         cam.estimate_lever_arm = l.estimate;

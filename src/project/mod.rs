@@ -5,6 +5,7 @@
 // Index loops over photos and points that address several parallel arrays read clearer as indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod camera_file;
 pub mod csv;
 pub mod exposures_columns;
 pub mod load;

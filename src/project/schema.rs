@@ -1,4 +1,4 @@
-//! The project file (bundle.md §8) and camera file (§2.3) schemas. Unknown keys are errors
+//! The project file schema (bundle.md §8); the camera file is `camera_file.rs`. Unknown keys are errors
 //! (`deny_unknown_fields`); the `toml` crate reports them with line and column.
 
 use std::collections::BTreeMap;
@@ -318,75 +318,4 @@ impl Default for QualitySection {
             drop_unknown_references: false,
         }
     }
-}
-
-/// Camera file (§2.3).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CameraFile {
-    pub camera: CameraSection,
-    pub interior: InteriorSection,
-    #[serde(default)]
-    pub estimate: EstimateSection,
-    pub lever_arm: Option<LeverArmSection>,
-    pub boresight: Option<BoresightSection>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSection {
-    pub id: String,
-    pub model: Option<String>,
-    pub width_px: Option<u32>,
-    pub height_px: Option<u32>,
-    pub pixel_size_um: Option<f64>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InteriorSection {
-    pub c: f64,
-    pub xo: f64,
-    pub yo: f64,
-    #[serde(default)]
-    pub k1: f64,
-    #[serde(default)]
-    pub k2: f64,
-    #[serde(default)]
-    pub k3: f64,
-    #[serde(default)]
-    pub p1: f64,
-    #[serde(default)]
-    pub p2: f64,
-    #[serde(default)]
-    pub b1: f64,
-    #[serde(default)]
-    pub b2: f64,
-    #[serde(default)]
-    pub sigma: BTreeMap<String, f64>,
-}
-
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EstimateSection {
-    #[serde(default)]
-    pub interior: Vec<String>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LeverArmSection {
-    pub xyz_m: [f64; 3],
-    pub sigma_m: Option<[f64; 3]>,
-    #[serde(default)]
-    pub estimate: bool,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoresightSection {
-    pub omega_phi_kappa_deg: [f64; 3],
-    pub sigma_deg: Option<[f64; 3]>,
-    #[serde(default)]
-    pub estimate: bool,
 }

@@ -258,36 +258,42 @@ pub fn trajectory_pos(v: &Survey) -> String {
     out
 }
 
-/// The camera file (bundle.md §2.3) with the scenario's interior orientation, lever arm and boresight.
+/// The camera file (bundle.md §2.3) with the scenario's interior orientation, lever arm and boresight,
+/// written by the one camera-file writer.
 pub fn camera_toml(v: &Survey) -> String {
+    use crate::project::camera_file::{
+        BoresightSection, CameraFile, CameraSection, EstimateSection, InteriorSection,
+        LeverArmSection,
+    };
     let c = &v.scenario.camera;
     let se = &v.scenario.sensors;
+    let file = CameraFile {
+        camera: CameraSection {
+            id: c.id.clone(),
+            model: Some(c.model.clone()),
+            width_px: Some(c.width_px),
+            height_px: Some(c.height_px),
+            pixel_size_um: Some(c.pixel_size_um),
+        },
+        interior: InteriorSection::from_values(
+            [c.c, c.xo, c.yo, c.k1, c.k2, c.k3, c.p1, c.p2, c.b1, c.b2],
+            [None; 10],
+        ),
+        estimate: EstimateSection::default(),
+        lever_arm: Some(LeverArmSection {
+            xyz_m: se.lever_arm_m,
+            sigma_m: Some(se.lever_arm_sigma_m),
+            estimate: false,
+        }),
+        boresight: Some(BoresightSection {
+            omega_phi_kappa_deg: se.boresight_deg,
+            sigma_deg: Some(se.boresight_sigma_deg),
+            estimate: false,
+        }),
+    };
     format!(
-        "# written by packmap simulate: the scenario's camera (bundle.md §2.3)\n\
-         [camera]\nid = {id:?}\nmodel = {model:?}\nwidth_px = {w}\nheight_px = {h}\npixel_size_um = {px}\n\n\
-         [interior]\nc = {cc:?}\nxo = {xo:?}\nyo = {yo:?}\nk1 = {k1:?}\nk2 = {k2:?}\nk3 = {k3:?}\np1 = {p1:?}\np2 = {p2:?}\nb1 = {b1:?}\nb2 = {b2:?}\n\n\
-         [estimate]\ninterior = []\n\n\
-         [lever_arm]\nxyz_m = {la:?}\nsigma_m = {ls:?}\nestimate = false\n\n\
-         [boresight]\nomega_phi_kappa_deg = {bo:?}\nsigma_deg = {bs:?}\nestimate = false\n",
-        id = c.id,
-        model = c.model,
-        w = c.width_px,
-        h = c.height_px,
-        px = c.pixel_size_um,
-        cc = c.c,
-        xo = c.xo,
-        yo = c.yo,
-        k1 = c.k1,
-        k2 = c.k2,
-        k3 = c.k3,
-        p1 = c.p1,
-        p2 = c.p2,
-        b1 = c.b1,
-        b2 = c.b2,
-        la = se.lever_arm_m,
-        ls = se.lever_arm_sigma_m,
-        bo = se.boresight_deg,
-        bs = se.boresight_sigma_deg,
+        "# written by packmap simulate: the scenario's camera (bundle.md §2.3)\n{}",
+        file.to_toml()
     )
 }
 

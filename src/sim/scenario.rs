@@ -98,7 +98,10 @@ pub struct Camera {
     pub c: f64,
     pub xo: f64,
     pub yo: f64,
+    // The camera file's defaults (project/camera_file.rs): distortion 0 when absent.
+    #[serde(default)]
     pub k1: f64,
+    #[serde(default)]
     pub k2: f64,
     #[serde(default)]
     pub k3: f64,
@@ -385,6 +388,30 @@ impl Scenario {
                 self.receiver.passcom_timeout_s,
             ),
             ("camera.c", self.camera.c),
+            (
+                "sensors.lever_arm_sigma_m[0]",
+                self.sensors.lever_arm_sigma_m[0],
+            ),
+            (
+                "sensors.lever_arm_sigma_m[1]",
+                self.sensors.lever_arm_sigma_m[1],
+            ),
+            (
+                "sensors.lever_arm_sigma_m[2]",
+                self.sensors.lever_arm_sigma_m[2],
+            ),
+            (
+                "sensors.boresight_sigma_deg[0]",
+                self.sensors.boresight_sigma_deg[0],
+            ),
+            (
+                "sensors.boresight_sigma_deg[1]",
+                self.sensors.boresight_sigma_deg[1],
+            ),
+            (
+                "sensors.boresight_sigma_deg[2]",
+                self.sensors.boresight_sigma_deg[2],
+            ),
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
