@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::scenario::Camera;
+use crate::project::camera_file::InteriorSection as Camera;
 
 /// Distortion correction (δx, δy) of (2.21) at the centred coordinates (x̄, ȳ).
 pub fn distortion(cam: &Camera, xb: f64, yb: f64) -> (f64, f64) {
@@ -76,7 +76,10 @@ mod tests {
     use crate::bundle::rotation::nominal_mount;
 
     fn dc260() -> Camera {
-        crate::sim::scenario::Scenario::demo().expect("demo").camera
+        crate::sim::scenario::Scenario::demo()
+            .expect("demo")
+            .camera
+            .interior
     }
 
     #[test]

@@ -262,8 +262,7 @@ pub fn trajectory_pos(v: &Survey) -> String {
 /// written by the one camera-file writer.
 pub fn camera_toml(v: &Survey) -> String {
     use crate::project::camera_file::{
-        BoresightSection, CameraFile, CameraSection, EstimateSection, InteriorSection,
-        LeverArmSection,
+        BoresightSection, CameraFile, CameraSection, EstimateSection, LeverArmSection,
     };
     let c = &v.scenario.camera;
     let se = &v.scenario.sensors;
@@ -275,10 +274,7 @@ pub fn camera_toml(v: &Survey) -> String {
             height_px: Some(c.height_px),
             pixel_size_um: Some(c.pixel_size_um),
         },
-        interior: InteriorSection::from_values(
-            [c.c, c.xo, c.yo, c.k1, c.k2, c.k3, c.p1, c.p2, c.b1, c.b2],
-            [None; 10],
-        ),
+        interior: c.interior.clone(),
         estimate: EstimateSection::default(),
         lever_arm: Some(LeverArmSection {
             xyz_m: se.lever_arm_m,

@@ -237,7 +237,7 @@ impl Footprint for SceneTarget<'_> {
 /// The interior orientation of the scenario's camera as the bundle engine holds it.
 pub fn interior(s: &super::scenario::Camera) -> Interior {
     Interior {
-        values: [s.c, s.xo, s.yo, s.k1, s.k2, s.k3, s.p1, s.p2, s.b1, s.b2],
+        values: s.interior.values(),
     }
 }
 

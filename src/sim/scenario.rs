@@ -2,6 +2,7 @@
 //! the receiver's behaviour (issue 4 item 1). Unknown keys are errors with line and column
 //! (`deny_unknown_fields` + toml's spans, architecture.md "Errors that help").
 
+use crate::project::camera_file::{CameraSection, InteriorSection};
 use std::path::Path;
 
 use serde::Deserialize;
@@ -86,33 +87,46 @@ pub struct TimeSpec {
     pub tail_s: f64,
 }
 
-/// The camera: bundle.md §2 model, pixel units.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The camera: bundle.md §2 model, pixel units. The scenario's `[camera]` table holds the camera
+/// file's `[camera]` keys and its `[interior]` keys side by side; each set is read by the camera
+/// file's own schema (`project::camera_file`), so the two share fields, defaults and checks.
+#[derive(Debug, Clone)]
 pub struct Camera {
     pub id: String,
     pub model: String,
     pub width_px: u32,
     pub height_px: u32,
     pub pixel_size_um: f64,
-    pub c: f64,
-    pub xo: f64,
-    pub yo: f64,
-    // The camera file's defaults (project/camera_file.rs): distortion 0 when absent.
-    #[serde(default)]
-    pub k1: f64,
-    #[serde(default)]
-    pub k2: f64,
-    #[serde(default)]
-    pub k3: f64,
-    #[serde(default)]
-    pub p1: f64,
-    #[serde(default)]
-    pub p2: f64,
-    #[serde(default)]
-    pub b1: f64,
-    #[serde(default)]
-    pub b2: f64,
+    pub interior: InteriorSection,
+}
+
+/// The `[camera]` keys of a camera file; every other key of the scenario's table is `[interior]`.
+const CAMERA_KEYS: [&str; 5] = ["id", "model", "width_px", "height_px", "pixel_size_um"];
+
+impl<'de> Deserialize<'de> for Camera {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut table = toml::Table::deserialize(d)?;
+        let mut section = toml::Table::new();
+        for key in CAMERA_KEYS {
+            if let Some(v) = table.remove(key) {
+                section.insert(key.to_string(), v);
+            }
+        }
+        let camera: CameraSection = section.try_into().map_err(D::Error::custom)?;
+        let interior: InteriorSection = table.try_into().map_err(D::Error::custom)?;
+        let required = |what: &str| D::Error::custom(format!("missing field `{what}`"));
+        Ok(Camera {
+            id: camera.id,
+            model: camera.model.ok_or_else(|| required("model"))?,
+            width_px: camera.width_px.ok_or_else(|| required("width_px"))?,
+            height_px: camera.height_px.ok_or_else(|| required("height_px"))?,
+            pixel_size_um: camera
+                .pixel_size_um
+                .ok_or_else(|| required("pixel_size_um"))?,
+            interior,
+        })
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -387,7 +401,7 @@ impl Scenario {
                 "receiver.passcom_timeout_s",
                 self.receiver.passcom_timeout_s,
             ),
-            ("camera.c", self.camera.c),
+            ("camera.c", self.camera.interior.c),
             (
                 "sensors.lever_arm_sigma_m[0]",
                 self.sensors.lever_arm_sigma_m[0],

@@ -411,7 +411,8 @@ fn measure(
     lever_arm: &Vector3<f64>,
 ) -> Result<Vec<Measurement>, SurveyError> {
     let mut rng = Rng::new(s.scenario.seed, rng::STREAM_IMAGE);
-    let cam = &s.camera;
+    let cam = &s.camera.interior;
+    let (width, height) = (f64::from(s.camera.width_px), f64::from(s.camera.height_px));
     let border = s.image.border_px;
     let mut out = Vec::new();
     for e in exposures {
@@ -426,10 +427,7 @@ fn measure(
             ) else {
                 continue;
             };
-            let inside = u >= border
-                && v >= border
-                && u <= f64::from(cam.width_px) - border
-                && v <= f64::from(cam.height_px) - border;
+            let inside = u >= border && v >= border && u <= width - border && v <= height - border;
             if !inside {
                 continue;
             }
