@@ -254,59 +254,62 @@ pub fn write_project(
     cfg: &FieldConfig,
     dir: &std::path::Path,
 ) -> std::io::Result<std::path::PathBuf> {
-    use std::fmt::Write as _;
     let net = &session.observed;
     let MappingFrame::LocalLevel { lat, lon, h } = net.frame else {
         return Err(std::io::Error::other(
             "field sessions use a local-level frame",
         ));
     };
-    let mut ex = String::from(
-        "photo,lat_deg,lon_deg,h_m,se_m,sn_m,su_m,roll_deg,pitch_deg,azimuth_deg,s_roll_deg,s_pitch_deg,s_azimuth_deg\n",
-    );
-    for ph in &net.photos {
-        let (Some(g), Some(a)) = (&ph.gps, &ph.attitude) else {
-            continue;
-        };
+    let s = cfg.compass_sigma_deg;
+    let exposures = net.photos.iter().filter_map(|ph| {
+        let (g, a) = (ph.gps.as_ref()?, ph.attitude.as_ref()?);
         let (la, lo, hh) = crate::geodesy::ecef_to_geodetic_rad(&net.frame.to_ecef(&g.position));
         let r = a.roll_pitch_yaw.map(f64::to_degrees);
-        let s = cfg.compass_sigma_deg;
-        let _ = writeln!(
-            ex,
-            "{},{:.10},{:.10},{:.4},{},{},{},{:.6},{:.6},{:.6},{},{},{}",
-            ph.id,
-            la.to_degrees(),
-            lo.to_degrees(),
-            hh,
-            cfg.gps_sigma_m.x,
-            cfg.gps_sigma_m.y,
-            cfg.gps_sigma_m.z,
-            r.x,
-            r.y,
-            -r.z,
-            s.x,
-            s.y,
-            s.z
-        );
-    }
-    let mut ms = String::from("photo,point,x_px,y_px,sigma_px\n");
-    for o in &net.image {
-        let _ = writeln!(
-            ms,
-            "{},{},{:.4},{:.4},{}",
-            net.photos[o.photo].id, net.points[o.point].id, o.uv.x, o.uv.y, o.sigma
-        );
-    }
-    let mut cp = String::from("point,role,x,y,z,sx,sy,sz\n");
-    for p in &net.points {
-        let Some((x, _)) = &p.prior else { continue };
-        let s = cfg.target_sigma_m;
-        let _ = writeln!(
-            cp,
-            "{},control,{:.5},{:.5},{:.5},{s},{s},{s}",
-            p.id, x.x, x.y, x.z
-        );
-    }
+        Some(vec![
+            ph.id.clone(),
+            format!("{:.10}", la.to_degrees()),
+            format!("{:.10}", lo.to_degrees()),
+            format!("{hh:.4}"),
+            cfg.gps_sigma_m.x.to_string(),
+            cfg.gps_sigma_m.y.to_string(),
+            cfg.gps_sigma_m.z.to_string(),
+            format!("{:.6}", r.x),
+            format!("{:.6}", r.y),
+            format!("{:.6}", -r.z),
+            s.x.to_string(),
+            s.y.to_string(),
+            s.z.to_string(),
+        ])
+    });
+    let ex = crate::project::csv::to_text(
+        "photo,lat_deg,lon_deg,h_m,se_m,sn_m,su_m,roll_deg,pitch_deg,azimuth_deg,s_roll_deg,s_pitch_deg,s_azimuth_deg",
+        exposures,
+    );
+    let measurements = net.image.iter().map(|o| {
+        vec![
+            net.photos[o.photo].id.clone(),
+            net.points[o.point].id.clone(),
+            format!("{:.4}", o.uv.x),
+            format!("{:.4}", o.uv.y),
+            o.sigma.to_string(),
+        ]
+    });
+    let ms = crate::project::csv::to_text("photo,point,x_px,y_px,sigma_px", measurements);
+    let ts = cfg.target_sigma_m.to_string();
+    let control = net.points.iter().filter_map(|p| {
+        let (x, _) = p.prior.as_ref()?;
+        Some(vec![
+            p.id.clone(),
+            "control".to_string(),
+            format!("{:.5}", x.x),
+            format!("{:.5}", x.y),
+            format!("{:.5}", x.z),
+            ts.clone(),
+            ts.clone(),
+            ts.clone(),
+        ])
+    });
+    let cp = crate::project::csv::to_text("point,role,x,y,z,sx,sy,sz", control);
     let io = net.cameras[0].interior.values;
     let camera = crate::project::camera_file::CameraFile {
         camera: crate::project::camera_file::CameraSection {

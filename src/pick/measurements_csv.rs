@@ -2,8 +2,6 @@
 //! pixel coordinates in the image frame of bundle.md §1. Numbers are written in Rust's shortest
 //! round-trip form, so export → import is exact.
 
-use std::fmt::Write as _;
-
 /// One row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
@@ -32,94 +30,109 @@ pub fn valid_name(s: &str) -> bool {
         && s.chars().all(|c| !c.is_control())
 }
 
-/// Parses the file. `source_name` names it in errors. Blank lines and `#` comments are skipped.
+/// Parses the file (through the project's CSV reader). `source_name` names it in errors. Blank lines
+/// and `#` comments are skipped.
 pub fn parse(text: &str, source_name: &str) -> Result<Vec<Row>, CsvError> {
     let err = |line: usize, message: String| CsvError {
         source_name: source_name.to_string(),
         line,
         message,
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
+    let records = crate::project::csv::records(text).map_err(|e| err(e.line, e.message))?;
+    let mut records = records.into_iter();
+    let Some((hl, header)) = records.next() else {
         return Err(err(
             1,
             "empty file: expected the header photo,point,x_px,y_px[,sigma_px]".into(),
         ));
     };
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let with_sigma = match cols.as_slice() {
+    let with_sigma = match header
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
         ["photo", "point", "x_px", "y_px"] => false,
         ["photo", "point", "x_px", "y_px", "sigma_px"] => true,
         _ => {
             return Err(err(
                 hl,
-                format!("header {header:?}: expected photo,point,x_px,y_px[,sigma_px]"),
+                format!(
+                    "header {:?}: expected photo,point,x_px,y_px[,sigma_px]",
+                    header.join(",")
+                ),
             ));
         }
     };
     let mut rows = Vec::new();
-    for (ln, line) in lines {
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let n = if with_sigma { 5 } else { 4 };
-        if f.len() != n {
-            return Err(err(ln, format!("{} fields; expected {n}", f.len())));
-        }
-        for (k, what) in [(0, "photo"), (1, "point")] {
-            if !valid_name(f[k]) {
-                return Err(err(
-                    ln,
-                    format!("{what} {:?}: expected a non-empty name", f[k]),
-                ));
-            }
-        }
-        let num = |k: usize, what: &str| -> Result<f64, CsvError> {
-            f[k].parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| err(ln, format!("{what} {:?}: expected a finite number", f[k])))
-        };
-        let sigma_px = if with_sigma && !f[4].is_empty() {
-            let s = num(4, "sigma_px")?;
-            if s <= 0.0 {
-                return Err(err(ln, format!("sigma_px {s}: expected a positive number")));
-            }
-            Some(s)
-        } else {
-            None
-        };
-        rows.push(Row {
-            photo: f[0].to_string(),
-            point: f[1].to_string(),
-            x_px: num(2, "x_px")?,
-            y_px: num(3, "y_px")?,
-            sigma_px,
-        });
+    for (ln, f) in records {
+        rows.push(row(&f, with_sigma).map_err(|m| err(ln, m))?);
     }
     Ok(rows)
 }
 
-/// Formats rows. Without any σ the file has four columns; otherwise five, and a row without its own
-/// σ gets `default_sigma_px` (the project's `observations.image.sigma_px`), so that every reader sees
-/// the weight the adjustment would have used.
+/// One data row, checked: two names, two finite coordinates, an optional σ > 0.
+fn row(f: &[String], with_sigma: bool) -> Result<Row, String> {
+    let n = if with_sigma { 5 } else { 4 };
+    if f.len() != n {
+        return Err(format!("{} fields; expected {n}", f.len()));
+    }
+    for (k, what) in [(0, "photo"), (1, "point")] {
+        if !valid_name(&f[k]) {
+            return Err(format!("{what} {:?}: expected a non-empty name", f[k]));
+        }
+    }
+    let num = |k: usize, what: &str| -> Result<f64, String> {
+        f[k].parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{what} {:?}: expected a finite number", f[k]))
+    };
+    let sigma_px = if with_sigma && !f[4].is_empty() {
+        let s = num(4, "sigma_px")?;
+        if s <= 0.0 {
+            return Err(format!("sigma_px {s}: expected a positive number"));
+        }
+        Some(s)
+    } else {
+        None
+    };
+    Ok(Row {
+        photo: f[0].clone(),
+        point: f[1].clone(),
+        x_px: num(2, "x_px")?,
+        y_px: num(3, "y_px")?,
+        sigma_px,
+    })
+}
+
+/// Formats rows (through the project's CSV writer, which quotes a name that starts with `#`).
+/// Without any σ the file has four columns; otherwise five, and a row without its own σ gets
+/// `default_sigma_px` (the project's `observations.image.sigma_px`), so that every reader sees the
+/// weight the adjustment would have used.
 pub fn format(rows: &[Row], default_sigma_px: f64) -> String {
     let any_sigma = rows.iter().any(|r| r.sigma_px.is_some());
-    let mut out = String::from(if any_sigma {
-        "photo,point,x_px,y_px,sigma_px\n"
+    let mut w = crate::project::csv::writer(Vec::new());
+    let header: &[&str] = if any_sigma {
+        &["photo", "point", "x_px", "y_px", "sigma_px"]
     } else {
-        "photo,point,x_px,y_px\n"
-    });
+        &["photo", "point", "x_px", "y_px"]
+    };
+    // Writing to memory cannot fail.
+    let _ = w.write_record(header);
     for r in rows {
-        let _ = write!(out, "{},{},{},{}", r.photo, r.point, r.x_px, r.y_px);
+        let mut fields = vec![
+            r.photo.clone(),
+            r.point.clone(),
+            r.x_px.to_string(),
+            r.y_px.to_string(),
+        ];
         if any_sigma {
-            let _ = write!(out, ",{}", r.sigma_px.unwrap_or(default_sigma_px));
+            fields.push(r.sigma_px.unwrap_or(default_sigma_px).to_string());
         }
-        out.push('\n');
+        let _ = w.write_record(&fields);
     }
-    out
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -150,6 +163,14 @@ mod tests {
         assert_eq!(back[1].x_px, rows[1].x_px);
         assert_eq!(back[1].sigma_px, Some(1.0));
         assert_eq!(format(&back, 1.0), text);
+        // A name that starts like a comment is quoted, so it is read back instead of skipped.
+        let hash = vec![Row {
+            photo: "#IMG_0003".into(),
+            ..rows[0].clone()
+        }];
+        let text = format(&hash, 1.0);
+        assert!(text.contains("\"#IMG_0003\""), "{text}");
+        assert_eq!(parse(&text, "m.csv").expect("parse"), hash);
     }
 
     #[test]

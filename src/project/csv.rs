@@ -1,4 +1,5 @@
-//! A small RFC 4180 reader with line numbers, for exposures.csv, measurements.csv and control.csv.
+//! The project's CSV files (exposures.csv, measurements.csv, control.csv, terrestrial.csv, points.csv)
+//! read and written through the `csv` crate, with the line of each record for errors.
 
 /// One parsed table: header and rows, each row with its 1-based line number.
 #[derive(Debug, Clone)]
@@ -7,62 +8,102 @@ pub struct Table {
     pub rows: Vec<(usize, Vec<String>)>,
 }
 
-/// Split one line into fields (double quotes, `""` as an escaped quote).
-fn split(line: &str) -> Result<Vec<String>, String> {
-    let mut out = Vec::new();
-    let mut field = String::new();
-    let mut chars = line.chars().peekable();
-    let mut quoted = false;
-    let mut was_quoted = false;
-    while let Some(c) = chars.next() {
-        match (quoted, c) {
-            (true, '"') if chars.peek() == Some(&'"') => {
-                chars.next();
-                field.push('"');
-            }
-            (true, '"') => quoted = false,
-            (true, c) => field.push(c),
-            (false, '"') if field.is_empty() && !was_quoted => {
-                quoted = true;
-                was_quoted = true;
-            }
-            (false, ',') => {
-                out.push(std::mem::take(&mut field));
-                was_quoted = false;
-            }
-            (false, c) => field.push(c),
-        }
-    }
-    if quoted {
-        return Err("unterminated quoted field".into());
-    }
-    out.push(field);
-    Ok(out.into_iter().map(|f| f.trim().to_string()).collect())
+/// The reader every project CSV goes through (RFC 4180 by the `csv` crate: quoted fields may hold
+/// commas, quotes and line breaks; a UTF-8 BOM is dropped). `#` at the start of a line is a comment;
+/// blank lines are skipped; fields are trimmed.
+pub fn reader(text: &str) -> ::csv::Reader<&[u8]> {
+    ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(::csv::Trim::All)
+        .from_reader(text.as_bytes())
 }
 
-/// Parse a CSV text; errors are `line N: what`.
+/// The writer every project CSV is written with: quotes a field only when it must, including one
+/// that starts like a comment (`#`), so that the reader above gives back the same fields.
+pub fn writer<W: std::io::Write>(out: W) -> ::csv::Writer<W> {
+    ::csv::WriterBuilder::new()
+        .comment(Some(b'#'))
+        .from_writer(out)
+}
+
+/// A whole CSV text: the header (column names joined by commas), then the rows, each field quoted
+/// only where it must be.
+pub fn to_text(header: &str, rows: impl IntoIterator<Item = Vec<String>>) -> String {
+    let mut w = writer(Vec::new());
+    // Writing to memory cannot fail.
+    let _ = w.write_record(header.split(','));
+    for row in rows {
+        let _ = w.write_record(&row);
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
+/// The 1-based line a record starts on, from the byte where the `csv` crate began reading it: that is
+/// before any comment and blank lines it skipped, so those are stepped over here.
+fn line_of(text: &str, offset: u64) -> usize {
+    let mut at = usize::try_from(offset)
+        .unwrap_or(usize::MAX)
+        .min(text.len());
+    let bytes = text.as_bytes();
+    loop {
+        let end = bytes[at..]
+            .iter()
+            .position(|b| *b == b'\n')
+            .map_or(bytes.len(), |k| at + k);
+        let line = String::from_utf8_lossy(&bytes[at..end]);
+        let line = line.trim_start_matches('\u{feff}');
+        let skipped = line.trim().is_empty() || line.starts_with('#');
+        if !skipped || end >= bytes.len() {
+            break;
+        }
+        at = end + 1;
+    }
+    1 + bytes[..at].iter().filter(|b| **b == b'\n').count()
+}
+
+/// A record that the `csv` crate cannot read, at its line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordError {
+    pub line: usize,
+    pub message: String,
+}
+
+/// Every non-blank record of a CSV text with the line it starts on (header included).
+pub fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, RecordError> {
+    let mut out = Vec::new();
+    for record in reader(text).records() {
+        let record = record.map_err(|e| RecordError {
+            line: e.position().map_or(1, |p| line_of(text, p.byte())),
+            message: e.to_string(),
+        })?;
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        let line = record.position().map_or(1, |p| line_of(text, p.byte()));
+        out.push((line, record.iter().map(str::to_string).collect()));
+    }
+    Ok(out)
+}
+
+/// Parse a CSV text; errors are `line N: what`, N the line the record starts on.
 pub fn parse(text: &str) -> Result<Table, String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let Some((hl, header)) = lines.next() else {
+    let records = records(text).map_err(|e| format!("line {}: {}", e.line, e.message))?;
+    let mut records = records.into_iter();
+    let Some((_, header)) = records.next() else {
         return Err("line 1: expected a header row, found an empty file".into());
     };
-    let header = split(header.trim_start_matches('\u{feff}'))
-        .map_err(|e| format!("line {}: {e}", hl + 1))?;
     let mut rows = Vec::new();
-    for (i, line) in lines {
-        let fields = split(line).map_err(|e| format!("line {}: {e}", i + 1))?;
+    for (line, fields) in records {
         if fields.len() != header.len() {
             return Err(format!(
-                "line {}: expected {} fields (as the header), found {}",
-                i + 1,
+                "line {line}: expected {} fields (as the header), found {}",
                 header.len(),
                 fields.len()
             ));
         }
-        rows.push((i + 1, fields));
+        rows.push((line, fields));
     }
     Ok(Table { header, rows })
 }
@@ -122,6 +163,16 @@ mod tests {
     fn quoted_fields_and_errors() {
         let t = parse("a,b\n\"x,1\",2\n").expect("valid");
         assert_eq!(t.rows[0].1, vec!["x,1".to_string(), "2".to_string()]);
+        // A quoted field across lines, a comment, a blank line and a BOM; lines count from the file.
+        let t = parse("\u{feff}a,b\n# note\n\n\"two\nlines\", 3 \n4,5\n").expect("valid");
+        assert_eq!(t.header, vec!["a", "b"]);
+        assert_eq!(
+            t.rows[0],
+            (4, vec!["two\nlines".to_string(), "3".to_string()])
+        );
+        assert_eq!(t.rows[1].0, 6);
+        let e = parse("a,b\n\"open,1\n").expect_err("unterminated quote");
+        assert!(e.contains("line 2"), "{e}");
         let e = parse("a,b\n1\n").expect_err("short row");
         assert!(
             e.contains("line 2") && e.contains("expected 2 fields"),
@@ -129,5 +180,15 @@ mod tests {
         );
         let e = number(&(3, vec!["x".into()]), Some(0), "sx").expect_err("not a number");
         assert!(e.contains("line 3") && e.contains("sx"), "{e}");
+    }
+
+    #[test]
+    fn written_fields_read_back_the_same() {
+        let mut w = writer(Vec::new());
+        w.write_record(["#photo", "a,b", "say \"x\"", "two\nlines"])
+            .unwrap();
+        let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        let t = parse(&format!("h1,h2,h3,h4\n{text}")).expect("valid");
+        assert_eq!(t.rows[0].1, ["#photo", "a,b", "say \"x\"", "two\nlines"]);
     }
 }

@@ -186,44 +186,40 @@ pub fn write(
 
 /// `points.csv` (bundle.md §8).
 fn points_csv(net: &Network, points: &[PointResult]) -> String {
-    let mut csv = String::from(
-        "point,role,x,y,z,sx,sy,sz,se,sn,su,rays,max_angle_deg,rms_px,check_dx,check_dy,check_dz\n",
-    );
-    for p in points {
+    const HEADER: &str =
+        "point,role,x,y,z,sx,sy,sz,se,sn,su,rays,max_angle_deg,rms_px,check_dx,check_dy,check_dz";
+    let rows = points.iter().map(|p| {
         let pt = &net.points[p.index];
         let role = match pt.role {
             Role::Tie => "tie",
             Role::Control => "control",
             Role::Check => "check",
         };
-        let (dx, dy, dz) = p
-            .check
-            .map_or((String::new(), String::new(), String::new()), |d| {
-                (
-                    format!("{:.4}", d.x),
-                    format!("{:.4}", d.y),
-                    format!("{:.4}", d.z),
-                )
-            });
-        let _ = writeln!(
-            csv,
-            "{},{role},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.2},{:.3},{dx},{dy},{dz}",
-            pt.id,
-            pt.position.x,
-            pt.position.y,
-            pt.position.z,
-            sd(&p.cov, 0),
-            sd(&p.cov, 1),
-            sd(&p.cov, 2),
-            sd(&p.cov_enu, 0),
-            sd(&p.cov_enu, 1),
-            sd(&p.cov_enu, 2),
-            p.rays,
-            p.max_angle_deg,
-            p.rms_px
-        );
-    }
-    csv
+        let f4 = |v: f64| format!("{v:.4}");
+        let check: [String; 3] = match p.check {
+            Some(d) => [f4(d.x), f4(d.y), f4(d.z)],
+            None => Default::default(),
+        };
+        let mut row = vec![
+            pt.id.clone(),
+            role.to_string(),
+            f4(pt.position.x),
+            f4(pt.position.y),
+            f4(pt.position.z),
+            f4(sd(&p.cov, 0)),
+            f4(sd(&p.cov, 1)),
+            f4(sd(&p.cov, 2)),
+            f4(sd(&p.cov_enu, 0)),
+            f4(sd(&p.cov_enu, 1)),
+            f4(sd(&p.cov_enu, 2)),
+            p.rays.to_string(),
+            format!("{:.2}", p.max_angle_deg),
+            format!("{:.3}", p.rms_px),
+        ];
+        row.extend(check);
+        row
+    });
+    super::csv::to_text(HEADER, rows)
 }
 
 /// `points.geojson` (RFC 7946: WGS84 lon, lat, h).
@@ -245,42 +241,38 @@ fn points_geojson(net: &Network, points: &[PointResult]) -> serde_json::Value {
 
 /// `orientations.csv`: the adjusted exterior orientations.
 fn orientations_csv(net: &Network, sol: &crate::bundle::adjust::Solution, scale: f64) -> String {
-    let mut or = String::from(
-        "photo,camera,x,y,z,sx,sy,sz,pc_x,pc_y,pc_z,omega_deg,phi_deg,kappa_deg,roll_deg,pitch_deg,azimuth_deg\n",
-    );
-    for (i, ph) in net.photos.iter().enumerate() {
-        let Some(c) = sol.layout.photo_position[i] else {
-            continue;
-        };
+    const HEADER: &str = "photo,camera,x,y,z,sx,sy,sz,pc_x,pc_y,pc_z,omega_deg,phi_deg,kappa_deg,roll_deg,pitch_deg,azimuth_deg";
+    let rows = net.photos.iter().enumerate().filter_map(|(i, ph)| {
+        let c = sol.layout.photo_position[i]?;
         let cam = &net.cameras[ph.camera];
         let pc = ph.perspective_centre(&cam.lever_arm);
         let (o, f, k) = rotation::to_opk(&ph.rotation);
         let r_ll_m = net.frame.local_level_to_mapping(&ph.position);
         let rpy = rotation::to_roll_pitch_yaw(&(cam.boresight.transpose() * ph.rotation * r_ll_m));
         let s = |k: usize| (sol.cofactors.q22[(c + k, c + k)] * scale).max(0.0).sqrt();
-        let _ = writeln!(
-            or,
-            "{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.5},{:.5},{:.5},{:.4},{:.4},{:.4}",
-            ph.id,
-            cam.id,
-            ph.position.x,
-            ph.position.y,
-            ph.position.z,
-            s(0),
-            s(1),
-            s(2),
-            pc.x,
-            pc.y,
-            pc.z,
-            o.to_degrees(),
-            f.to_degrees(),
-            k.to_degrees(),
-            rpy.x.to_degrees(),
-            rpy.y.to_degrees(),
-            (-rpy.z).to_degrees().rem_euclid(360.0)
-        );
-    }
-    or
+        let f4 = |v: f64| format!("{v:.4}");
+        let f5 = |v: f64| format!("{v:.5}");
+        Some(vec![
+            ph.id.clone(),
+            cam.id.clone(),
+            f4(ph.position.x),
+            f4(ph.position.y),
+            f4(ph.position.z),
+            f4(s(0)),
+            f4(s(1)),
+            f4(s(2)),
+            f4(pc.x),
+            f4(pc.y),
+            f4(pc.z),
+            f5(o.to_degrees()),
+            f5(f.to_degrees()),
+            f5(k.to_degrees()),
+            f4(rpy.x.to_degrees()),
+            f4(rpy.y.to_degrees()),
+            f4((-rpy.z).to_degrees().rem_euclid(360.0)),
+        ])
+    });
+    super::csv::to_text(HEADER, rows)
 }
 
 /// `summary.json` (cli.md, bundle.md §8).

@@ -180,30 +180,35 @@ pub fn truth_json(v: &Survey) -> String {
 
 /// `measurements.csv`: `photo,point,x_px,y_px,sigma_px` (bundle.md §8).
 pub fn measurements_csv(v: &Survey) -> String {
-    let mut out = String::from("photo,point,x_px,y_px,sigma_px\n");
-    for m in &v.measurements {
-        let _ = writeln!(
-            out,
-            "{},{},{:.3},{:.3},{}",
-            m.photo, m.point, m.u_px, m.v_px, m.sigma_px
-        );
-    }
-    out
+    let rows = v.measurements.iter().map(|m| {
+        vec![
+            m.photo.clone(),
+            m.point.clone(),
+            format!("{:.3}", m.u_px),
+            format!("{:.3}", m.v_px),
+            m.sigma_px.to_string(),
+        ]
+    });
+    crate::project::csv::to_text("photo,point,x_px,y_px,sigma_px", rows)
 }
 
 /// `control.csv`: `point,role,x,y,z,sx,sy,sz` in the mapping frame (local level at the site origin).
 /// The coordinates are the truth: control is surveyed to a few mm (the σ column).
 pub fn control_csv(v: &Survey) -> String {
-    let mut out = String::from("point,role,x,y,z,sx,sy,sz\n");
-    for p in &v.points {
+    let rows = v.points.iter().map(|p| {
         let [sx, sy, sz] = p.sigma_m;
-        let _ = writeln!(
-            out,
-            "{},{},{:.4},{:.4},{:.4},{},{},{}",
-            p.name, p.role, p.enu.x, p.enu.y, p.enu.z, sx, sy, sz
-        );
-    }
-    out
+        vec![
+            p.name.clone(),
+            p.role.to_string(),
+            format!("{:.4}", p.enu.x),
+            format!("{:.4}", p.enu.y),
+            format!("{:.4}", p.enu.z),
+            sx.to_string(),
+            sy.to_string(),
+            sz.to_string(),
+        ]
+    });
+    crate::project::csv::to_text("point,role,x,y,z,sx,sy,sz", rows)
 }
 
 /// `trajectory.pos` in the RTKLIB llh form with `week tow` time (recording.md §6.2, postprocess.md
