@@ -11,9 +11,36 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, anyhow, bail};
-
+use crate::postprocess::chain::ChainError;
 use crate::sim::scenario::Scenario;
+
+/// Why the demo stopped; every message names its stage.
+#[derive(Debug, thiserror::Error)]
+pub enum DemoError {
+    /// A stage that did not reach its condition (a child exited, a wait timed out, a file is wrong).
+    #[error("{0}")]
+    Stage(String),
+    // The I/O error is part of the message and not a `#[source]`, so that `{:#}` at the CLI does not
+    // print it twice.
+    #[error("{what}: {error}")]
+    Io { what: String, error: std::io::Error },
+    #[error("{0}")]
+    Chain(ChainError),
+}
+
+impl From<ChainError> for DemoError {
+    fn from(e: ChainError) -> Self {
+        DemoError::Chain(e)
+    }
+}
+
+/// An I/O failure described by `what`.
+fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> DemoError {
+    let what = what.into();
+    move |error| DemoError::Io { what, error }
+}
+
+type Result<T> = std::result::Result<T, DemoError>;
 
 /// The thesis' accuracy target for check points (Ellum 2001, §1.3): 0.2 m horizontal, 0.3 m vertical.
 pub const TARGET_HORIZONTAL_M: f64 = 0.2;
@@ -64,19 +91,25 @@ fn wait_for(
     what: &str,
     guards: &mut [&mut Guard],
     mut cond: impl FnMut() -> bool,
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let start = Instant::now();
     while !cond() {
         for g in guards.iter_mut() {
-            if let Some(status) = g.child.try_wait()? {
-                bail!(
+            if let Some(status) = g
+                .child
+                .try_wait()
+                .map_err(io(format!("{stage}: the {}", g.name)))?
+            {
+                return Err(DemoError::Stage(format!(
                     "{stage}: the {} exited ({status}) while waiting for {what}",
                     g.name
-                );
+                )));
             }
         }
         if start.elapsed() > STAGE_DEADLINE {
-            bail!("{stage}: timed out after {STAGE_DEADLINE:?} waiting for {what}");
+            return Err(DemoError::Stage(format!(
+                "{stage}: timed out after {STAGE_DEADLINE:?} waiting for {what}"
+            )));
         }
         std::thread::sleep(POLL);
     }
@@ -98,9 +131,9 @@ fn tail(path: &Path) -> String {
 }
 
 /// Record the scenario through the fake receiver and the daemon; returns the session directory.
-fn record(dir: &Path, exposures: usize) -> anyhow::Result<PathBuf> {
+fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
     const STAGE: &str = "recording (fake receiver → packmap log)";
-    let exe = std::env::current_exe().context("locating the packmap binary")?;
+    let exe = std::env::current_exe().map_err(io("locating the packmap binary"))?;
     let link = dir.join("novatel");
     let tee = dir.join("sent.gps");
     let state_dir = dir.join("state");
@@ -118,16 +151,19 @@ fn record(dir: &Path, exposures: usize) -> anyhow::Result<PathBuf> {
             .arg("--tee")
             .arg(&tee)
             .stdout(Stdio::piped())
-            .stderr(File::create(dir.join("fake.stderr"))?)
+            .stderr(
+                File::create(dir.join("fake.stderr"))
+                    .map_err(io(format!("{STAGE}: fake.stderr")))?,
+            )
             .spawn()
-            .with_context(|| format!("{STAGE}: starting the fake receiver"))?,
+            .map_err(io(format!("{STAGE}: starting the fake receiver")))?,
         name: "fake receiver",
     };
     let stdout = fake
         .child
         .stdout
         .take()
-        .context("the fake receiver's stdout")?;
+        .ok_or_else(|| DemoError::Stage(format!("{STAGE}: the fake receiver has no stdout")))?;
     let (tx, announced) = mpsc::channel();
     std::thread::spawn(move || {
         for line in BufReader::new(stdout).lines() {
@@ -138,17 +174,19 @@ fn record(dir: &Path, exposures: usize) -> anyhow::Result<PathBuf> {
         }
     });
     let line = announced.recv_timeout(STAGE_DEADLINE).map_err(|_| {
-        anyhow!(
+        DemoError::Stage(format!(
             "{STAGE}: the fake receiver did not announce its pseudo-terminal; stderr:\n{}",
             tail(&dir.join("fake.stderr"))
-        )
+        ))
     })?;
     if !line.starts_with("fake receiver on ") {
-        bail!("{STAGE}: unexpected announcement from the fake receiver: {line:?}");
+        return Err(DemoError::Stage(format!(
+            "{STAGE}: unexpected announcement from the fake receiver: {line:?}"
+        )));
     }
 
     let config = dir.join("packmap.toml");
-    std::fs::write(&config, DAEMON_CONFIG)?;
+    std::fs::write(&config, DAEMON_CONFIG).map_err(io(format!("writing {}", config.display())))?;
     let daemon_stderr = dir.join("daemon.stderr");
     let mut daemon = Guard {
         child: Command::new(&exe)
@@ -162,15 +200,15 @@ fn record(dir: &Path, exposures: usize) -> anyhow::Result<PathBuf> {
             .env_remove("NOTIFY_SOCKET")
             .env_remove("JOURNAL_STREAM")
             .stdout(Stdio::null())
-            .stderr(File::create(&daemon_stderr)?)
+            .stderr(File::create(&daemon_stderr).map_err(io(format!("{STAGE}: daemon.stderr")))?)
             .spawn()
-            .with_context(|| format!("{STAGE}: starting packmap log"))?,
+            .map_err(io(format!("{STAGE}: starting packmap log")))?,
         name: "daemon",
     };
 
     let want = exposures as u64;
     let daemon_failed =
-        |e: anyhow::Error| anyhow!("{e:#}; daemon stderr:\n{}", tail(&daemon_stderr));
+        |e: DemoError| DemoError::Stage(format!("{e}; daemon stderr:\n{}", tail(&daemon_stderr)));
     wait_for(
         STAGE,
         &format!("all {want} marks in status.json"),
@@ -199,52 +237,59 @@ fn record(dir: &Path, exposures: usize) -> anyhow::Result<PathBuf> {
 
     let pid = nix::unistd::Pid::from_raw(daemon.child.id() as i32);
     nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM)
-        .with_context(|| format!("{STAGE}: SIGTERM to the daemon"))?;
+        .map_err(|e| DemoError::Stage(format!("{STAGE}: SIGTERM to the daemon: {e}")))?;
     let start = Instant::now();
     let exit = loop {
-        if let Some(s) = daemon.child.try_wait()? {
+        if let Some(s) = daemon
+            .child
+            .try_wait()
+            .map_err(io(format!("{STAGE}: the daemon")))?
+        {
             break s;
         }
         if start.elapsed() > Duration::from_secs(10) {
-            bail!(
+            return Err(DemoError::Stage(format!(
                 "{STAGE}: the daemon did not exit after SIGTERM; stderr:\n{}",
                 tail(&daemon_stderr)
-            );
+            )));
         }
         std::thread::sleep(Duration::from_millis(10));
     };
     if !exit.success() {
-        bail!(
+        return Err(DemoError::Stage(format!(
             "{STAGE}: the daemon exited with {exit} after SIGTERM; stderr:\n{}",
             tail(&daemon_stderr)
-        );
+        )));
     }
     drop(fake);
     let mut sessions: Vec<PathBuf> = std::fs::read_dir(state_dir.join("sessions"))
-        .with_context(|| format!("{STAGE}: no sessions in {}", state_dir.display()))?
+        .map_err(io(format!(
+            "{STAGE}: no sessions in {}",
+            state_dir.display()
+        )))?
         .flatten()
         .map(|e| e.path())
         .filter(|p| p.is_dir())
         .collect();
     sessions.sort();
     sessions.pop().ok_or_else(|| {
-        anyhow!(
+        DemoError::Stage(format!(
             "{STAGE}: the daemon left no session in {}",
             state_dir.display()
-        )
+        ))
     })
 }
 
 /// The simulator's project rewritten for the demo directory: inputs from `sim/`, the session the
 /// daemon recorded, exposures from the post-processing output.
-fn write_project(dir: &Path, session: &Path) -> anyhow::Result<PathBuf> {
+fn write_project(dir: &Path, session: &Path) -> Result<PathBuf> {
     const STAGE: &str = "project";
     let sim_project = dir.join("sim/project.toml");
     let text = std::fs::read_to_string(&sim_project)
-        .with_context(|| format!("{STAGE}: reading {}", sim_project.display()))?;
-    let mut doc: toml::Table = text
-        .parse()
-        .with_context(|| format!("{STAGE}: parsing {}", sim_project.display()))?;
+        .map_err(io(format!("{STAGE}: reading {}", sim_project.display())))?;
+    let mut doc: toml::Table = text.parse().map_err(|e| {
+        DemoError::Stage(format!("{STAGE}: parsing {}: {e}", sim_project.display()))
+    })?;
     let rel = |p: &str| format!("sim/{p}");
     let session_rel = session
         .strip_prefix(dir)
@@ -267,10 +312,16 @@ fn write_project(dir: &Path, session: &Path) -> anyhow::Result<PathBuf> {
             }
         }
     } else {
-        bail!("{STAGE}: {} has no [inputs]", sim_project.display());
+        return Err(DemoError::Stage(format!(
+            "{STAGE}: {} has no [inputs]",
+            sim_project.display()
+        )));
     }
     let Some(pp) = doc.get_mut("postprocess").and_then(|v| v.as_table_mut()) else {
-        bail!("{STAGE}: {} has no [postprocess]", sim_project.display());
+        return Err(DemoError::Stage(format!(
+            "{STAGE}: {} has no [postprocess]",
+            sim_project.display()
+        )));
     };
     pp.insert(
         "sessions".into(),
@@ -285,29 +336,32 @@ fn write_project(dir: &Path, session: &Path) -> anyhow::Result<PathBuf> {
         tr.insert("file".into(), rel(&p).into());
     }
     let path = dir.join("project.toml");
-    let body = toml::to_string(&doc).context("serialising the demo project")?;
+    let body = toml::to_string(&doc)
+        .map_err(|e| DemoError::Stage(format!("{STAGE}: serialising the demo project: {e}")))?;
     std::fs::write(
         &path,
         format!(
             "# written by packmap demo: the simulator's project with the session recorded by \
              packmap log\n{body}"
         ),
-    )?;
+    )
+    .map_err(io(format!("writing {}", path.display())))?;
     Ok(path)
 }
 
 /// Run the whole chain into `dir`.
-pub fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> anyhow::Result<DemoResult> {
+pub fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> Result<DemoResult> {
     let start = Instant::now();
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(io(format!("creating {}", dir.display())))?;
     let dir = dir
         .canonicalize()
-        .with_context(|| format!("resolving {}", dir.display()))?;
+        .map_err(io(format!("resolving {}", dir.display())))?;
 
     log("simulating the demo scenario");
-    let scenario = Scenario::demo().context("simulation: the embedded demo scenario")?;
+    let scenario = Scenario::demo()
+        .map_err(|e| DemoError::Stage(format!("simulation: the embedded demo scenario: {e}")))?;
     let sim = crate::sim::output::simulate_to_dir(&scenario, &dir.join("sim"))
-        .context("simulation: writing the scenario's files")?;
+        .map_err(|e| DemoError::Stage(format!("simulation: writing the scenario's files: {e}")))?;
     let exposures = sim.survey.exposures.len();
 
     log(&format!(

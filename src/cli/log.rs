@@ -98,5 +98,6 @@ pub fn run(args: LogArgs) -> anyhow::Result<()> {
         config,
         config_text: text,
         config_origin: origin,
-    })
+    })?;
+    Ok(())
 }

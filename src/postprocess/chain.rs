@@ -5,9 +5,41 @@
 
 use std::path::Path;
 
-use anyhow::{Context, bail};
-
+use super::error::PostError;
 use crate::bundle::adjust::Termination;
+use crate::project::RunError;
+
+/// What stopped the chain; the message names the stage. Inner errors are part of the message, not a
+/// `source`, so that `{:#}` at the CLI prints each once.
+#[derive(Debug, thiserror::Error)]
+pub enum ChainError {
+    #[error("post-processing: {0}")]
+    Postprocess(PostError),
+    #[error("bundle adjustment: {0}")]
+    Adjust(RunError),
+    #[error("bundle adjustment: no convergence after {0} iterations")]
+    NoConvergence(usize),
+    #[error("{what}: {error}")]
+    Io { what: String, error: std::io::Error },
+}
+
+impl From<PostError> for ChainError {
+    fn from(e: PostError) -> Self {
+        ChainError::Postprocess(e)
+    }
+}
+
+impl From<RunError> for ChainError {
+    fn from(e: RunError) -> Self {
+        ChainError::Adjust(e)
+    }
+}
+
+/// An I/O failure described by `what`.
+fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> ChainError {
+    let what = what.into();
+    move |error| ChainError::Io { what, error }
+}
 
 /// Runs post-processing into `dir/postprocess/` (its own report and summary stay there), copies
 /// `exposures.csv` to `dir`, adjusts the project with it into `dir`, and merges the reports.
@@ -15,21 +47,17 @@ pub fn run_with_adjustment(
     project: &Path,
     dir: &Path,
     progress: &mut dyn FnMut(&str, usize, usize),
-) -> anyhow::Result<serde_json::Value> {
+) -> Result<serde_json::Value, ChainError> {
     let post_dir = dir.join("postprocess");
-    let run = super::pipeline::run(project, &post_dir, progress).context("post-processing")?;
+    let run = super::pipeline::run(project, &post_dir, progress)?;
     let post_summary = super::report::summary(&run);
     std::fs::copy(post_dir.join("exposures.csv"), dir.join("exposures.csv"))
-        .context("post-processing: copying exposures.csv")?;
+        .map_err(io("post-processing: copying exposures.csv"))?;
 
     let exposures = dir.join("exposures.csv");
-    let (_, adj, mut summary) = crate::project::adjust_project(project, Some(&exposures), dir)
-        .context("bundle adjustment")?;
+    let (_, adj, mut summary) = crate::project::adjust_project(project, Some(&exposures), dir)?;
     if adj.solution.termination == Termination::NoConvergence {
-        bail!(
-            "bundle adjustment: no convergence after {} iterations",
-            adj.solution.iterations.len()
-        );
+        return Err(ChainError::NoConvergence(adj.solution.iterations.len()));
     }
 
     // One report for the whole chain: the post-processing sections (postprocess.md §5.2) before the
@@ -41,19 +69,22 @@ pub fn run_with_adjustment(
         "Post-processing report",
         &post_text,
     )
-    .context("report: adding the post-processing sections to report.html")?;
+    .map_err(io(
+        "report: adding the post-processing sections to report.html",
+    ))?;
     std::fs::write(
         dir.join("report.txt"),
         format!("{post_text}\n\n{adjust_text}"),
     )
-    .with_context(|| format!("writing {}", dir.join("report.txt").display()))?;
+    .map_err(io(format!("writing {}", dir.join("report.txt").display())))?;
     summary["postprocess"] = post_summary;
     write_summary(dir, &summary)?;
     Ok(summary)
 }
 
-pub fn write_summary(dir: &Path, summary: &serde_json::Value) -> anyhow::Result<()> {
+pub fn write_summary(dir: &Path, summary: &serde_json::Value) -> Result<(), ChainError> {
     let path = dir.join("summary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(summary)? + "\n")
-        .with_context(|| format!("writing {}", path.display()))
+    // A JSON value always serialises.
+    let text = serde_json::to_string_pretty(summary).unwrap_or_default();
+    std::fs::write(&path, text + "\n").map_err(io(format!("writing {}", path.display())))
 }

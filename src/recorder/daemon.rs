@@ -12,7 +12,6 @@ use std::rc::Rc;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context as _, anyhow};
 use sha2::{Digest, Sha256};
 use tokio::io::AsyncReadExt;
 use tokio::signal::unix::{Signal, SignalKind, signal};
@@ -78,11 +77,11 @@ struct Signals {
 }
 
 impl Signals {
-    fn new() -> anyhow::Result<Signals> {
+    fn new() -> Result<Signals, DaemonError> {
         Ok(Signals {
-            term: signal(SignalKind::terminate()).context("cannot watch SIGTERM")?,
-            int: signal(SignalKind::interrupt()).context("cannot watch SIGINT")?,
-            hup: signal(SignalKind::hangup()).context("cannot watch SIGHUP")?,
+            term: signal(SignalKind::terminate()).map_err(io("cannot watch SIGTERM"))?,
+            int: signal(SignalKind::interrupt()).map_err(io("cannot watch SIGINT"))?,
+            hup: signal(SignalKind::hangup()).map_err(io("cannot watch SIGHUP"))?,
         })
     }
 
@@ -95,16 +94,48 @@ impl Signals {
     }
 }
 
-pub fn run(options: DaemonOptions) -> anyhow::Result<()> {
+/// Why the daemon stopped with an error (exit status 1, cli.md `packmap log`).
+#[derive(Debug, thiserror::Error)]
+pub enum DaemonError {
+    // The I/O error is part of the message and not a `#[source]`, so that `{:#}` at the CLI does not
+    // print it twice.
+    #[error("{what}: {error}")]
+    Io { what: String, error: std::io::Error },
+    #[error(transparent)]
+    Lock(#[from] super::lock::LockError),
+    #[error("the set-up sequence: {0}")]
+    Plan(setup_plan::PlanError),
+    #[error("compass configuration: {0}")]
+    Compass(String),
+    /// Set-up failed, or recording could not go on; the message says why.
+    #[error("{0}")]
+    Fatal(String),
+}
+
+impl From<setup_plan::PlanError> for DaemonError {
+    fn from(e: setup_plan::PlanError) -> Self {
+        DaemonError::Plan(e)
+    }
+}
+
+/// An I/O failure described by `what`.
+fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> DaemonError {
+    let what = what.into();
+    move |error| DaemonError::Io { what, error }
+}
+
+pub fn run(options: DaemonOptions) -> Result<(), DaemonError> {
     let config = options.config;
     let state_dir = config.resolved_state_dir();
-    std::fs::create_dir_all(&state_dir)
-        .with_context(|| format!("{}: cannot create the state directory", state_dir.display()))?;
+    std::fs::create_dir_all(&state_dir).map_err(io(format!(
+        "{}: cannot create the state directory",
+        state_dir.display()
+    )))?;
     let log_target = logging::init(&config.daemon.log_level, &config.daemon.mcap_log_level);
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
-        .context("cannot start the async runtime")?;
+        .map_err(io("cannot start the async runtime"))?;
     // Watch the stop signals before anything else: a SIGTERM that arrives while leftover segments
     // are recovered or the port is awaited must mean "stop cleanly", not the default action
     // (death with a signal status, §3.3).
@@ -117,7 +148,7 @@ pub fn run(options: DaemonOptions) -> anyhow::Result<()> {
         println!("{line}");
         tracing::info!("{line}");
     }
-    let steps = setup_plan::plan(&config).context("the set-up sequence")?;
+    let steps = setup_plan::plan(&config)?;
     let daemon = Daemon {
         config_sha256: hex(&Sha256::digest(options.config_text.as_bytes())),
         config_text: options.config_text,
@@ -165,7 +196,7 @@ enum Ended {
 }
 
 impl Daemon {
-    async fn main(mut self, mut signals: Signals) -> anyhow::Result<()> {
+    async fn main(mut self, mut signals: Signals) -> Result<(), DaemonError> {
         if !self.wait_for_port(&mut signals).await {
             tracing::info!("stopped before the port appeared; nothing recorded");
             return Ok(());
@@ -215,7 +246,7 @@ impl Daemon {
                 tracing::error!("set-up failed: {message}");
                 let _ = running.session.update(|s| s.errors.push(message.clone()));
                 self.shutdown(running, State::Failed).await;
-                return Err(anyhow!(message));
+                return Err(DaemonError::Fatal(message));
             }
             (Some(Ok(c)), None) => {
                 self.on_connected(&mut running, &c, false);
@@ -235,7 +266,7 @@ impl Daemon {
             }
             Ended::Fatal(message) => {
                 tracing::error!("FATAL: {message}");
-                Err(anyhow!(message))
+                Err(DaemonError::Fatal(message))
             }
         }
     }
@@ -271,10 +302,11 @@ impl Daemon {
         }
     }
 
-    fn start_session(&mut self) -> anyhow::Result<Running> {
+    fn start_session(&mut self) -> Result<Running, DaemonError> {
         let started_ns = now_unix_ns();
-        let (name, dir) = session::create_session_dir(&self.state_dir, started_ns)
-            .with_context(|| format!("{}: cannot create a session", self.state_dir.display()))?;
+        let (name, dir) = session::create_session_dir(&self.state_dir, started_ns).map_err(io(
+            format!("{}: cannot create a session", self.state_dir.display()),
+        ))?;
         let c = &self.config;
         let family = format!("{:?}", c.receiver.family).to_lowercase();
         let file = SessionFile {
@@ -303,7 +335,7 @@ impl Daemon {
             errors: Vec::new(),
         };
         file.write(&dir)
-            .with_context(|| format!("{}: cannot write session.json", dir.display()))?;
+            .map_err(io(format!("{}: cannot write session.json", dir.display())))?;
         let session = SessionHandle::new(&dir, file);
         let session_metadata = BTreeMap::from([
             (
@@ -336,13 +368,13 @@ impl Daemon {
         };
         let (tx, rx) = queue::queue();
         let writer = WriterThread::spawn(writer_config, session.clone(), rx)
-            .context("cannot start the mcap-writer thread")?;
+            .map_err(io("cannot start the mcap-writer thread"))?;
         let limits = Limits {
             soft_bytes: (r.queue_limit_mib * MIB) as usize,
             hard_bytes: (r.queue_hard_limit_mib * MIB) as usize,
         };
         let pipeline = Pipeline::new(tx.clone(), records_config(c), limits, Some(session.clone()))
-            .map_err(|e| anyhow!("compass configuration: {e}"))?;
+            .map_err(DaemonError::Compass)?;
         self.log_target.attach(tx);
         tracing::info!(
             "session {name} started in {} (config {})",
