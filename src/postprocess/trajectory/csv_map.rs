@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
 use super::{Epoch, Quality, Trajectory, enu_cov, enu_cov_to_ecef, llh_to_ecef};
@@ -144,29 +144,7 @@ pub fn parse_utc_iso(text: &str, leap_s: i64) -> Option<GpsTime> {
 /// Read a trajectory CSV. A mapped column that is missing is an error at line 1 listing the columns
 /// found (postprocess.md §1.2); epochs whose quality value is not accepted are dropped here.
 pub fn parse_csv(text: &str, path: &Path, map: &CsvMap, leap_s: Option<i64>) -> Result<Trajectory> {
-    let delimiter = match map.delimiter.as_bytes() {
-        [b] => *b,
-        _ if map.delimiter == "\\t" => b'\t',
-        _ => {
-            return Err(PostError::in_file(
-                path,
-                format!(
-                    "[postprocess.trajectory.csv] delimiter {:?} must be one character",
-                    map.delimiter
-                ),
-            ));
-        }
-    };
-    let comment = match map.comment.as_deref().map(str::as_bytes) {
-        None | Some([]) => None,
-        Some([c]) => Some(*c),
-        Some(_) => {
-            return Err(PostError::in_file(
-                path,
-                "[postprocess.trajectory.csv] comment must be one character",
-            ));
-        }
-    };
+    let (delimiter, comment) = separators(path, map)?;
     let mut reader = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .has_headers(false)
@@ -180,76 +158,12 @@ pub fn parse_csv(text: &str, path: &Path, map: &CsvMap, leap_s: Option<i64>) -> 
     let mut records = reader
         .records()
         .filter(|r| !r.as_ref().is_ok_and(is_comment));
-    let mut names: Vec<String> = Vec::new();
-    let mut header_line = 1;
-    if map.header {
-        match records.next() {
-            Some(Ok(r)) => {
-                header_line = r.position().map_or(1, |p| p.line());
-                names = r.iter().map(str::to_string).collect();
-            }
-            Some(Err(e)) => return Err(csv_error(path, &e)),
-            None => {
-                return Err(PostError::in_file(
-                    path,
-                    "empty file: expected a header row",
-                ));
-            }
-        }
-    }
-    let index: HashMap<String, usize> = names
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.clone(), i))
-        .collect();
-    let column = |name: &str| -> Result<usize> {
-        if !map.header {
-            return name
-                .parse::<usize>()
-                .ok()
-                .filter(|&n| n >= 1)
-                .map(|n| n - 1)
-                .ok_or_else(|| {
-                    PostError::at_line(
-                        path,
-                        1,
-                        format!(
-                            "without a header, columns are numbered from 1; {name:?} is no number"
-                        ),
-                    )
-                });
-        }
-        index.get(name).copied().ok_or_else(|| {
-            PostError::at_line(
-                path,
-                header_line,
-                format!(
-                    "no column {name:?}; the columns found are: {}",
-                    names.join(", ")
-                ),
-            )
-        })
+    let (names, header_line) = if map.header {
+        read_header(path, &mut records)?
+    } else {
+        (Vec::new(), 1)
     };
-    let time_cols: Vec<usize> = match &map.time {
-        TimeMap::GpsWeekTow { week, tow } => vec![column(week)?, column(tow)?],
-        TimeMap::GpsSeconds { col } | TimeMap::UtcIso { col } => vec![column(col)?],
-    };
-    let position_cols = match &map.position {
-        PositionMap::Llh { lat, lon, h } => [column(lat)?, column(lon)?, column(h)?],
-        PositionMap::Xyz { x, y, z } => [column(x)?, column(y)?, column(z)?],
-        PositionMap::Enu { e, n, u, .. } => [column(e)?, column(n)?, column(u)?],
-    };
-    let sigma_cols = match &map.sigma {
-        Some(s) => {
-            let opt = |c: &Option<String>| c.as_deref().map(column).transpose();
-            Some((
-                [column(&s.n)?, column(&s.e)?, column(&s.u)?],
-                [opt(&s.cne)?, opt(&s.cnu)?, opt(&s.ceu)?],
-            ))
-        }
-        None => None,
-    };
-    let quality_col = map.quality.as_ref().map(|q| column(&q.col)).transpose()?;
+    let columns = Columns::find(path, map, &names, header_line)?;
     let enu_frame = match &map.position {
         PositionMap::Enu { origin, .. } => Some(LocalLevel::new(Geodetic {
             lat_deg: origin.lat_deg,
@@ -267,81 +181,17 @@ pub fn parse_csv(text: &str, path: &Path, map: &CsvMap, leap_s: Option<i64>) -> 
         if record.iter().all(str::is_empty) {
             continue;
         }
-        let field = |i: usize| -> Result<&str> {
-            record.get(i).ok_or_else(|| {
-                PostError::at_line(
-                    path,
-                    line,
-                    format!("expected at least {} fields, found {}", i + 1, record.len()),
-                )
-            })
+        let row = Row {
+            record: &record,
+            line,
+            path,
+            names: &names,
         };
-        let name_of = |i: usize| {
-            names
-                .get(i)
-                .cloned()
-                .unwrap_or_else(|| format!("column {}", i + 1))
+        let Some(quality) = row.quality(map.quality.as_ref(), columns.quality)? else {
+            dropped += 1;
+            continue;
         };
-        let number = |i: usize| -> Result<f64> {
-            let f = field(i)?;
-            f.parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    PostError::at_line(path, line, format!("{}: {f:?} is not a number", name_of(i)))
-                })
-        };
-        let quality = match (&map.quality, quality_col) {
-            (Some(q), Some(c)) => {
-                let value = field(c)?;
-                if !q.accept.iter().any(|a| a == value) {
-                    dropped += 1;
-                    continue;
-                }
-                value
-                    .parse::<u32>()
-                    .map(Quality::from_q)
-                    .unwrap_or(Quality::Fix)
-            }
-            _ => Quality::Fix,
-        };
-        let t = match &map.time {
-            TimeMap::GpsWeekTow { .. } => {
-                let week = number(time_cols[0])?;
-                let tow = number(time_cols[1])?;
-                if week < 0.0 || week.fract() != 0.0 {
-                    return Err(PostError::at_line(
-                        path,
-                        line,
-                        format!("{}: {week} is not a GPS week", name_of(time_cols[0])),
-                    ));
-                }
-                GpsTime::from_week_seconds(week as u32, tow)
-            }
-            TimeMap::GpsSeconds { .. } => GpsTime::from_seconds(number(time_cols[0])?),
-            TimeMap::UtcIso { .. } => {
-                let f = field(time_cols[0])?;
-                let leap = leap_s.unwrap_or_else(|| {
-                    let approx = parse_utc_iso(f, 0).unwrap_or(GpsTime(0));
-                    let l = builtin_leap_seconds(approx.week(), approx.tow());
-                    if warnings.is_empty() {
-                        warnings.push(format!(
-                            "{}: UTC times shifted with {l} leap seconds from the built-in table",
-                            path.display()
-                        ));
-                    }
-                    l
-                });
-                Some(parse_utc_iso(f, leap).ok_or_else(|| {
-                    PostError::at_line(
-                        path,
-                        line,
-                        format!("{}: {f:?} is not an ISO 8601 time", name_of(time_cols[0])),
-                    )
-                })?)
-            }
-        }
-        .ok_or_else(|| PostError::at_line(path, line, "time out of range"))?;
+        let t = row.time(&map.time, &columns.time, leap_s, &mut warnings)?;
         if let Some(prev) = epochs.last()
             && t <= prev.t
         {
@@ -354,35 +204,8 @@ pub fn parse_csv(text: &str, path: &Path, map: &CsvMap, leap_s: Option<i64>) -> 
                 ),
             ));
         }
-        let p = [
-            number(position_cols[0])?,
-            number(position_cols[1])?,
-            number(position_cols[2])?,
-        ];
-        let ecef = match (&map.position, &enu_frame) {
-            (PositionMap::Llh { .. }, _) => llh_to_ecef(p[0], p[1], p[2]),
-            (PositionMap::Xyz { .. }, _) => Vector3::new(p[0], p[1], p[2]),
-            (PositionMap::Enu { .. }, Some(frame)) => {
-                frame.to_ecef(&Vector3::new(p[0], p[1], p[2]))
-            }
-            (PositionMap::Enu { .. }, None) => Vector3::zeros(),
-        };
-        let cov = match &sigma_cols {
-            Some((s, c)) => {
-                let opt = |i: Option<usize>| i.map(number).transpose().map(|v| v.unwrap_or(0.0));
-                let c_enu = enu_cov(
-                    number(s[0])?,
-                    number(s[1])?,
-                    number(s[2])?,
-                    opt(c[0])?,
-                    opt(c[1])?,
-                    opt(c[2])?,
-                );
-                let g = ecef_to_geodetic(&ecef);
-                Some(enu_cov_to_ecef(g.lat_deg, g.lon_deg, &c_enu))
-            }
-            None => None,
-        };
+        let ecef = row.ecef(&map.position, columns.position, enu_frame.as_ref())?;
+        let cov = row.cov(columns.sigma.as_ref(), &ecef)?;
         epochs.push(Epoch {
             t,
             ecef,
@@ -417,6 +240,292 @@ pub fn parse_csv(text: &str, path: &Path, map: &CsvMap, leap_s: Option<i64>) -> 
         epochs_with_velocity: 0,
         warnings,
     })
+}
+
+/// The delimiter and comment bytes of the map: the csv reader takes single bytes, so a longer
+/// setting is refused before any line is read (`"\t"` written out stands for a tab).
+fn separators(path: &Path, map: &CsvMap) -> Result<(u8, Option<u8>)> {
+    let delimiter = match map.delimiter.as_bytes() {
+        [b] => *b,
+        _ if map.delimiter == "\\t" => b'\t',
+        _ => {
+            return Err(PostError::in_file(
+                path,
+                format!(
+                    "[postprocess.trajectory.csv] delimiter {:?} must be one character",
+                    map.delimiter
+                ),
+            ));
+        }
+    };
+    let comment = match map.comment.as_deref().map(str::as_bytes) {
+        None | Some([]) => None,
+        Some([c]) => Some(*c),
+        Some(_) => {
+            return Err(PostError::in_file(
+                path,
+                "[postprocess.trajectory.csv] comment must be one character",
+            ));
+        }
+    };
+    Ok((delimiter, comment))
+}
+
+/// The header row's column names and its line number (the first record that is no comment), so that
+/// a missing mapped column can be reported at the line that lists the columns found.
+fn read_header(
+    path: &Path,
+    records: &mut impl Iterator<Item = csv::Result<csv::StringRecord>>,
+) -> Result<(Vec<String>, u64)> {
+    match records.next() {
+        Some(Ok(r)) => Ok((
+            r.iter().map(str::to_string).collect(),
+            r.position().map_or(1, |p| p.line()),
+        )),
+        Some(Err(e)) => Err(csv_error(path, &e)),
+        None => Err(PostError::in_file(
+            path,
+            "empty file: expected a header row",
+        )),
+    }
+}
+
+/// The field index of every mapped column, looked up once before the data: a missing column is one
+/// error at the header line, not one per record.
+struct Columns {
+    time: Vec<usize>,
+    position: [usize; 3],
+    /// σ north, east, up and the optional covariances ne, nu, eu.
+    sigma: Option<([usize; 3], [Option<usize>; 3])>,
+    quality: Option<usize>,
+}
+
+impl Columns {
+    /// Columns by header name, or by 1-based number when the file has no header.
+    fn find(path: &Path, map: &CsvMap, names: &[String], header_line: u64) -> Result<Columns> {
+        let index: HashMap<String, usize> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), i))
+            .collect();
+        let column = |name: &str| -> Result<usize> {
+            if !map.header {
+                return name
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&n| n >= 1)
+                    .map(|n| n - 1)
+                    .ok_or_else(|| {
+                        PostError::at_line(
+                            path,
+                            1,
+                            format!(
+                                "without a header, columns are numbered from 1; {name:?} is no number"
+                            ),
+                        )
+                    });
+            }
+            index.get(name).copied().ok_or_else(|| {
+                PostError::at_line(
+                    path,
+                    header_line,
+                    format!(
+                        "no column {name:?}; the columns found are: {}",
+                        names.join(", ")
+                    ),
+                )
+            })
+        };
+        let time: Vec<usize> = match &map.time {
+            TimeMap::GpsWeekTow { week, tow } => vec![column(week)?, column(tow)?],
+            TimeMap::GpsSeconds { col } | TimeMap::UtcIso { col } => vec![column(col)?],
+        };
+        let position = match &map.position {
+            PositionMap::Llh { lat, lon, h } => [column(lat)?, column(lon)?, column(h)?],
+            PositionMap::Xyz { x, y, z } => [column(x)?, column(y)?, column(z)?],
+            PositionMap::Enu { e, n, u, .. } => [column(e)?, column(n)?, column(u)?],
+        };
+        let sigma = match &map.sigma {
+            Some(s) => {
+                let opt = |c: &Option<String>| c.as_deref().map(column).transpose();
+                Some((
+                    [column(&s.n)?, column(&s.e)?, column(&s.u)?],
+                    [opt(&s.cne)?, opt(&s.cnu)?, opt(&s.ceu)?],
+                ))
+            }
+            None => None,
+        };
+        let quality = map.quality.as_ref().map(|q| column(&q.col)).transpose()?;
+        Ok(Columns {
+            time,
+            position,
+            sigma,
+            quality,
+        })
+    }
+}
+
+/// One data record and its line: the per-epoch stages read fields and numbers through it, so a
+/// short record or a bad number is reported the same way, naming the column and the line.
+struct Row<'a> {
+    record: &'a csv::StringRecord,
+    line: u64,
+    path: &'a Path,
+    names: &'a [String],
+}
+
+impl<'a> Row<'a> {
+    fn field(&self, i: usize) -> Result<&'a str> {
+        self.record.get(i).ok_or_else(|| {
+            PostError::at_line(
+                self.path,
+                self.line,
+                format!(
+                    "expected at least {} fields, found {}",
+                    i + 1,
+                    self.record.len()
+                ),
+            )
+        })
+    }
+
+    fn name_of(&self, i: usize) -> String {
+        self.names
+            .get(i)
+            .cloned()
+            .unwrap_or_else(|| format!("column {}", i + 1))
+    }
+
+    fn number(&self, i: usize) -> Result<f64> {
+        let f = self.field(i)?;
+        f.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                PostError::at_line(
+                    self.path,
+                    self.line,
+                    format!("{}: {f:?} is not a number", self.name_of(i)),
+                )
+            })
+    }
+
+    /// The epoch's quality, `None` when its value is not in `quality.accept` (the caller drops and
+    /// counts the epoch); without a quality column every epoch is a fix.
+    fn quality(&self, map: Option<&QualityMap>, col: Option<usize>) -> Result<Option<Quality>> {
+        match (map, col) {
+            (Some(q), Some(c)) => {
+                let value = self.field(c)?;
+                if !q.accept.iter().any(|a| a == value) {
+                    return Ok(None);
+                }
+                Ok(Some(
+                    value
+                        .parse::<u32>()
+                        .map(Quality::from_q)
+                        .unwrap_or(Quality::Fix),
+                ))
+            }
+            _ => Ok(Some(Quality::Fix)),
+        }
+    }
+
+    /// The epoch's GPS time from the time columns; UTC without the session's leap seconds takes them
+    /// from the built-in table and adds one warning for the file.
+    fn time(
+        &self,
+        map: &TimeMap,
+        cols: &[usize],
+        leap_s: Option<i64>,
+        warnings: &mut Vec<String>,
+    ) -> Result<GpsTime> {
+        let (path, line) = (self.path, self.line);
+        match map {
+            TimeMap::GpsWeekTow { .. } => {
+                let week = self.number(cols[0])?;
+                let tow = self.number(cols[1])?;
+                if week < 0.0 || week.fract() != 0.0 {
+                    return Err(PostError::at_line(
+                        path,
+                        line,
+                        format!("{}: {week} is not a GPS week", self.name_of(cols[0])),
+                    ));
+                }
+                GpsTime::from_week_seconds(week as u32, tow)
+            }
+            TimeMap::GpsSeconds { .. } => GpsTime::from_seconds(self.number(cols[0])?),
+            TimeMap::UtcIso { .. } => {
+                let f = self.field(cols[0])?;
+                let leap = leap_s.unwrap_or_else(|| {
+                    let approx = parse_utc_iso(f, 0).unwrap_or(GpsTime(0));
+                    let l = builtin_leap_seconds(approx.week(), approx.tow());
+                    if warnings.is_empty() {
+                        warnings.push(format!(
+                            "{}: UTC times shifted with {l} leap seconds from the built-in table",
+                            path.display()
+                        ));
+                    }
+                    l
+                });
+                Some(parse_utc_iso(f, leap).ok_or_else(|| {
+                    PostError::at_line(
+                        path,
+                        line,
+                        format!("{}: {f:?} is not an ISO 8601 time", self.name_of(cols[0])),
+                    )
+                })?)
+            }
+        }
+        .ok_or_else(|| PostError::at_line(path, line, "time out of range"))
+    }
+
+    /// The antenna position in ECEF from the llh, xyz or ENU columns.
+    fn ecef(
+        &self,
+        map: &PositionMap,
+        cols: [usize; 3],
+        enu_frame: Option<&LocalLevel>,
+    ) -> Result<Vector3<f64>> {
+        let p = [
+            self.number(cols[0])?,
+            self.number(cols[1])?,
+            self.number(cols[2])?,
+        ];
+        Ok(match (map, enu_frame) {
+            (PositionMap::Llh { .. }, _) => llh_to_ecef(p[0], p[1], p[2]),
+            (PositionMap::Xyz { .. }, _) => Vector3::new(p[0], p[1], p[2]),
+            (PositionMap::Enu { .. }, Some(frame)) => {
+                frame.to_ecef(&Vector3::new(p[0], p[1], p[2]))
+            }
+            (PositionMap::Enu { .. }, None) => Vector3::zeros(),
+        })
+    }
+
+    /// The ECEF covariance at `ecef` from the ENU σ and covariance columns; `None` without a σ map.
+    fn cov(
+        &self,
+        sigma: Option<&([usize; 3], [Option<usize>; 3])>,
+        ecef: &Vector3<f64>,
+    ) -> Result<Option<Matrix3<f64>>> {
+        let Some((s, c)) = sigma else {
+            return Ok(None);
+        };
+        let opt = |i: Option<usize>| {
+            i.map(|i| self.number(i))
+                .transpose()
+                .map(|v| v.unwrap_or(0.0))
+        };
+        let c_enu = enu_cov(
+            self.number(s[0])?,
+            self.number(s[1])?,
+            self.number(s[2])?,
+            opt(c[0])?,
+            opt(c[1])?,
+            opt(c[2])?,
+        );
+        let g = ecef_to_geodetic(ecef);
+        Ok(Some(enu_cov_to_ecef(g.lat_deg, g.lon_deg, &c_enu)))
+    }
 }
 
 fn csv_error(path: &Path, e: &csv::Error) -> PostError {

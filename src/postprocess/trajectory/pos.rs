@@ -276,85 +276,22 @@ pub fn parse_pos(text: &str, path: &Path, leap_s: Option<i64>) -> Result<Traject
                 // A comment after the data started (RTKLIB writes none); ignore it.
                 continue;
             }
-            let lower = trimmed.to_ascii_lowercase();
-            if lower.contains("height=") && lower.contains("geodetic") {
-                return Err(PostError::at_line(
-                    path,
-                    line_no,
-                    "heights are geodetic (above the geoid); post-processing needs ellipsoidal heights: \
-                     run RTKLIB with height = ellipsoidal",
-                ));
-            }
-            if lower.contains("ref pos") {
-                ref_pos = Some(parse_ref_pos(path, line_no, trimmed)?);
+            if let Some(pos) = header_comment(path, line_no, trimmed)? {
+                ref_pos = Some(pos);
             }
             last_comment = Some((line_no, trimmed));
             continue;
         }
         if layout.is_none() {
-            let Some((header_line, header)) = last_comment else {
-                return Err(PostError::at_line(
-                    path,
-                    line_no,
-                    "data before any % header line: the last % line before the data must name the columns",
-                ));
-            };
-            let l = parse_layout(path, header_line, header)?;
-            if l.variant == Variant::Enu && ref_pos.is_none() {
-                return Err(PostError::at_line(
-                    path,
-                    header_line,
-                    "e-baseline columns need the base position, but the header has no `% ref pos` line",
-                ));
-            }
-            layout = Some(l);
+            layout = Some(data_layout(path, line_no, last_comment, ref_pos.is_some())?);
         }
         let Some(l) = layout.as_ref() else { continue };
-        let fields = split(trimmed, l.separator);
-        if fields.len() != l.fields {
-            return Err(PostError::at_line(
-                path,
-                line_no,
-                format!(
-                    "expected {} fields (the column line at line {} names {} columns), found {}",
-                    l.fields,
-                    l.line,
-                    l.columns.len(),
-                    fields.len()
-                ),
-            ));
-        }
-        let label_of = |i: usize| {
-            l.columns
-                .iter()
-                .rev()
-                .find(|c| c.start <= i)
-                .map(|c| c.label.as_str())
-                .unwrap_or("?")
-        };
-        let number = |i: usize| -> Result<f64> {
-            fields[i]
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    PostError::at_line(
-                        path,
-                        line_no,
-                        format!(
-                            "field {} ({}): {:?} is not a number",
-                            i + 1,
-                            label_of(i),
-                            fields[i]
-                        ),
-                    )
-                })
-        };
+        let row = DataLine::new(path, line_no, l, split(trimmed, l.separator))?;
         let t = parse_time(
             path,
             line_no,
-            fields[0],
-            fields[1],
+            row.fields[0],
+            row.fields[1],
             l.utc,
             leap_s,
             &mut warned_leap,
@@ -372,95 +309,8 @@ pub fn parse_pos(text: &str, path: &Path, leap_s: Option<i64>) -> Result<Traject
                 ),
             ));
         }
-        let q_text = fields[l.quality];
-        let q = q_text.parse::<u32>().map_err(|_| {
-            PostError::at_line(
-                path,
-                line_no,
-                format!(
-                    "field {} (Q): {q_text:?} is not a quality code 1…6",
-                    l.quality + 1
-                ),
-            )
-        })?;
-        let sigma = match l.sigma {
-            Some(s) => Some([
-                number(s[0])?,
-                number(s[1])?,
-                number(s[2])?,
-                signed_root_to_cov(number(s[3])?),
-                signed_root_to_cov(number(s[4])?),
-                signed_root_to_cov(number(s[5])?),
-            ]),
-            None => None,
-        };
-        let p = l.position;
-        let (ecef, cov) = match l.variant {
-            Variant::Llh | Variant::LlhDms => {
-                let (lat, lon, h) = if l.variant == Variant::Llh {
-                    (number(p[0])?, number(p[1])?, number(p[2])?)
-                } else {
-                    let lat = dms(
-                        fields[p[0]],
-                        number(p[0])?,
-                        number(p[0] + 1)?,
-                        number(p[0] + 2)?,
-                    );
-                    let lon = dms(
-                        fields[p[1]],
-                        number(p[1])?,
-                        number(p[1] + 1)?,
-                        number(p[1] + 2)?,
-                    );
-                    (lat, lon, number(p[2])?)
-                };
-                if lat.abs() > 90.0 || lon.abs() > 360.0 {
-                    return Err(PostError::at_line(
-                        path,
-                        line_no,
-                        format!("latitude {lat} or longitude {lon} is out of range"),
-                    ));
-                }
-                // σ order sdn sde sdu sdne sdeu sdun.
-                let cov = sigma.map(|s| {
-                    enu_cov_to_ecef(lat, lon, &enu_cov(s[0], s[1], s[2], s[3], s[5], s[4]))
-                });
-                (llh_to_ecef(lat, lon, h), cov)
-            }
-            Variant::Xyz => {
-                let x = Vector3::new(number(p[0])?, number(p[1])?, number(p[2])?);
-                // σ order sdx sdy sdz sdxy sdyz sdzx.
-                let cov = sigma.map(|s| {
-                    Matrix3::new(
-                        s[0] * s[0],
-                        s[3],
-                        s[5],
-                        s[3],
-                        s[1] * s[1],
-                        s[4],
-                        s[5],
-                        s[4],
-                        s[2] * s[2],
-                    )
-                });
-                (x, cov)
-            }
-            Variant::Enu => {
-                let base = ref_pos.unwrap_or_else(Vector3::zeros);
-                let g = ecef_to_geodetic(&base);
-                let r = ecef_to_enu_rotation(g.lat_deg, g.lon_deg);
-                let enu = Vector3::new(number(p[0])?, number(p[1])?, number(p[2])?);
-                // σ order sde sdn sdu sden sdnu sdue.
-                let cov = sigma.map(|s| {
-                    enu_cov_to_ecef(
-                        g.lat_deg,
-                        g.lon_deg,
-                        &enu_cov(s[1], s[0], s[2], s[3], s[4], s[5]),
-                    )
-                });
-                (base + r.transpose() * enu, cov)
-            }
-        };
+        let q = row.quality()?;
+        let (ecef, cov) = row.position(ref_pos)?;
         if l.velocity {
             with_velocity += 1;
         }
@@ -498,6 +348,227 @@ pub fn parse_pos(text: &str, path: &Path, leap_s: Option<i64>) -> Result<Traject
         epochs_with_velocity: with_velocity,
         warnings,
     })
+}
+
+/// One `%` line of the header: geodetic heights are refused here, before any data, and the base
+/// position of `% ref pos` is returned when the line holds it.
+fn header_comment(path: &Path, line_no: u64, trimmed: &str) -> Result<Option<Vector3<f64>>> {
+    let lower = trimmed.to_ascii_lowercase();
+    if lower.contains("height=") && lower.contains("geodetic") {
+        return Err(PostError::at_line(
+            path,
+            line_no,
+            "heights are geodetic (above the geoid); post-processing needs ellipsoidal heights: \
+             run RTKLIB with height = ellipsoidal",
+        ));
+    }
+    if lower.contains("ref pos") {
+        return Ok(Some(parse_ref_pos(path, line_no, trimmed)?));
+    }
+    Ok(None)
+}
+
+/// The layout of the data, from the last `%` line before the first data line at `line_no`; an ENU
+/// baseline without the `% ref pos` line is refused once here rather than at every epoch.
+fn data_layout(
+    path: &Path,
+    line_no: u64,
+    last_comment: Option<(u64, &str)>,
+    has_ref_pos: bool,
+) -> Result<Layout> {
+    let Some((header_line, header)) = last_comment else {
+        return Err(PostError::at_line(
+            path,
+            line_no,
+            "data before any % header line: the last % line before the data must name the columns",
+        ));
+    };
+    let l = parse_layout(path, header_line, header)?;
+    if l.variant == Variant::Enu && !has_ref_pos {
+        return Err(PostError::at_line(
+            path,
+            header_line,
+            "e-baseline columns need the base position, but the header has no `% ref pos` line",
+        ));
+    }
+    Ok(l)
+}
+
+/// One data line split into the fields the layout names: the per-epoch stages read numbers through
+/// it, so a bad field is reported the same way, with its number and column label.
+struct DataLine<'a> {
+    path: &'a Path,
+    line_no: u64,
+    layout: &'a Layout,
+    fields: Vec<&'a str>,
+}
+
+impl<'a> DataLine<'a> {
+    /// The line's fields, refused when their count is not the one the column line names.
+    fn new(
+        path: &'a Path,
+        line_no: u64,
+        layout: &'a Layout,
+        fields: Vec<&'a str>,
+    ) -> Result<DataLine<'a>> {
+        if fields.len() != layout.fields {
+            return Err(PostError::at_line(
+                path,
+                line_no,
+                format!(
+                    "expected {} fields (the column line at line {} names {} columns), found {}",
+                    layout.fields,
+                    layout.line,
+                    layout.columns.len(),
+                    fields.len()
+                ),
+            ));
+        }
+        Ok(DataLine {
+            path,
+            line_no,
+            layout,
+            fields,
+        })
+    }
+
+    fn label_of(&self, i: usize) -> &str {
+        self.layout
+            .columns
+            .iter()
+            .rev()
+            .find(|c| c.start <= i)
+            .map(|c| c.label.as_str())
+            .unwrap_or("?")
+    }
+
+    fn number(&self, i: usize) -> Result<f64> {
+        self.fields[i]
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| {
+                PostError::at_line(
+                    self.path,
+                    self.line_no,
+                    format!(
+                        "field {} ({}): {:?} is not a number",
+                        i + 1,
+                        self.label_of(i),
+                        self.fields[i]
+                    ),
+                )
+            })
+    }
+
+    /// The RTKLIB quality code of the `Q` column.
+    fn quality(&self) -> Result<u32> {
+        let q_text = self.fields[self.layout.quality];
+        q_text.parse::<u32>().map_err(|_| {
+            PostError::at_line(
+                self.path,
+                self.line_no,
+                format!(
+                    "field {} (Q): {q_text:?} is not a quality code 1…6",
+                    self.layout.quality + 1
+                ),
+            )
+        })
+    }
+
+    /// The six σ columns in the variant's order, the signed-root covariances squared back.
+    fn sigma(&self) -> Result<Option<[f64; 6]>> {
+        Ok(match self.layout.sigma {
+            Some(s) => Some([
+                self.number(s[0])?,
+                self.number(s[1])?,
+                self.number(s[2])?,
+                signed_root_to_cov(self.number(s[3])?),
+                signed_root_to_cov(self.number(s[4])?),
+                signed_root_to_cov(self.number(s[5])?),
+            ]),
+            None => None,
+        })
+    }
+
+    /// The antenna position in ECEF and its covariance, for the layout's variant; `ref_pos` is the
+    /// base of an ENU baseline.
+    fn position(
+        &self,
+        ref_pos: Option<Vector3<f64>>,
+    ) -> Result<(Vector3<f64>, Option<Matrix3<f64>>)> {
+        let sigma = self.sigma()?;
+        let p = self.layout.position;
+        match self.layout.variant {
+            Variant::Llh | Variant::LlhDms => self.llh(sigma),
+            Variant::Xyz => {
+                let x = Vector3::new(self.number(p[0])?, self.number(p[1])?, self.number(p[2])?);
+                // σ order sdx sdy sdz sdxy sdyz sdzx.
+                let cov = sigma.map(|s| {
+                    Matrix3::new(
+                        s[0] * s[0],
+                        s[3],
+                        s[5],
+                        s[3],
+                        s[1] * s[1],
+                        s[4],
+                        s[5],
+                        s[4],
+                        s[2] * s[2],
+                    )
+                });
+                Ok((x, cov))
+            }
+            Variant::Enu => {
+                let base = ref_pos.unwrap_or_else(Vector3::zeros);
+                let g = ecef_to_geodetic(&base);
+                let r = ecef_to_enu_rotation(g.lat_deg, g.lon_deg);
+                let enu = Vector3::new(self.number(p[0])?, self.number(p[1])?, self.number(p[2])?);
+                // σ order sde sdn sdu sden sdnu sdue.
+                let cov = sigma.map(|s| {
+                    enu_cov_to_ecef(
+                        g.lat_deg,
+                        g.lon_deg,
+                        &enu_cov(s[1], s[0], s[2], s[3], s[4], s[5]),
+                    )
+                });
+                Ok((base + r.transpose() * enu, cov))
+            }
+        }
+    }
+
+    /// Latitude and longitude in degrees or d m s, range-checked, with the ENU σ turned to ECEF.
+    fn llh(&self, sigma: Option<[f64; 6]>) -> Result<(Vector3<f64>, Option<Matrix3<f64>>)> {
+        let p = self.layout.position;
+        let (lat, lon, h) = if self.layout.variant == Variant::Llh {
+            (self.number(p[0])?, self.number(p[1])?, self.number(p[2])?)
+        } else {
+            let lat = dms(
+                self.fields[p[0]],
+                self.number(p[0])?,
+                self.number(p[0] + 1)?,
+                self.number(p[0] + 2)?,
+            );
+            let lon = dms(
+                self.fields[p[1]],
+                self.number(p[1])?,
+                self.number(p[1] + 1)?,
+                self.number(p[1] + 2)?,
+            );
+            (lat, lon, self.number(p[2])?)
+        };
+        if lat.abs() > 90.0 || lon.abs() > 360.0 {
+            return Err(PostError::at_line(
+                self.path,
+                self.line_no,
+                format!("latitude {lat} or longitude {lon} is out of range"),
+            ));
+        }
+        // σ order sdn sde sdu sdne sdeu sdun.
+        let cov =
+            sigma.map(|s| enu_cov_to_ecef(lat, lon, &enu_cov(s[0], s[1], s[2], s[3], s[5], s[4])));
+        Ok((llh_to_ecef(lat, lon, h), cov))
+    }
 }
 
 fn text_has_date(text: &str, separator: Option<char>) -> bool {
