@@ -467,117 +467,12 @@ impl Project {
         if pp.sessions.is_empty() {
             return Err(invalid(path, "[postprocess] sessions", "lists no session"));
         }
-        let match_mode = match (pp.match_mode.as_str(), &pp.camera_clock_offset_s) {
-            ("order", _) => MatchMode::Order,
-            ("exif", NumberOrWord::Number(s)) => MatchMode::Exif(Some(*s)),
-            ("exif", NumberOrWord::Word(w)) if w == "auto" => MatchMode::Exif(None),
-            ("exif", NumberOrWord::Word(w)) => {
-                return Err(invalid(
-                    path,
-                    "[postprocess] camera_clock_offset_s",
-                    format!("expected \"auto\" or seconds; found {w:?}"),
-                ));
-            }
-            (other, _) => {
-                return Err(invalid(
-                    path,
-                    "[postprocess] match",
-                    format!("expected \"order\" or \"exif\"; found {other:?}"),
-                ));
-            }
-        };
-        let exposure_offset = match &pp.exposure_offset {
-            NumberOrWord::Number(s) => ExposureOffset::Seconds(*s),
-            NumberOrWord::Word(w) if w == "exif" => ExposureOffset::Exif,
-            NumberOrWord::Word(w) if w == "recorded" => ExposureOffset::Recorded,
-            NumberOrWord::Word(w) => {
-                return Err(invalid(
-                    path,
-                    "[postprocess] exposure_offset",
-                    format!("expected \"exif\", \"recorded\" or seconds; found {w:?}"),
-                ));
-            }
-        };
+        let match_mode = match_mode(path, &pp)?;
+        let exposure_offset = exposure_offset(path, &pp.exposure_offset)?;
         let tr = &pp.trajectory;
-        let trajectory_file = || {
-            tr.file
-                .as_deref()
-                .map(resolve)
-                .ok_or_else(|| invalid(path, "[postprocess.trajectory] file", "missing"))
-        };
-        let trajectory = match tr.source.as_str() {
-            "rtklib" => TrajectorySource::Rtklib(trajectory_file()?),
-            "csv" => TrajectorySource::Csv(
-                trajectory_file()?,
-                tr.csv.clone().map(Box::new).ok_or_else(|| {
-                    invalid(
-                        path,
-                        "[postprocess.trajectory] source = \"csv\"",
-                        "needs a [postprocess.trajectory.csv] table",
-                    )
-                })?,
-            ),
-            "receiver" => {
-                TrajectorySource::Receiver(tr.accept_types.clone().unwrap_or_else(|| {
-                    super::trajectory::receiver::DEFAULT_ACCEPT_TYPES
-                        .iter()
-                        .map(|s| s.to_string())
-                        .collect()
-                }))
-            }
-            "markpos" => TrajectorySource::Markpos,
-            other => {
-                return Err(invalid(
-                    path,
-                    "[postprocess.trajectory] source",
-                    format!(
-                        "expected \"rtklib\", \"csv\", \"receiver\" or \"markpos\"; found {other:?}"
-                    ),
-                ));
-            }
-        };
+        let trajectory = trajectory_source(path, dir, tr)?;
         let ip = &pp.interpolation;
-        let correlation = match ip.error_correlation.as_str() {
-            "bound" => Correlation::Bound,
-            "independent" => Correlation::Independent,
-            other => {
-                return Err(invalid(
-                    path,
-                    "[postprocess.interpolation] error_correlation",
-                    format!("expected \"bound\" or \"independent\"; found {other:?}"),
-                ));
-            }
-        };
-        let interpolation = InterpolationSettings {
-            degree: ip.degree,
-            points: ip.points,
-            before: ip.before,
-            max_gap_s: ip.max_gap_s,
-            correlation,
-            max_speed_m_s: ip.max_speed_m_s,
-        };
-        interpolation
-            .check()
-            .map_err(|e| invalid(path, "[postprocess.interpolation]", e))?;
-        let on_gap = match ip.on_gap.as_str() {
-            "error" => OnGap::Error,
-            "flag" => OnGap::Flag,
-            other => {
-                return Err(invalid(
-                    path,
-                    "[postprocess.interpolation] on_gap",
-                    format!("expected \"error\" or \"flag\"; found {other:?}"),
-                ));
-            }
-        };
-        if !matches!(ip.frame.as_str(), "ecef" | "local_level") {
-            return Err(invalid(
-                path,
-                "[postprocess.interpolation] frame",
-                format!("expected \"ecef\" or \"local_level\"; found {:?}", ip.frame),
-            ));
-        }
-        let pa = &pp.attitude;
+        let (interpolation, on_gap) = interpolation(path, ip)?;
         let top = doc.attitude.unwrap_or(AttitudeSection {
             declination: DeclinationSection::default(),
             warmup_s: 1800.0,
@@ -587,105 +482,9 @@ impl Project {
             accelerometer: None,
             magnetometer: None,
         });
-        let attitude = att::Settings {
-            method: match pa.method.as_str() {
-                "average" => Method::Average,
-                "interpolate" => Method::Interpolate,
-                other => {
-                    return Err(invalid(
-                        path,
-                        "[postprocess.attitude] method",
-                        format!("expected \"average\" or \"interpolate\"; found {other:?}"),
-                    ));
-                }
-            },
-            window_s: pa.window_s,
-            placement: match pa.window.as_str() {
-                "centred" => Placement::Centred,
-                "before" => Placement::Before,
-                "after" => Placement::After,
-                other => {
-                    return Err(invalid(
-                        path,
-                        "[postprocess.attitude] window",
-                        format!("expected \"centred\", \"before\" or \"after\"; found {other:?}"),
-                    ));
-                }
-            },
-            min_samples: pa.min_samples,
-            sigma_floor_deg: pa.sigma_floor_deg,
-            max_spread_deg: pa.max_spread_deg,
-            warmup_s: top.warmup_s,
-            warmup_policy: match top.warmup_policy.as_str() {
-                "flag" => WarmupPolicy::Flag,
-                "inflate" => WarmupPolicy::Inflate,
-                "exclude" => WarmupPolicy::Exclude,
-                other => {
-                    return Err(invalid(
-                        path,
-                        "[attitude] warmup_policy",
-                        format!("expected \"flag\", \"inflate\" or \"exclude\"; found {other:?}"),
-                    ));
-                }
-            },
-            sensor_latency_s: top.sensor_latency_s,
-            signs: top.signs.map_or_else(Default::default, |s| {
-                packmap_drivers::attitude::angles::DeviceSigns {
-                    azimuth: s.azimuth,
-                    elevation: s.elevation,
-                    bank: s.bank,
-                }
-            }),
-            accel: top.accelerometer.map(|a| AccelCalibration {
-                bias_mgal: a.bias_mgal,
-                scale_ppm: a.scale_ppm,
-            }),
-            mag: top.magnetometer.map(|m| MagCalibration {
-                offset_nt: m.offset_nt,
-                matrix: m.matrix,
-            }),
-            ..att::Settings::default()
-        };
-        if attitude.window_s.is_nan() || attitude.window_s <= 0.0 {
-            return Err(invalid(
-                path,
-                "[postprocess.attitude] window_s",
-                "must be positive",
-            ));
-        }
-        let declination = match top.declination.source.as_str() {
-            "wmm" => DeclinationSource::Wmm,
-            "fixed" => DeclinationSource::Fixed {
-                deg: top.declination.deg.ok_or_else(|| {
-                    invalid(
-                        path,
-                        "[attitude.declination]",
-                        "source = \"fixed\" needs deg",
-                    )
-                })?,
-                sigma_deg: top.declination.sigma_deg.unwrap_or(0.0),
-            },
-            other => {
-                return Err(invalid(
-                    path,
-                    "[attitude.declination] source",
-                    format!("expected \"wmm\" or \"fixed\"; found {other:?}"),
-                ));
-            }
-        };
-        let frame = match doc.project.as_ref().and_then(|p| p.frame.as_deref()) {
-            Some("ecef") => MappingFrame::Ecef,
-            None | Some("local_level") => {
-                MappingFrame::LocalLevel(doc.project.as_ref().and_then(|p| p.origin))
-            }
-            Some(other) => {
-                return Err(invalid(
-                    path,
-                    "[project] frame",
-                    format!("expected \"local_level\" or \"ecef\"; found {other:?}"),
-                ));
-            }
-        };
+        let attitude = attitude_settings(path, &pp.attitude, &top)?;
+        let declination = declination(path, &top.declination)?;
+        let frame = mapping_frame(path, doc.project.as_ref())?;
         let camera = match doc.inputs.as_ref().and_then(|i| i.cameras.first()) {
             Some(c) => read_camera(&resolve(c))?,
             None => CameraInfo {
@@ -694,18 +493,6 @@ impl Project {
                 lever_arm_m: [0.0; 3],
             },
         };
-        let effective = text
-            .lines()
-            .scan(false, |inside, line| {
-                let t = line.trim_start();
-                if t.starts_with('[') {
-                    *inside = t.starts_with("[postprocess") || t.starts_with("[attitude");
-                }
-                Some(inside.then(|| line.to_string()))
-            })
-            .flatten()
-            .collect::<Vec<_>>()
-            .join("\n");
         Ok(Project {
             path: path.to_path_buf(),
             sessions: pp.sessions.iter().map(|s| resolve(s)).collect(),
@@ -725,9 +512,266 @@ impl Project {
             declination,
             frame,
             camera,
-            effective,
+            effective: effective_text(text),
         })
     }
+}
+
+/// `match` with `camera_clock_offset_s`: the offset only means something when matching by EXIF
+/// time, so the two keys are read together.
+fn match_mode(path: &Path, pp: &PostprocessSection) -> Result<MatchMode> {
+    Ok(match (pp.match_mode.as_str(), &pp.camera_clock_offset_s) {
+        ("order", _) => MatchMode::Order,
+        ("exif", NumberOrWord::Number(s)) => MatchMode::Exif(Some(*s)),
+        ("exif", NumberOrWord::Word(w)) if w == "auto" => MatchMode::Exif(None),
+        ("exif", NumberOrWord::Word(w)) => {
+            return Err(invalid(
+                path,
+                "[postprocess] camera_clock_offset_s",
+                format!("expected \"auto\" or seconds; found {w:?}"),
+            ));
+        }
+        (other, _) => {
+            return Err(invalid(
+                path,
+                "[postprocess] match",
+                format!("expected \"order\" or \"exif\"; found {other:?}"),
+            ));
+        }
+    })
+}
+
+/// `exposure_offset`: seconds, or a word naming where the offset comes from.
+fn exposure_offset(path: &Path, value: &NumberOrWord) -> Result<ExposureOffset> {
+    Ok(match value {
+        NumberOrWord::Number(s) => ExposureOffset::Seconds(*s),
+        NumberOrWord::Word(w) if w == "exif" => ExposureOffset::Exif,
+        NumberOrWord::Word(w) if w == "recorded" => ExposureOffset::Recorded,
+        NumberOrWord::Word(w) => {
+            return Err(invalid(
+                path,
+                "[postprocess] exposure_offset",
+                format!("expected \"exif\", \"recorded\" or seconds; found {w:?}"),
+            ));
+        }
+    })
+}
+
+/// `[postprocess.trajectory]`: the source with what it needs (a file relative to the project's
+/// folder `dir`, the column map of a CSV, the accepted solution types of the receiver's own).
+fn trajectory_source(path: &Path, dir: &Path, tr: &TrajectorySection) -> Result<TrajectorySource> {
+    let trajectory_file = || {
+        tr.file
+            .as_deref()
+            .map(|p| dir.join(p))
+            .ok_or_else(|| invalid(path, "[postprocess.trajectory] file", "missing"))
+    };
+    Ok(match tr.source.as_str() {
+        "rtklib" => TrajectorySource::Rtklib(trajectory_file()?),
+        "csv" => TrajectorySource::Csv(
+            trajectory_file()?,
+            tr.csv.clone().map(Box::new).ok_or_else(|| {
+                invalid(
+                    path,
+                    "[postprocess.trajectory] source = \"csv\"",
+                    "needs a [postprocess.trajectory.csv] table",
+                )
+            })?,
+        ),
+        "receiver" => TrajectorySource::Receiver(tr.accept_types.clone().unwrap_or_else(|| {
+            super::trajectory::receiver::DEFAULT_ACCEPT_TYPES
+                .iter()
+                .map(|s| s.to_string())
+                .collect()
+        })),
+        "markpos" => TrajectorySource::Markpos,
+        other => {
+            return Err(invalid(
+                path,
+                "[postprocess.trajectory] source",
+                format!(
+                    "expected \"rtklib\", \"csv\", \"receiver\" or \"markpos\"; found {other:?}"
+                ),
+            ));
+        }
+    })
+}
+
+/// `[postprocess.interpolation]`: the settings, checked by the interpolator's own rules, and what a
+/// gap leads to; the frame is only checked here (the project keeps its word).
+fn interpolation(path: &Path, ip: &InterpolationSection) -> Result<(InterpolationSettings, OnGap)> {
+    let correlation = match ip.error_correlation.as_str() {
+        "bound" => Correlation::Bound,
+        "independent" => Correlation::Independent,
+        other => {
+            return Err(invalid(
+                path,
+                "[postprocess.interpolation] error_correlation",
+                format!("expected \"bound\" or \"independent\"; found {other:?}"),
+            ));
+        }
+    };
+    let interpolation = InterpolationSettings {
+        degree: ip.degree,
+        points: ip.points,
+        before: ip.before,
+        max_gap_s: ip.max_gap_s,
+        correlation,
+        max_speed_m_s: ip.max_speed_m_s,
+    };
+    interpolation
+        .check()
+        .map_err(|e| invalid(path, "[postprocess.interpolation]", e))?;
+    let on_gap = match ip.on_gap.as_str() {
+        "error" => OnGap::Error,
+        "flag" => OnGap::Flag,
+        other => {
+            return Err(invalid(
+                path,
+                "[postprocess.interpolation] on_gap",
+                format!("expected \"error\" or \"flag\"; found {other:?}"),
+            ));
+        }
+    };
+    if !matches!(ip.frame.as_str(), "ecef" | "local_level") {
+        return Err(invalid(
+            path,
+            "[postprocess.interpolation] frame",
+            format!("expected \"ecef\" or \"local_level\"; found {:?}", ip.frame),
+        ));
+    }
+    Ok((interpolation, on_gap))
+}
+
+/// The attitude settings from `[postprocess.attitude]` (the window about each exposure) and the
+/// project's `[attitude]` (warm-up, latency, device signs, raw-mode calibrations).
+fn attitude_settings(
+    path: &Path,
+    pa: &PostAttitudeSection,
+    top: &AttitudeSection,
+) -> Result<att::Settings> {
+    let attitude = att::Settings {
+        method: match pa.method.as_str() {
+            "average" => Method::Average,
+            "interpolate" => Method::Interpolate,
+            other => {
+                return Err(invalid(
+                    path,
+                    "[postprocess.attitude] method",
+                    format!("expected \"average\" or \"interpolate\"; found {other:?}"),
+                ));
+            }
+        },
+        window_s: pa.window_s,
+        placement: match pa.window.as_str() {
+            "centred" => Placement::Centred,
+            "before" => Placement::Before,
+            "after" => Placement::After,
+            other => {
+                return Err(invalid(
+                    path,
+                    "[postprocess.attitude] window",
+                    format!("expected \"centred\", \"before\" or \"after\"; found {other:?}"),
+                ));
+            }
+        },
+        min_samples: pa.min_samples,
+        sigma_floor_deg: pa.sigma_floor_deg,
+        max_spread_deg: pa.max_spread_deg,
+        warmup_s: top.warmup_s,
+        warmup_policy: match top.warmup_policy.as_str() {
+            "flag" => WarmupPolicy::Flag,
+            "inflate" => WarmupPolicy::Inflate,
+            "exclude" => WarmupPolicy::Exclude,
+            other => {
+                return Err(invalid(
+                    path,
+                    "[attitude] warmup_policy",
+                    format!("expected \"flag\", \"inflate\" or \"exclude\"; found {other:?}"),
+                ));
+            }
+        },
+        sensor_latency_s: top.sensor_latency_s,
+        signs: top.signs.map_or_else(Default::default, |s| {
+            packmap_drivers::attitude::angles::DeviceSigns {
+                azimuth: s.azimuth,
+                elevation: s.elevation,
+                bank: s.bank,
+            }
+        }),
+        accel: top.accelerometer.map(|a| AccelCalibration {
+            bias_mgal: a.bias_mgal,
+            scale_ppm: a.scale_ppm,
+        }),
+        mag: top.magnetometer.map(|m| MagCalibration {
+            offset_nt: m.offset_nt,
+            matrix: m.matrix,
+        }),
+        ..att::Settings::default()
+    };
+    if attitude.window_s.is_nan() || attitude.window_s <= 0.0 {
+        return Err(invalid(
+            path,
+            "[postprocess.attitude] window_s",
+            "must be positive",
+        ));
+    }
+    Ok(attitude)
+}
+
+/// `[attitude.declination]`: the WMM, or a fixed value that then must be given.
+fn declination(path: &Path, d: &DeclinationSection) -> Result<DeclinationSource> {
+    Ok(match d.source.as_str() {
+        "wmm" => DeclinationSource::Wmm,
+        "fixed" => DeclinationSource::Fixed {
+            deg: d.deg.ok_or_else(|| {
+                invalid(
+                    path,
+                    "[attitude.declination]",
+                    "source = \"fixed\" needs deg",
+                )
+            })?,
+            sigma_deg: d.sigma_deg.unwrap_or(0.0),
+        },
+        other => {
+            return Err(invalid(
+                path,
+                "[attitude.declination] source",
+                format!("expected \"wmm\" or \"fixed\"; found {other:?}"),
+            ));
+        }
+    })
+}
+
+/// `[project] frame` and `origin`: the mapping frame of the informative `x_m, y_m, z_m`.
+fn mapping_frame(path: &Path, project: Option<&ProjectSection>) -> Result<MappingFrame> {
+    Ok(match project.and_then(|p| p.frame.as_deref()) {
+        Some("ecef") => MappingFrame::Ecef,
+        None | Some("local_level") => MappingFrame::LocalLevel(project.and_then(|p| p.origin)),
+        Some(other) => {
+            return Err(invalid(
+                path,
+                "[project] frame",
+                format!("expected \"local_level\" or \"ecef\"; found {other:?}"),
+            ));
+        }
+    })
+}
+
+/// The `[postprocess…]` and `[attitude…]` tables of the project text as written, for the report's
+/// "effective configuration".
+fn effective_text(text: &str) -> String {
+    text.lines()
+        .scan(false, |inside, line| {
+            let t = line.trim_start();
+            if t.starts_with('[') {
+                *inside = t.starts_with("[postprocess") || t.starts_with("[attitude");
+            }
+            Some(inside.then(|| line.to_string()))
+        })
+        .flatten()
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[cfg(test)]

@@ -34,13 +34,32 @@ pub fn summary(run: &Run) -> serde_json::Value {
 /// The text report.
 pub fn text(run: &Run) -> String {
     let mut o = String::new();
-    let p = &run.project;
     let _ = writeln!(
         o,
         "packmap post-processing report\nproject: {}\n",
-        p.path.display()
+        run.project.path.display()
     );
+    inputs(&mut o, run);
+    time(&mut o, run);
+    trajectory(&mut o, run);
+    marks_and_images(&mut o, run);
+    interpolation(&mut o, run);
+    attitude(&mut o, run);
+    let _ = writeln!(o, "== Exposures");
+    let s = summary(run);
+    let _ = writeln!(o, "{}", serde_json::to_string(&s).unwrap_or_default());
+    if !run.warnings.is_empty() {
+        let _ = writeln!(o, "\n== Warnings");
+        for w in &run.warnings {
+            let _ = writeln!(o, "{w}");
+        }
+    }
+    o
+}
 
+/// `== Inputs`: what was read (segments, record counts, trajectory, images) and the effective
+/// configuration, so a report says what it was made from.
+fn inputs(o: &mut String, run: &Run) {
     let _ = writeln!(o, "== Inputs");
     for s in &run.session.segments {
         let _ = writeln!(
@@ -82,8 +101,11 @@ pub fn text(run: &Run) -> String {
         run.images.len(),
         with_exif
     );
-    let _ = writeln!(o, "effective configuration:\n{}\n", p.effective);
+    let _ = writeln!(o, "effective configuration:\n{}\n", run.project.effective);
+}
 
+/// `== Time`: the leap seconds used and how many marks had a doubtful receiver clock.
+fn time(o: &mut String, run: &Run) {
     let _ = writeln!(o, "== Time");
     let _ = writeln!(
         o,
@@ -104,7 +126,11 @@ pub fn text(run: &Run) -> String {
         o,
         "marks with clock status not VALID: {clock_bad}; with time status below FINE: {time_bad}\n"
     );
+}
 
+/// `== Trajectory`: epochs, quality histogram, median interval and the gaps longer than the
+/// interpolation allows (empty for MARKPOS).
+fn trajectory(o: &mut String, run: &Run) {
     let _ = writeln!(o, "== Trajectory");
     if let Some(tr) = &run.trajectory {
         let mut hist: BTreeMap<String, usize> = BTreeMap::new();
@@ -131,15 +157,19 @@ pub fn text(run: &Run) -> String {
         let _ = writeln!(o, "quality: {hist:?}");
         for w in tr.epochs.windows(2) {
             let gap = w[1].t.seconds_since(w[0].t);
-            if gap > p.interpolation.max_gap_s {
+            if gap > run.project.interpolation.max_gap_s {
                 let _ = writeln!(o, "gap: {gap:.3} s between {} and {}", w[0].t, w[1].t);
             }
         }
     }
     let _ = writeln!(o);
+}
 
+/// `== Marks and images`: the matching method and each image's mark (or none), the marks left
+/// without an image and the bounces.
+fn marks_and_images(o: &mut String, run: &Run) {
     let _ = writeln!(o, "== Marks and images");
-    match p.match_mode {
+    match run.project.match_mode {
         MatchMode::Order => {
             let _ = writeln!(o, "method: order");
         }
@@ -181,7 +211,10 @@ pub fn text(run: &Run) -> String {
         .filter(|m| m.flags.contains(&"bounce"))
         .count();
     let _ = writeln!(o, "bounces: {bounces}\n");
+}
 
+/// `== Interpolation`: per photo the window, weights, σ, fit and speed, or why it was refused.
+fn interpolation(o: &mut String, run: &Run) {
     let _ = writeln!(o, "== Interpolation");
     for d in &run.interpolation {
         match (&d.value, &d.refusal) {
@@ -212,7 +245,12 @@ pub fn text(run: &Run) -> String {
         }
     }
     let _ = writeln!(o);
+}
 
+/// `== Attitude`: the attitude settings, the boresight and per photo the angles with the
+/// declination applied.
+fn attitude(o: &mut String, run: &Run) {
+    let p = &run.project;
     let _ = writeln!(o, "== Attitude");
     let _ = writeln!(
         o,
@@ -252,15 +290,4 @@ pub fn text(run: &Run) -> String {
         }
     }
     let _ = writeln!(o);
-
-    let _ = writeln!(o, "== Exposures");
-    let s = summary(run);
-    let _ = writeln!(o, "{}", serde_json::to_string(&s).unwrap_or_default());
-    if !run.warnings.is_empty() {
-        let _ = writeln!(o, "\n== Warnings");
-        for w in &run.warnings {
-            let _ = writeln!(o, "{w}");
-        }
-    }
-    o
 }
