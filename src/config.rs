@@ -421,115 +421,22 @@ impl Config {
         }
     }
 
+    /// The ranges serde cannot express, checked after parsing: the error names the file, the key
+    /// and why.
     fn validate(&self, origin: &str) -> Result<(), ConfigError> {
-        let invalid = |key: &'static str, message: String| ConfigError::Invalid {
+        self.check().map_err(|(key, message)| ConfigError::Invalid {
             path: origin.to_string(),
             key,
             message,
-        };
-        if self.serial.path.is_empty() {
-            return Err(invalid(
-                "serial.path",
-                "must name the receiver's serial device".into(),
-            ));
-        }
-        if !STANDARD_BAUDS.contains(&self.serial.baud) {
-            return Err(invalid(
-                "serial.baud",
-                format!(
-                    "{} is not a rate NovAtel receivers offer ({STANDARD_BAUDS:?})",
-                    self.serial.baud
-                ),
-            ));
-        }
-        if let Some(bad) = self
-            .serial
-            .discover_bauds
-            .iter()
-            .find(|b| !STANDARD_BAUDS.contains(b))
-        {
-            return Err(invalid(
-                "serial.discover_bauds",
-                format!("{bad} is not a standard rate"),
-            ));
-        }
-        if self.serial.reopen_min_ms == 0 || self.serial.reopen_min_ms > self.serial.reopen_max_ms {
-            return Err(invalid(
-                "serial.reopen_min_ms",
-                "must be at least 1 and not above serial.reopen_max_ms".into(),
-            ));
-        }
-        if self.serial.read_buffer_bytes < 64 {
-            return Err(invalid(
-                "serial.read_buffer_bytes",
-                "must be at least 64".into(),
-            ));
-        }
-        if !is_port_name(&self.receiver.port) {
-            return Err(invalid(
-                "receiver.port",
-                format!(
-                    "{:?} is not a receiver port name (COM1, COM2, USB1, …)",
-                    self.receiver.port
-                ),
-            ));
-        }
-        if self.receiver.command_timeout_ms == 0 {
-            return Err(invalid(
-                "receiver.command_timeout_ms",
-                "must be above 0".into(),
-            ));
-        }
-        if self.receiver.gps_week_era != "auto"
-            && self.receiver.gps_week_era.parse::<u32>().is_err()
-        {
-            return Err(invalid(
-                "receiver.gps_week_era",
-                format!(
-                    "{:?}: expected \"auto\" or a GPS week number",
-                    self.receiver.gps_week_era
-                ),
-            ));
-        }
+        })
+    }
+
+    /// Every table's rules in file order; the first setting out of range is the error.
+    fn check(&self) -> Result<(), Invalid> {
+        check_serial(&self.serial)?;
+        check_receiver(&self.receiver)?;
         if self.compass.enabled {
-            if !is_port_name(&self.compass.port) {
-                return Err(invalid(
-                    "compass.port",
-                    format!("{:?} is not a receiver port name", self.compass.port),
-                ));
-            }
-            if self.compass.port.eq_ignore_ascii_case(&self.receiver.port) {
-                return Err(invalid(
-                    "compass.port",
-                    format!(
-                        "{:?} is the daemon's own port (receiver.port)",
-                        self.compass.port
-                    ),
-                ));
-            }
-            if !STANDARD_BAUDS.contains(&self.compass.baud) && self.compass.baud != 4800 {
-                return Err(invalid(
-                    "compass.baud",
-                    format!("{} is not a standard rate", self.compass.baud),
-                ));
-            }
-            if self.compass.dmc_counts_per_rev == 0 {
-                return Err(invalid(
-                    "compass.dmc_counts_per_rev",
-                    "must be above 0".into(),
-                ));
-            }
-            if !["GENERIC", "NONE"]
-                .contains(&self.compass.interface_mode.to_ascii_uppercase().as_str())
-            {
-                return Err(invalid(
-                    "compass.interface_mode",
-                    format!(
-                        "{:?}: expected \"GENERIC\" or \"NONE\"",
-                        self.compass.interface_mode
-                    ),
-                ));
-            }
+            check_compass(&self.compass, &self.receiver.port)?;
         }
         if self.mark.enabled
             && !matches!(
@@ -537,77 +444,195 @@ impl Config {
                 "MARK1" | "MARK2" | "MARK3" | "MARK4"
             )
         {
-            return Err(invalid(
+            return Err((
                 "mark.input",
                 format!("{:?}: expected MARK1 … MARK4", self.mark.input),
             ));
         }
         if !above(self.attitude.rate_hz, 0.0) {
-            return Err(invalid("attitude.rate_hz", "must be above 0".into()));
+            return Err(("attitude.rate_hz", "must be above 0".into()));
         }
         if self.attitude.max_idle_s < 0.0 {
-            return Err(invalid(
-                "attitude.max_idle_s",
-                "must not be negative".into(),
-            ));
+            return Err(("attitude.max_idle_s", "must not be negative".into()));
         }
-        for log in &self.logs {
-            if log.message.is_empty() || !log.message.bytes().all(|b| b.is_ascii_alphanumeric()) {
-                return Err(invalid(
-                    "logs.message",
-                    format!("{:?} is not a log name", log.message),
-                ));
-            }
-            if log.trigger == Trigger::Ontime && !log.period_s.is_some_and(|p| p > 0.0) {
-                return Err(invalid(
-                    "logs.period_s",
-                    format!("{} ONTIME needs a period above 0", log.message),
-                ));
-            }
-        }
-        let r = &self.recording;
-        for (key, value) in [
-            ("recording.rotate_size_mib", r.rotate_size_mib),
-            ("recording.rotate_duration_min", r.rotate_duration_min),
-            ("recording.flush_interval_ms", r.flush_interval_ms),
-            ("recording.queue_limit_mib", r.queue_limit_mib),
-        ] {
-            if !above(value, 0.0) {
-                return Err(invalid(key, "must be above 0".into()));
-            }
-        }
-        if r.flush_interval_ms <= 200.0 {
-            // The writer flushes at the interval minus a 200 ms fsync budget (recording.md §2.3).
-            return Err(invalid(
-                "recording.flush_interval_ms",
-                "must be above 200".into(),
-            ));
-        }
-        if !above(r.queue_hard_limit_mib, r.queue_limit_mib) {
-            return Err(invalid(
-                "recording.queue_hard_limit_mib",
-                "must be above recording.queue_limit_mib".into(),
-            ));
-        }
-        if !above(self.daemon.stats_interval_s, 0.0) || self.daemon.status_interval_ms == 0 {
-            return Err(invalid(
-                "daemon.stats_interval_s",
-                "intervals must be above 0".into(),
-            ));
-        }
-        for (key, level) in [
-            ("daemon.log_level", &self.daemon.log_level),
-            ("daemon.mcap_log_level", &self.daemon.mcap_log_level),
-        ] {
-            if !["trace", "debug", "info", "warn", "error"].contains(&level.as_str()) {
-                return Err(invalid(
-                    key,
-                    format!("{level:?}: expected trace, debug, info, warn or error"),
-                ));
-            }
-        }
-        Ok(())
+        check_logs(&self.logs)?;
+        check_recording(&self.recording)?;
+        check_daemon(&self.daemon)
     }
+}
+
+/// A setting out of range: its key and why, which [`Config::validate`] turns into a
+/// [`ConfigError::Invalid`] naming the file.
+type Invalid = (&'static str, String);
+
+/// `[serial]`: a device, a rate NovAtel offers, a sane reopen back-off and read buffer.
+fn check_serial(serial: &Serial) -> Result<(), Invalid> {
+    if serial.path.is_empty() {
+        return Err((
+            "serial.path",
+            "must name the receiver's serial device".into(),
+        ));
+    }
+    if !STANDARD_BAUDS.contains(&serial.baud) {
+        return Err((
+            "serial.baud",
+            format!(
+                "{} is not a rate NovAtel receivers offer ({STANDARD_BAUDS:?})",
+                serial.baud
+            ),
+        ));
+    }
+    if let Some(bad) = serial
+        .discover_bauds
+        .iter()
+        .find(|b| !STANDARD_BAUDS.contains(b))
+    {
+        return Err((
+            "serial.discover_bauds",
+            format!("{bad} is not a standard rate"),
+        ));
+    }
+    if serial.reopen_min_ms == 0 || serial.reopen_min_ms > serial.reopen_max_ms {
+        return Err((
+            "serial.reopen_min_ms",
+            "must be at least 1 and not above serial.reopen_max_ms".into(),
+        ));
+    }
+    if serial.read_buffer_bytes < 64 {
+        return Err(("serial.read_buffer_bytes", "must be at least 64".into()));
+    }
+    Ok(())
+}
+
+/// `[receiver]`: a port name the receiver knows, a command timeout, the GPS week era.
+fn check_receiver(receiver: &Receiver) -> Result<(), Invalid> {
+    if !is_port_name(&receiver.port) {
+        return Err((
+            "receiver.port",
+            format!(
+                "{:?} is not a receiver port name (COM1, COM2, USB1, …)",
+                receiver.port
+            ),
+        ));
+    }
+    if receiver.command_timeout_ms == 0 {
+        return Err(("receiver.command_timeout_ms", "must be above 0".into()));
+    }
+    if receiver.gps_week_era != "auto" && receiver.gps_week_era.parse::<u32>().is_err() {
+        return Err((
+            "receiver.gps_week_era",
+            format!(
+                "{:?}: expected \"auto\" or a GPS week number",
+                receiver.gps_week_era
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// An enabled `[compass]`: a receiver port other than the daemon's own (`receiver_port`), a rate,
+/// the DMC counts and an interface mode the set-up can send.
+fn check_compass(compass: &Compass, receiver_port: &str) -> Result<(), Invalid> {
+    if !is_port_name(&compass.port) {
+        return Err((
+            "compass.port",
+            format!("{:?} is not a receiver port name", compass.port),
+        ));
+    }
+    if compass.port.eq_ignore_ascii_case(receiver_port) {
+        return Err((
+            "compass.port",
+            format!(
+                "{:?} is the daemon's own port (receiver.port)",
+                compass.port
+            ),
+        ));
+    }
+    if !STANDARD_BAUDS.contains(&compass.baud) && compass.baud != 4800 {
+        return Err((
+            "compass.baud",
+            format!("{} is not a standard rate", compass.baud),
+        ));
+    }
+    if compass.dmc_counts_per_rev == 0 {
+        return Err(("compass.dmc_counts_per_rev", "must be above 0".into()));
+    }
+    if !["GENERIC", "NONE"].contains(&compass.interface_mode.to_ascii_uppercase().as_str()) {
+        return Err((
+            "compass.interface_mode",
+            format!(
+                "{:?}: expected \"GENERIC\" or \"NONE\"",
+                compass.interface_mode
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `[[logs]]`: log names the receiver could know, and a period for every ONTIME log.
+fn check_logs(logs: &[LogRequest]) -> Result<(), Invalid> {
+    for log in logs {
+        if log.message.is_empty() || !log.message.bytes().all(|b| b.is_ascii_alphanumeric()) {
+            return Err((
+                "logs.message",
+                format!("{:?} is not a log name", log.message),
+            ));
+        }
+        if log.trigger == Trigger::Ontime && !log.period_s.is_some_and(|p| p > 0.0) {
+            return Err((
+                "logs.period_s",
+                format!("{} ONTIME needs a period above 0", log.message),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[recording]`: positive rotation, flush and queue limits, the hard queue limit above the soft.
+fn check_recording(r: &Recording) -> Result<(), Invalid> {
+    for (key, value) in [
+        ("recording.rotate_size_mib", r.rotate_size_mib),
+        ("recording.rotate_duration_min", r.rotate_duration_min),
+        ("recording.flush_interval_ms", r.flush_interval_ms),
+        ("recording.queue_limit_mib", r.queue_limit_mib),
+    ] {
+        if !above(value, 0.0) {
+            return Err((key, "must be above 0".into()));
+        }
+    }
+    if r.flush_interval_ms <= 200.0 {
+        // The writer flushes at the interval minus a 200 ms fsync budget (recording.md §2.3).
+        return Err(("recording.flush_interval_ms", "must be above 200".into()));
+    }
+    if !above(r.queue_hard_limit_mib, r.queue_limit_mib) {
+        return Err((
+            "recording.queue_hard_limit_mib",
+            "must be above recording.queue_limit_mib".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// `[daemon]`: positive intervals and one of the five log levels.
+fn check_daemon(daemon: &Daemon) -> Result<(), Invalid> {
+    if !above(daemon.stats_interval_s, 0.0) || daemon.status_interval_ms == 0 {
+        return Err((
+            "daemon.stats_interval_s",
+            "intervals must be above 0".into(),
+        ));
+    }
+    for (key, level) in [
+        ("daemon.log_level", &daemon.log_level),
+        ("daemon.mcap_log_level", &daemon.mcap_log_level),
+    ] {
+        if !["trace", "debug", "info", "warn", "error"].contains(&level.as_str()) {
+            return Err((
+                key,
+                format!("{level:?}: expected trace, debug, info, warn or error"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `value > limit`, false for NaN: a NaN setting is rejected like any other out-of-range one.

@@ -14,7 +14,7 @@ use packmap_drivers::novatel::enums::{
     PortAddress,
 };
 
-use crate::config::{CompassDecoder, Config, Family, LogRequest, Trigger, Unlog};
+use crate::config::{Compass, CompassDecoder, Config, Family, LogRequest, Trigger, Unlog};
 
 /// What an `<ERROR` on the primary command leads to (novatel.md §4.4 last column).
 #[derive(Debug, Clone, PartialEq)]
@@ -157,6 +157,7 @@ pub fn plan(config: &Config) -> Result<Vec<Step>, PlanError> {
     }
 }
 
+/// OEM4–OEM7 set-up: the numbered stages below in order, then the extra commands and SAVECONFIG.
 fn plan_oem4_plus(config: &Config) -> Result<Vec<Step>, PlanError> {
     let family = config.receiver.family;
     let timeout = Duration::from_millis(config.receiver.command_timeout_ms);
@@ -166,7 +167,50 @@ fn plan_oem4_plus(config: &Config) -> Result<Vec<Step>, PlanError> {
     let mut steps = Vec::new();
 
     // 1. Stop logs: on OEM4+ never plain UNLOGALL unless asked, it clears other ports' logs.
-    let unlog = |port: PortAddress| -> Result<Step, PlanError> {
+    steps.extend(unlog_steps(config.receiver.unlog, p, compass, timeout)?);
+    // 2. The receiver's identity, first in the file.
+    steps.push(step(
+        log_line(p, "VERSIONB", Trigger::Once, None, None)?,
+        OnError::Fail,
+        timeout,
+    ));
+    // 3. The compass port: serial settings before the interface mode (DOC7).
+    if let Some(c) = compass.filter(|c| c.configure_port) {
+        steps.extend(compass_port_steps(family, c, timeout)?);
+    }
+    // 4. The mark input.
+    if config.mark.enabled {
+        steps.push(mark_control(&config.mark, timeout)?);
+    }
+    // 5. The logs; TIMEB ONTIME 1 is the heartbeat and always present.
+    let mut logs = if config.logs.is_empty() {
+        default_logs(p)?
+    } else {
+        configured_logs(p, &config.logs)?
+    };
+    if config.mark.enabled {
+        logs.extend(mark_logs(p, family, &config.mark)?);
+    }
+    for (command, on_error) in logs {
+        steps.push(step(command, on_error, timeout));
+    }
+    // 6. Pass-through last: no compass flood during set-up. Then the compass's own commands.
+    if let Some(c) = compass {
+        steps.extend(pass_through_steps(p, c, timeout)?);
+    }
+    push_extra_and_save(config, &mut steps, timeout);
+    Ok(steps)
+}
+
+/// `UNLOGALL <port> TRUE` (falling back to the form without `held`) for the daemon's port and the
+/// compass port, a plain `UNLOGALL` only when `receiver.unlog = "all"` asks for it, or nothing.
+fn unlog_steps(
+    unlog: Unlog,
+    p: PortAddress,
+    compass: Option<&Compass>,
+    timeout: Duration,
+) -> Result<Vec<Step>, PlanError> {
+    let unlog_port = |port: PortAddress| -> Result<Step, PlanError> {
         let held = encode(
             "receiver.unlog",
             &Command::UnlogAll {
@@ -183,11 +227,12 @@ fn plan_oem4_plus(config: &Config) -> Result<Vec<Step>, PlanError> {
         )?;
         Ok(step(held, fallback(plain, false), timeout))
     };
-    match config.receiver.unlog {
+    let mut steps = Vec::new();
+    match unlog {
         Unlog::Port => {
-            steps.push(unlog(p)?);
+            steps.push(unlog_port(p)?);
             if let Some(c) = compass {
-                steps.push(unlog(port_address("compass.port", &c.port)?)?);
+                steps.push(unlog_port(port_address("compass.port", &c.port)?)?);
             }
         }
         Unlog::All => steps.push(step(
@@ -203,163 +248,185 @@ fn plan_oem4_plus(config: &Config) -> Result<Vec<Step>, PlanError> {
         )),
         Unlog::None => {}
     }
-    // 2. The receiver's identity, first in the file.
-    steps.push(step(
-        log_line(p, "VERSIONB", Trigger::Once, None, None)?,
+    Ok(steps)
+}
+
+/// The compass port's serial settings (`SERIALCONFIG`, or `COM` first on OEM4, each the other's
+/// fallback) and then its interface mode, so the receiver passes the compass bytes through.
+fn compass_port_steps(
+    family: Family,
+    c: &Compass,
+    timeout: Duration,
+) -> Result<[Step; 2], PlanError> {
+    let cp = comm_port("compass.port", &c.port)?;
+    let serialconfig = encode(
+        "compass.baud",
+        &Command::SerialConfig {
+            port: cp,
+            baud: c.baud,
+            parity: Parity::N,
+            data_bits: 8,
+            stop_bits: 1,
+            handshake: Handshake::N,
+            break_detection: OnOff::OFF,
+        },
+    )?;
+    let com = encode(
+        "compass.baud",
+        &Command::Com {
+            port: cp,
+            baud: c.baud,
+            parity: Parity::N,
+            data_bits: 8,
+            stop_bits: 1,
+            handshake: Handshake::N,
+            echo: OnOff::OFF,
+            break_detection: OnOff::ON,
+        },
+    )?;
+    let serial = match family {
+        Family::Oem4 => step(com, fallback(serialconfig, false), timeout),
+        _ => step(serialconfig, fallback(com, false), timeout),
+    };
+    let mode = InterfaceMode::from_name(&c.interface_mode.to_ascii_uppercase())
+        .unwrap_or(InterfaceMode::GENERIC);
+    let interfacemode = |rx| {
+        encode(
+            "compass.interface_mode",
+            &Command::InterfaceMode {
+                port: cp,
+                rx,
+                tx: InterfaceMode::NONE,
+                responses: OnOff::OFF,
+            },
+        )
+    };
+    let primary = interfacemode(mode)?;
+    let on_error = if mode == InterfaceMode::NONE {
+        OnError::Warn
+    } else {
+        fallback(interfacemode(InterfaceMode::NONE)?, true)
+    };
+    Ok([serial, step(primary, on_error, timeout)])
+}
+
+/// `MARKCONTROL` for the configured input, polarity, bias and guard; an `<ERROR` only warns.
+fn mark_control(m: &crate::config::Mark, timeout: Duration) -> Result<Step, PlanError> {
+    let input = m.input.to_ascii_uppercase();
+    let mark = Mark::from_name(&input).unwrap_or(Mark::MARK1);
+    Ok(step(
+        encode(
+            "mark",
+            &Command::MarkControl {
+                mark,
+                enable: Enable::ENABLE,
+                polarity: Some(match m.polarity {
+                    crate::config::Polarity::Negative => Polarity::NEGATIVE,
+                    crate::config::Polarity::Positive => Polarity::POSITIVE,
+                }),
+                time_bias_ns: Some(i32::try_from(m.time_bias_ns).unwrap_or(0)),
+                time_guard_ms: Some(m.time_guard_ms),
+            },
+        )?,
+        OnError::Warn,
+        timeout,
+    ))
+}
+
+/// The logs of recording.md §3.2 when `[[logs]]` is empty, with the variants older firmware
+/// accepts as fallbacks.
+fn default_logs(p: PortAddress) -> Result<Vec<(String, OnError)>, PlanError> {
+    let line = |name: &str, t, period| log_line(p, name, t, period, None);
+    Ok(vec![
+        (line("RXSTATUSB", Trigger::Onchanged, None)?, OnError::Fail),
+        (line("TIMEB", Trigger::Ontime, Some(1.0))?, OnError::Fail),
+        (line("BESTPOSB", Trigger::Ontime, Some(1.0))?, OnError::Fail),
+        (
+            line("RANGECMPB", Trigger::Ontime, Some(1.0))?,
+            fallback(line("RANGEB", Trigger::Ontime, Some(1.0))?, false),
+        ),
+        (
+            line("RAWEPHEMB", Trigger::Onchanged, None)?,
+            fallback(line("RAWEPHEMB", Trigger::Onnew, None)?, false),
+        ),
+        (line("IONUTCB", Trigger::Onchanged, None)?, OnError::Warn),
+    ])
+}
+
+/// The configured `[[logs]]`, preceded by the `TIMEB ONTIME 1` heartbeat when they lack it.
+fn configured_logs(
+    p: PortAddress,
+    requests: &[LogRequest],
+) -> Result<Vec<(String, OnError)>, PlanError> {
+    let mut logs = Vec::new();
+    let has_time = requests
+        .iter()
+        .any(|l: &LogRequest| l.message.eq_ignore_ascii_case("TIMEB"));
+    if !has_time {
+        logs.push((
+            log_line(p, "TIMEB", Trigger::Ontime, Some(1.0), None)?,
+            OnError::Fail,
+        ));
+    }
+    for l in requests {
+        logs.push((
+            log_line(p, &l.message, l.trigger, l.period_s, l.offset_s)?,
+            OnError::Fail,
+        ));
+    }
+    Ok(logs)
+}
+
+/// The mark's time log for the family (with the older name as fallback) and, when asked, its
+/// position log.
+fn mark_logs(
+    p: PortAddress,
+    family: Family,
+    m: &crate::config::Mark,
+) -> Result<Vec<(String, OnError)>, PlanError> {
+    let mut logs = Vec::new();
+    let input = m.input.to_ascii_uppercase();
+    let (primary, variant) = mark_time_logs(family, &input);
+    let primary = log_line(p, &primary, Trigger::Onnew, None, None)?;
+    let on_error = match variant {
+        Some(v) => fallback(log_line(p, &v, Trigger::Onnew, None, None)?, false),
+        None => OnError::Fail,
+    };
+    logs.push((primary, on_error));
+    if m.log_position {
+        logs.push((
+            log_line(p, &mark_pos_log(&input), Trigger::Onnew, None, None)?,
+            OnError::Warn,
+        ));
+    }
+    Ok(logs)
+}
+
+/// The compass port's pass-through log, then the compass's own commands sent through the receiver
+/// (`SENDHEX`), whose `<ERROR` only warns.
+fn pass_through_steps(
+    p: PortAddress,
+    c: &Compass,
+    timeout: Duration,
+) -> Result<Vec<Step>, PlanError> {
+    let name = format!("PASS{}B", c.port.to_ascii_uppercase());
+    let mut steps = vec![step(
+        log_line(p, &name, Trigger::Onchanged, None, None)?,
         OnError::Fail,
         timeout,
-    ));
-    // 3. The compass port: serial settings before the interface mode (DOC7).
-    if let Some(c) = compass.filter(|c| c.configure_port) {
-        let cp = comm_port("compass.port", &c.port)?;
-        let serialconfig = encode(
-            "compass.baud",
-            &Command::SerialConfig {
-                port: cp,
-                baud: c.baud,
-                parity: Parity::N,
-                data_bits: 8,
-                stop_bits: 1,
-                handshake: Handshake::N,
-                break_detection: OnOff::OFF,
-            },
-        )?;
-        let com = encode(
-            "compass.baud",
-            &Command::Com {
-                port: cp,
-                baud: c.baud,
-                parity: Parity::N,
-                data_bits: 8,
-                stop_bits: 1,
-                handshake: Handshake::N,
-                echo: OnOff::OFF,
-                break_detection: OnOff::ON,
-            },
-        )?;
-        steps.push(match family {
-            Family::Oem4 => step(com, fallback(serialconfig, false), timeout),
-            _ => step(serialconfig, fallback(com, false), timeout),
-        });
-        let mode = InterfaceMode::from_name(&c.interface_mode.to_ascii_uppercase())
-            .unwrap_or(InterfaceMode::GENERIC);
-        let interfacemode = |rx| {
-            encode(
-                "compass.interface_mode",
-                &Command::InterfaceMode {
-                    port: cp,
-                    rx,
-                    tx: InterfaceMode::NONE,
-                    responses: OnOff::OFF,
-                },
-            )
-        };
-        let primary = interfacemode(mode)?;
-        let on_error = if mode == InterfaceMode::NONE {
-            OnError::Warn
-        } else {
-            fallback(interfacemode(InterfaceMode::NONE)?, true)
-        };
-        steps.push(step(primary, on_error, timeout));
-    }
-    // 4. The mark input.
-    if config.mark.enabled {
-        let m = &config.mark;
-        let input = m.input.to_ascii_uppercase();
-        let mark = Mark::from_name(&input).unwrap_or(Mark::MARK1);
+    )];
+    let cp = comm_port("compass.port", &c.port)?;
+    for text in &c.commands {
+        let command = send_hex(
+            CompassPortAddress::Oem4Plus(cp),
+            compass_bytes(c.decoder, text),
+        );
         steps.push(step(
-            encode(
-                "mark",
-                &Command::MarkControl {
-                    mark,
-                    enable: Enable::ENABLE,
-                    polarity: Some(match m.polarity {
-                        crate::config::Polarity::Negative => Polarity::NEGATIVE,
-                        crate::config::Polarity::Positive => Polarity::POSITIVE,
-                    }),
-                    time_bias_ns: Some(i32::try_from(m.time_bias_ns).unwrap_or(0)),
-                    time_guard_ms: Some(m.time_guard_ms),
-                },
-            )?,
+            encode("compass.commands", &command)?,
             OnError::Warn,
             timeout,
         ));
     }
-    // 5. The logs; TIMEB ONTIME 1 is the heartbeat and always present.
-    let mut logs: Vec<(String, OnError)> = Vec::new();
-    if config.logs.is_empty() {
-        let line = |name: &str, t, period| log_line(p, name, t, period, None);
-        logs.push((line("RXSTATUSB", Trigger::Onchanged, None)?, OnError::Fail));
-        logs.push((line("TIMEB", Trigger::Ontime, Some(1.0))?, OnError::Fail));
-        logs.push((line("BESTPOSB", Trigger::Ontime, Some(1.0))?, OnError::Fail));
-        logs.push((
-            line("RANGECMPB", Trigger::Ontime, Some(1.0))?,
-            fallback(line("RANGEB", Trigger::Ontime, Some(1.0))?, false),
-        ));
-        logs.push((
-            line("RAWEPHEMB", Trigger::Onchanged, None)?,
-            fallback(line("RAWEPHEMB", Trigger::Onnew, None)?, false),
-        ));
-        logs.push((line("IONUTCB", Trigger::Onchanged, None)?, OnError::Warn));
-    } else {
-        let has_time = config
-            .logs
-            .iter()
-            .any(|l: &LogRequest| l.message.eq_ignore_ascii_case("TIMEB"));
-        if !has_time {
-            logs.push((
-                log_line(p, "TIMEB", Trigger::Ontime, Some(1.0), None)?,
-                OnError::Fail,
-            ));
-        }
-        for l in &config.logs {
-            logs.push((
-                log_line(p, &l.message, l.trigger, l.period_s, l.offset_s)?,
-                OnError::Fail,
-            ));
-        }
-    }
-    if config.mark.enabled {
-        let input = config.mark.input.to_ascii_uppercase();
-        let (primary, variant) = mark_time_logs(family, &input);
-        let primary = log_line(p, &primary, Trigger::Onnew, None, None)?;
-        let on_error = match variant {
-            Some(v) => fallback(log_line(p, &v, Trigger::Onnew, None, None)?, false),
-            None => OnError::Fail,
-        };
-        logs.push((primary, on_error));
-        if config.mark.log_position {
-            logs.push((
-                log_line(p, &mark_pos_log(&input), Trigger::Onnew, None, None)?,
-                OnError::Warn,
-            ));
-        }
-    }
-    for (command, on_error) in logs {
-        steps.push(step(command, on_error, timeout));
-    }
-    // 6. Pass-through last: no compass flood during set-up. Then the compass's own commands.
-    if let Some(c) = compass {
-        let name = format!("PASS{}B", c.port.to_ascii_uppercase());
-        steps.push(step(
-            log_line(p, &name, Trigger::Onchanged, None, None)?,
-            OnError::Fail,
-            timeout,
-        ));
-        let cp = comm_port("compass.port", &c.port)?;
-        for text in &c.commands {
-            let command = send_hex(
-                CompassPortAddress::Oem4Plus(cp),
-                compass_bytes(c.decoder, text),
-            );
-            steps.push(step(
-                encode("compass.commands", &command)?,
-                OnError::Warn,
-                timeout,
-            ));
-        }
-    }
-    push_extra_and_save(config, &mut steps, timeout);
     Ok(steps)
 }
 
