@@ -286,7 +286,6 @@ pub fn text_section(title: &str, text: &str) -> String {
 
 /// The whole page; `text` is the adjustment's report.txt, appended in full.
 pub fn page(d: &ReportData, text: Option<&str>) -> String {
-    let s = &d.summary;
     let mut h = String::new();
     let _ = write!(
         h,
@@ -294,23 +293,63 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
          <style>{CSS}</style></head><body>\n<h1>packmap report — {0}</h1>\n",
         esc(&d.name)
     );
+    adjustment_table(&mut h, &d.summary);
+    if !d.warnings.is_empty() {
+        h.push_str("<h2>Warnings</h2>\n<ul>\n");
+        for w in &d.warnings {
+            let _ = writeln!(h, "<li>{}</li>", esc(w));
+        }
+        h.push_str("</ul>\n");
+    }
+
+    let (plan, exaggeration) = plan_view(d);
+    let _ = writeln!(
+        h,
+        "<h2>Network in plan view</h2>\n{plan}<p class=\"cap\">Control ▲, check ■, tie ●; open \
+         circles: perspective centres along the walk. Ellipses: 95 % horizontal confidence, \
+         exaggerated ×{exaggeration}.</p>"
+    );
+    residuals_section(&mut h, d);
+    check_section(&mut h, d);
+    attitude_section(&mut h, d);
+    standardised_section(&mut h, d);
+    if let Some(svg) = super::quality_plots::distortion_plot(d) {
+        h.push_str("<h2>Radial distortion</h2>\n");
+        h.push_str(&svg);
+        h.push_str(
+            "<p class=\"cap\">δr = r(k1r² + k2r⁴ + k3r⁶) from the principal point to the image \
+             corner, per camera (as the thesis' fig. 6.1).</p>\n",
+        );
+    }
+    if let Some(text) = text {
+        h.push_str(&text_section("Adjustment report (report.txt)", text));
+    }
+    h.push_str(END);
+    h
+}
+
+/// One row of the adjustment table: the key as a header cell, the value as given (already HTML).
+fn table_row(h: &mut String, k: &str, v: String) {
+    let _ = writeln!(h, "<tr><th class=\"l\">{}</th><td>{v}</td></tr>", esc(k));
+}
+
+/// The adjustment's statistics from `summary.json` (`s`): σ̂0, redundancy, the global test, and the
+/// check-point RMSE against the thesis' target when there are check points.
+fn adjustment_table(h: &mut String, s: &serde_json::Value) {
     h.push_str("<h2>Adjustment</h2>\n<table>\n");
-    let row = |h: &mut String, k: &str, v: String| {
-        let _ = writeln!(h, "<tr><th class=\"l\">{}</th><td>{v}</td></tr>", esc(k));
-    };
-    row(&mut h, "σ̂0", num(&s["sigma0"], 4));
-    row(&mut h, "redundancy", num(&s["redundancy"], 0));
-    row(&mut h, "iterations", num(&s["iterations"], 0));
-    row(&mut h, "photos", num(&s["photos"], 0));
-    row(&mut h, "points", num(&s["points"], 0));
-    row(
-        &mut h,
+    table_row(h, "σ̂0", num(&s["sigma0"], 4));
+    table_row(h, "redundancy", num(&s["redundancy"], 0));
+    table_row(h, "iterations", num(&s["iterations"], 0));
+    table_row(h, "photos", num(&s["photos"], 0));
+    table_row(h, "points", num(&s["points"], 0));
+    table_row(
+        h,
         "termination",
         esc(s["termination"].as_str().unwrap_or("unknown")),
     );
     let g = &s["chi2_test"];
-    row(
-        &mut h,
+    table_row(
+        h,
         "global test vᵀPv",
         format!(
             "{} in [{}, {}]: {}",
@@ -324,8 +363,8 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
             }
         ),
     );
-    row(
-        &mut h,
+    table_row(
+        h,
         "rejected observations",
         s["rejected_observations"]
             .as_array()
@@ -343,35 +382,24 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
                 format!("<span class=\"bad\">misses {t} m</span>")
             }
         };
-        row(&mut h, "check points", num(&s["check_points"], 0));
-        row(
-            &mut h,
+        table_row(h, "check points", num(&s["check_points"], 0));
+        table_row(
+            h,
             "check RMSE horizontal",
             format!("{hr:.4} m ({})", verdict(hr, TARGET_H_M)),
         );
-        row(
-            &mut h,
+        table_row(
+            h,
             "check RMSE vertical",
             format!("{vr:.4} m ({})", verdict(vr, TARGET_V_M)),
         );
     }
     h.push_str("</table>\n");
-    if !d.warnings.is_empty() {
-        h.push_str("<h2>Warnings</h2>\n<ul>\n");
-        for w in &d.warnings {
-            let _ = writeln!(h, "<li>{}</li>", esc(w));
-        }
-        h.push_str("</ul>\n");
-    }
+}
 
-    let (plan, exaggeration) = plan_view(d);
-    let _ = writeln!(
-        h,
-        "<h2>Network in plan view</h2>\n{plan}<p class=\"cap\">Control ▲, check ■, tie ●; open \
-         circles: perspective centres along the walk. Ellipses: 95 % horizontal confidence, \
-         exaggerated ×{exaggeration}.</p>"
-    );
-
+/// One thumbnail per photo with its residual vectors, all drawn with the same exaggeration so that
+/// photos can be compared.
+fn residuals_section(h: &mut String, d: &ReportData) {
     let gain = {
         let max_v = d
             .photos
@@ -411,7 +439,10 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
             residual_plot(ph, d.image_size, gain)
         );
     }
+}
 
+/// The check-point errors as a plot and a table, or a line saying the project has none.
+fn check_section(h: &mut String, d: &ReportData) {
     h.push_str("<h2>Check-point errors</h2>\n");
     match check_plot(d) {
         Some(svg) => {
@@ -433,7 +464,10 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
         }
         None => h.push_str("<p>No check points in this project.</p>\n"),
     }
+}
 
+/// Compass minus adjusted attitude over time, or a line saying there were no attitude observations.
+fn attitude_section(h: &mut String, d: &ReportData) {
     h.push_str("<h2>Compass versus adjusted attitude</h2>\n");
     match attitude_plot(d) {
         Some(svg) => {
@@ -446,6 +480,10 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
         }
         None => h.push_str("<p>No attitude observations in this project.</p>\n"),
     }
+}
+
+/// The histogram of Baarda's w against the standard normal, or a line saying there are none.
+fn standardised_section(h: &mut String, d: &ReportData) {
     h.push_str("<h2>Standardised residuals</h2>\n");
     match super::quality_plots::w_histogram(d) {
         Some(svg) => {
@@ -461,19 +499,6 @@ pub fn page(d: &ReportData, text: Option<&str>) -> String {
         }
         None => h.push_str("<p>No residuals to show.</p>\n"),
     }
-    if let Some(svg) = super::quality_plots::distortion_plot(d) {
-        h.push_str("<h2>Radial distortion</h2>\n");
-        h.push_str(&svg);
-        h.push_str(
-            "<p class=\"cap\">δr = r(k1r² + k2r⁴ + k3r⁶) from the principal point to the image \
-             corner, per camera (as the thesis' fig. 6.1).</p>\n",
-        );
-    }
-    if let Some(text) = text {
-        h.push_str(&text_section("Adjustment report (report.txt)", text));
-    }
-    h.push_str(END);
-    h
 }
 
 #[cfg(test)]
