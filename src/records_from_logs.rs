@@ -20,8 +20,9 @@ use packmap_drivers::attitude::sources::{oem3_pass_log_source, pass_log_source};
 use packmap_drivers::novatel::enums::{SolStatus, TimeStatus};
 use packmap_drivers::novatel::header::Header as WireHeader;
 use packmap_drivers::novatel::logs::bestpos::BestPos as WireBestPos;
-use packmap_drivers::novatel::logs::mark::mark_of_message;
-use packmap_drivers::novatel::logs::rxstatus::GROUP_NAMES;
+use packmap_drivers::novatel::logs::mark::{MarkTime as WireMarkTime, mark_of_message};
+use packmap_drivers::novatel::logs::rxstatus::{GROUP_NAMES, RxStatus as WireRxStatus};
+use packmap_drivers::novatel::logs::version::Version as WireVersion;
 use packmap_drivers::novatel::{Body, Message};
 use serde_json::{Value, json};
 
@@ -147,58 +148,8 @@ impl RecordBuilder {
             Body::MarkTime(m) => {
                 let Some(header) = header else { return };
                 let input = mark_name(id as u16);
-                let number = {
-                    let n = self.marks.entry(input).or_insert(0);
-                    *n += 1;
-                    *n
-                };
-                // GPS event time = receiver seconds − clock offset, normalised into the week (§1.5).
-                let mut week = m.week.max(0) as u32;
-                let mut seconds = m.seconds - m.clock_offset_s;
-                if seconds < 0.0 && week > 0 {
-                    seconds += 604_800.0;
-                    week -= 1;
-                } else if seconds >= 604_800.0 {
-                    seconds -= 604_800.0;
-                    week += 1;
-                }
-                if m.clock_status.0 == 0 && self.leap_s.is_none() {
-                    self.leap_s = Some(crate::geodesy::gpstime::leap_seconds_from_utc_offset(
-                        m.utc_offset_s,
-                    ));
-                }
-                let status = message.time_status().unwrap_or(TimeStatus::UNKNOWN);
-                let t = TimeFields::receiver(
-                    week,
-                    seconds,
-                    &status.to_string(),
-                    Some(u32::from(status.0)),
-                    host_time_ns,
-                );
-                self.last_marks.push(LastMark {
-                    input,
-                    number,
-                    week,
-                    seconds,
-                });
-                if self.last_marks.len() > 16 {
-                    self.last_marks.remove(0);
-                }
-                out.push(Record::CameraMark(CameraMark {
-                    time: t,
-                    header,
-                    mark_input: input.to_string(),
-                    mark_number: number,
-                    receiver_week: m.week.max(0) as u32,
-                    receiver_seconds: m.seconds,
-                    clock_offset_s: m.clock_offset_s,
-                    clock_offset_sigma_s: m.clock_offset_sigma_s,
-                    utc_offset_s: m.utc_offset_s,
-                    clock_status: m.clock_status.to_string(),
-                    clock_status_code: m.clock_status.0,
-                    exposure_offset_s: self.config.exposure_offset_s,
-                    exposure_gps_seconds: seconds + self.config.exposure_offset_s,
-                }));
+                let mark = self.camera_mark(message, m, input, header, host_time_ns);
+                out.push(Record::CameraMark(mark));
             }
             Body::Time(b) => {
                 let Some(header) = header else { return };
@@ -226,52 +177,89 @@ impl RecordBuilder {
             }
             Body::RxStatus(b) => {
                 let Some(header) = header else { return };
-                out.push(Record::ReceiverStatus(ReceiverStatus {
-                    time: time_fields,
+                out.push(Record::ReceiverStatus(receiver_status(
+                    time_fields,
                     header,
-                    error_word: b.error_word,
-                    status_words: b
-                        .groups
-                        .iter()
-                        .enumerate()
-                        .map(|(i, g)| StatusWord {
-                            group: GROUP_NAMES
-                                .get(i)
-                                .map_or_else(|| format!("group{i}"), |s| (*s).to_string()),
-                            status: g.status,
-                            priority_mask: g.priority_mask,
-                            set_mask: g.set_mask,
-                            clear_mask: g.clear_mask,
-                        })
-                        .collect(),
-                }));
+                    b,
+                )));
             }
             Body::Version(b) => {
                 let Some(header) = header else { return };
-                out.push(Record::ReceiverVersion(ReceiverVersion {
-                    time: time_fields,
+                out.push(Record::ReceiverVersion(receiver_version(
+                    time_fields,
                     header,
-                    components: b
-                        .components
-                        .iter()
-                        .map(|c| VersionComponent {
-                            kind: c.component_type.to_string(),
-                            type_code: c.component_type.0,
-                            model: c.model.to_string(),
-                            psn: c.psn.to_string(),
-                            hw_version: c.hw_version.to_string(),
-                            sw_version: c.sw_version.to_string(),
-                            boot_version: c.boot_version.to_string(),
-                            compile_date: c.compile_date.to_string(),
-                            compile_time: c.compile_time.to_string(),
-                        })
-                        .collect(),
-                }));
+                    b,
+                )));
             }
             Body::PassCom(_) | Body::PassThrough(_) | Body::Oem3PassThrough(_) => {
                 self.pass_through(message, host_time_ns, out);
             }
             _ => {}
+        }
+    }
+
+    /// A camera mark from MARKTIME: numbered per input for the session, its GPS event time
+    /// normalised into the week and remembered for MARKPOS pairing; a VALID clock gives the leap
+    /// seconds until the receiver reports them.
+    fn camera_mark(
+        &mut self,
+        message: &Message<'_>,
+        m: &WireMarkTime,
+        input: &'static str,
+        header: Header,
+        host_time_ns: u64,
+    ) -> CameraMark {
+        let number = {
+            let n = self.marks.entry(input).or_insert(0);
+            *n += 1;
+            *n
+        };
+        // GPS event time = receiver seconds − clock offset, normalised into the week (§1.5).
+        let mut week = m.week.max(0) as u32;
+        let mut seconds = m.seconds - m.clock_offset_s;
+        if seconds < 0.0 && week > 0 {
+            seconds += 604_800.0;
+            week -= 1;
+        } else if seconds >= 604_800.0 {
+            seconds -= 604_800.0;
+            week += 1;
+        }
+        if m.clock_status.0 == 0 && self.leap_s.is_none() {
+            self.leap_s = Some(crate::geodesy::gpstime::leap_seconds_from_utc_offset(
+                m.utc_offset_s,
+            ));
+        }
+        let status = message.time_status().unwrap_or(TimeStatus::UNKNOWN);
+        let t = TimeFields::receiver(
+            week,
+            seconds,
+            &status.to_string(),
+            Some(u32::from(status.0)),
+            host_time_ns,
+        );
+        self.last_marks.push(LastMark {
+            input,
+            number,
+            week,
+            seconds,
+        });
+        if self.last_marks.len() > 16 {
+            self.last_marks.remove(0);
+        }
+        CameraMark {
+            time: t,
+            header,
+            mark_input: input.to_string(),
+            mark_number: number,
+            receiver_week: m.week.max(0) as u32,
+            receiver_seconds: m.seconds,
+            clock_offset_s: m.clock_offset_s,
+            clock_offset_sigma_s: m.clock_offset_sigma_s,
+            utc_offset_s: m.utc_offset_s,
+            clock_status: m.clock_status.to_string(),
+            clock_status_code: m.clock_status.0,
+            exposure_offset_s: self.config.exposure_offset_s,
+            exposure_gps_seconds: seconds + self.config.exposure_offset_s,
         }
     }
 
@@ -375,6 +363,52 @@ impl RecordBuilder {
                 Record::Attitude(attitude_record(&r, host))
             }));
         }
+    }
+}
+
+/// The RXSTATUS log as a record: the error word and each status group by its name.
+fn receiver_status(time: TimeFields, header: Header, b: &WireRxStatus) -> ReceiverStatus {
+    ReceiverStatus {
+        time,
+        header,
+        error_word: b.error_word,
+        status_words: b
+            .groups
+            .iter()
+            .enumerate()
+            .map(|(i, g)| StatusWord {
+                group: GROUP_NAMES
+                    .get(i)
+                    .map_or_else(|| format!("group{i}"), |s| (*s).to_string()),
+                status: g.status,
+                priority_mask: g.priority_mask,
+                set_mask: g.set_mask,
+                clear_mask: g.clear_mask,
+            })
+            .collect(),
+    }
+}
+
+/// The VERSION log as a record: one entry per hardware or software component.
+fn receiver_version(time: TimeFields, header: Header, b: &WireVersion) -> ReceiverVersion {
+    ReceiverVersion {
+        time,
+        header,
+        components: b
+            .components
+            .iter()
+            .map(|c| VersionComponent {
+                kind: c.component_type.to_string(),
+                type_code: c.component_type.0,
+                model: c.model.to_string(),
+                psn: c.psn.to_string(),
+                hw_version: c.hw_version.to_string(),
+                sw_version: c.sw_version.to_string(),
+                boot_version: c.boot_version.to_string(),
+                compile_date: c.compile_date.to_string(),
+                compile_time: c.compile_time.to_string(),
+            })
+            .collect(),
     }
 }
 
