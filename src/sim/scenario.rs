@@ -345,7 +345,8 @@ impl Scenario {
         Ok(scenario)
     }
 
-    fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
+    /// Stations and points: present, roles known, names unique, blunders naming real ones.
+    fn validate_names(&self, origin: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         if self.stations.is_empty() {
             return Err(bad(
@@ -392,6 +393,12 @@ impl Scenario {
                 ));
             }
         }
+        Ok(())
+    }
+
+    fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
+        let bad = |field: &str, message: String| invalid(origin, field, message);
+        self.validate_names(origin)?;
         let positive = [
             ("compass.rate_hz", self.compass.rate_hz),
             ("walk.speed_m_s", self.walk.speed_m_s),
