@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 pub const DEFAULT_TOML: &str = include_str!("../config/packmap.toml");
 
 /// Where `packmap log` looks when `--config` is not given (cli.md).
-pub const SYSTEM_CONFIG_PATH: &str = "/etc/packmap/packmap.toml";
+pub(crate) const SYSTEM_CONFIG_PATH: &str = "/etc/packmap/packmap.toml";
 
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -37,34 +37,34 @@ pub enum ConfigError {
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     /// Empty means `$STATE_DIRECTORY` (set by systemd's `StateDirectory=`), else `/var/lib/packmap`.
-    pub state_dir: String,
-    pub serial: Serial,
-    pub receiver: Receiver,
-    pub compass: Compass,
-    pub mark: Mark,
-    pub attitude: Attitude,
+    pub(crate) state_dir: String,
+    pub(crate) serial: Serial,
+    pub(crate) receiver: Receiver,
+    pub(crate) compass: Compass,
+    pub(crate) mark: Mark,
+    pub(crate) attitude: Attitude,
     /// Empty means the family's default logs (novatel.md §4.4, §6.4).
-    pub logs: Vec<LogRequest>,
-    pub sensors: Sensors,
-    pub recording: Recording,
-    pub daemon: Daemon,
+    pub(crate) logs: Vec<LogRequest>,
+    pub(crate) sensors: Sensors,
+    pub(crate) recording: Recording,
+    pub(crate) daemon: Daemon,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct Serial {
-    pub path: String,
-    pub baud: u32,
-    pub discover_baud: bool,
-    pub discover_bauds: Vec<u32>,
-    pub reopen_min_ms: u64,
-    pub reopen_max_ms: u64,
-    pub read_buffer_bytes: usize,
+pub(crate) struct Serial {
+    pub(crate) path: String,
+    pub(crate) baud: u32,
+    pub(crate) discover_baud: bool,
+    pub(crate) discover_bauds: Vec<u32>,
+    pub(crate) reopen_min_ms: u64,
+    pub(crate) reopen_max_ms: u64,
+    pub(crate) read_buffer_bytes: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Family {
+pub(crate) enum Family {
     Oem7,
     Oem6,
     Oem4,
@@ -73,7 +73,7 @@ pub enum Family {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Unlog {
+pub(crate) enum Unlog {
     /// `UNLOGALL <port> TRUE`: only the daemon's own port (other ports may feed other equipment).
     Port,
     /// Plain `UNLOGALL`, which also clears other ports' logs.
@@ -83,22 +83,22 @@ pub enum Unlog {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct Receiver {
-    pub family: Family,
+pub(crate) struct Receiver {
+    pub(crate) family: Family,
     /// The receiver's own name for the port the daemon is wired to.
-    pub port: String,
-    pub unlog: Unlog,
-    pub command_timeout_ms: u64,
-    pub command_retries: u32,
-    pub extra_commands: Vec<String>,
-    pub save_config: bool,
+    pub(crate) port: String,
+    pub(crate) unlog: Unlog,
+    pub(crate) command_timeout_ms: u64,
+    pub(crate) command_retries: u32,
+    pub(crate) extra_commands: Vec<String>,
+    pub(crate) save_config: bool,
     /// `"auto"` (nearest the host date) or a GPS week number, for OEM3 weeks modulo 1024.
-    pub gps_week_era: String,
+    pub(crate) gps_week_era: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum CompassDecoder {
+pub(crate) enum CompassDecoder {
     LeicaDmc,
     Hmr3000,
     Raw,
@@ -107,53 +107,53 @@ pub enum CompassDecoder {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Compass {
-    pub enabled: bool,
-    pub port: String,
-    pub baud: u32,
-    pub decoder: CompassDecoder,
-    pub configure_port: bool,
-    pub interface_mode: String,
-    pub dmc_counts_per_rev: u32,
+    pub(crate) enabled: bool,
+    pub(crate) port: String,
+    pub(crate) baud: u32,
+    pub(crate) decoder: CompassDecoder,
+    pub(crate) configure_port: bool,
+    pub(crate) interface_mode: String,
+    pub(crate) dmc_counts_per_rev: u32,
     /// Commands for the compass itself, sent through the receiver with SENDHEX (attitude.md §1.6).
-    pub commands: Vec<String>,
+    pub(crate) commands: Vec<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Polarity {
+pub(crate) enum Polarity {
     Negative,
     Positive,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct Mark {
-    pub enabled: bool,
-    pub input: String,
-    pub polarity: Polarity,
-    pub time_bias_ns: i64,
-    pub time_guard_ms: u32,
-    pub exposure_offset_ms: f64,
-    pub log_position: bool,
+pub(crate) struct Mark {
+    pub(crate) enabled: bool,
+    pub(crate) input: String,
+    pub(crate) polarity: Polarity,
+    pub(crate) time_bias_ns: i64,
+    pub(crate) time_guard_ms: u32,
+    pub(crate) exposure_offset_ms: f64,
+    pub(crate) log_position: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum TagMarks {
+pub(crate) enum TagMarks {
     LastByte,
     FirstByte,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Timing {
+pub(crate) enum Timing {
     Anchored,
     BackToBack,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum TrailerCheck {
+pub(crate) enum TrailerCheck {
     Off,
     Sum8,
 }
@@ -162,20 +162,20 @@ pub enum TrailerCheck {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Attitude {
-    pub tag_marks: TagMarks,
-    pub tag_bias_s: f64,
-    pub timing: Timing,
-    pub trailer_check: TrailerCheck,
+    pub(crate) tag_marks: TagMarks,
+    pub(crate) tag_bias_s: f64,
+    pub(crate) timing: Timing,
+    pub(crate) trailer_check: TrailerCheck,
     /// 0 means 1.5 record periods, the spec's default.
-    pub max_idle_s: f64,
-    pub sensor_latency_s: f64,
+    pub(crate) max_idle_s: f64,
+    pub(crate) sensor_latency_s: f64,
     /// Nominal record rate, for the anchored estimator's slope and the gap rule.
-    pub rate_hz: f64,
+    pub(crate) rate_hz: f64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Trigger {
+pub(crate) enum Trigger {
     Ontime,
     Onnew,
     Onchanged,
@@ -184,7 +184,7 @@ pub enum Trigger {
 }
 
 impl Trigger {
-    pub fn keyword(self) -> &'static str {
+    pub(crate) fn keyword(self) -> &'static str {
         match self {
             Trigger::Ontime => "ONTIME",
             Trigger::Onnew => "ONNEW",
@@ -197,14 +197,14 @@ impl Trigger {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct LogRequest {
+pub(crate) struct LogRequest {
     /// The log with its format suffix, as the receiver spells it: `BESTPOSB`.
-    pub message: String,
-    pub trigger: Trigger,
+    pub(crate) message: String,
+    pub(crate) trigger: Trigger,
     #[serde(default)]
-    pub period_s: Option<f64>,
+    pub(crate) period_s: Option<f64>,
     #[serde(default)]
-    pub offset_s: Option<f64>,
+    pub(crate) offset_s: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -212,40 +212,40 @@ pub struct LogRequest {
 pub struct Sensors {
     /// The antenna phase centre in the camera frame.
     pub lever_arm_m: [f64; 3],
-    pub lever_arm_sigma_m: [f64; 3],
+    pub(crate) lever_arm_sigma_m: [f64; 3],
     pub boresight_deg: [f64; 3],
-    pub boresight_sigma_deg: [f64; 3],
-    pub antenna_type: String,
-    pub camera: String,
+    pub(crate) boresight_sigma_deg: [f64; 3],
+    pub(crate) antenna_type: String,
+    pub(crate) camera: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Compression {
+pub(crate) enum Compression {
     Zstd,
     None,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct Recording {
-    pub rotate_size_mib: f64,
-    pub rotate_duration_min: f64,
-    pub flush_interval_ms: f64,
-    pub queue_limit_mib: f64,
-    pub queue_hard_limit_mib: f64,
-    pub min_free_mib: f64,
-    pub compression: Compression,
+pub(crate) struct Recording {
+    pub(crate) rotate_size_mib: f64,
+    pub(crate) rotate_duration_min: f64,
+    pub(crate) flush_interval_ms: f64,
+    pub(crate) queue_limit_mib: f64,
+    pub(crate) queue_hard_limit_mib: f64,
+    pub(crate) min_free_mib: f64,
+    pub(crate) compression: Compression,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct Daemon {
-    pub watchdog: bool,
-    pub status_interval_ms: u64,
-    pub stats_interval_s: f64,
-    pub log_level: String,
-    pub mcap_log_level: String,
+pub(crate) struct Daemon {
+    pub(crate) watchdog: bool,
+    pub(crate) status_interval_ms: u64,
+    pub(crate) stats_interval_s: f64,
+    pub(crate) log_level: String,
+    pub(crate) mcap_log_level: String,
 }
 
 impl Default for Serial {
@@ -380,7 +380,7 @@ impl Config {
 
     /// The file named on the command line, else the system file when it exists, else the defaults.
     /// Returns the configuration and the text it came from (recorded in each segment's metadata).
-    pub fn load_for_daemon(
+    pub(crate) fn load_for_daemon(
         explicit: Option<&Path>,
     ) -> Result<(Config, String, String), ConfigError> {
         let system = Path::new(SYSTEM_CONFIG_PATH);
@@ -408,7 +408,7 @@ impl Config {
     }
 
     /// The state directory with `$STATE_DIRECTORY` applied (systemd sets it from `StateDirectory=`).
-    pub fn resolved_state_dir(&self) -> PathBuf {
+    pub(crate) fn resolved_state_dir(&self) -> PathBuf {
         if !self.state_dir.is_empty() {
             return PathBuf::from(&self.state_dir);
         }

@@ -42,7 +42,7 @@ pub enum Item<'a> {
 impl Item<'_> {
     /// Stream offset of the item's first byte.
     #[must_use]
-    pub fn offset(&self) -> u64 {
+    pub(crate) fn offset(&self) -> u64 {
         match self {
             Item::Message { frame, .. } | Item::Undecodable { frame, .. } => frame.offset,
             Item::Response(response) => response.offset,
@@ -52,7 +52,7 @@ impl Item<'_> {
 
     /// The item's bytes, exactly as they arrived.
     #[must_use]
-    pub fn bytes(&self) -> &[u8] {
+    pub(crate) fn bytes(&self) -> &[u8] {
         match self {
             Item::Message { frame, .. } | Item::Undecodable { frame, .. } => frame.bytes,
             Item::Response(response) => response.bytes,
@@ -191,17 +191,17 @@ impl Tally {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Summary {
     /// Bytes accounted for (all bytes pushed, once the input is finished and drained).
-    pub bytes: u64,
+    pub(crate) bytes: u64,
     /// Frames whose CRC or checksum passed, any format (responses excluded).
-    pub frames: u64,
+    pub(crate) frames: u64,
     /// Complete, plausible candidates whose check failed (novatel.md §1.11 rule 3).
-    pub crc_errors: u64,
+    pub(crate) crc_errors: u64,
     /// Bytes in no frame or response, prompts included.
-    pub unknown_bytes: u64,
+    pub(crate) unknown_bytes: u64,
     /// Command responses in any form.
-    pub responses: u64,
+    pub(crate) responses: u64,
     /// Check-passed frames the typed decoder rejected (counted in `frames`, not in `by_message`).
-    pub decode_errors: u64,
+    pub(crate) decode_errors: u64,
     /// Frames per message name (no format suffix; OEM3 names; `#<id>` for unnamed IDs), most frequent
     /// first.
     pub by_message: ByMessage,
@@ -209,7 +209,7 @@ pub struct Summary {
 
 /// Message counts in display order; serialised as a JSON object.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
-pub struct ByMessage(pub Vec<(String, u64)>);
+pub struct ByMessage(pub(crate) Vec<(String, u64)>);
 
 impl ByMessage {
     /// The count for one name (0 if absent).

@@ -16,7 +16,7 @@ use crate::sim::scenario::Scenario;
 
 /// Why the demo stopped; every message names its stage.
 #[derive(Debug, thiserror::Error)]
-pub enum DemoError {
+pub(crate) enum DemoError {
     /// A stage that did not reach its condition (a child exited, a wait timed out, a file is wrong).
     #[error("{0}")]
     Stage(String),
@@ -43,8 +43,8 @@ fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> DemoError {
 type Result<T> = std::result::Result<T, DemoError>;
 
 /// The thesis' accuracy target for check points (Ellum 2001, §1.3): 0.2 m horizontal, 0.3 m vertical.
-pub const TARGET_HORIZONTAL_M: f64 = 0.2;
-pub const TARGET_VERTICAL_M: f64 = 0.3;
+pub(crate) const TARGET_HORIZONTAL_M: f64 = 0.2;
+pub(crate) const TARGET_VERTICAL_M: f64 = 0.3;
 
 /// Time factor of the fake receiver: the demo's ~90 s of receiver time in a few seconds of wall time.
 /// The line rate stays far below what a pseudo-terminal carries, so nothing is dropped.
@@ -64,11 +64,11 @@ status_interval_ms = 200
 
 /// What the demo measured.
 #[derive(Debug, Clone)]
-pub struct DemoResult {
-    pub dir: PathBuf,
-    pub summary: serde_json::Value,
-    pub session: PathBuf,
-    pub seconds: f64,
+pub(crate) struct DemoResult {
+    pub(crate) dir: PathBuf,
+    pub(crate) summary: serde_json::Value,
+    pub(crate) session: PathBuf,
+    pub(crate) seconds: f64,
 }
 
 /// A child process killed on drop, so an early error leaves nothing running.
@@ -350,7 +350,7 @@ fn write_project(dir: &Path, session: &Path) -> Result<PathBuf> {
 }
 
 /// Run the whole chain into `dir`.
-pub fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> Result<DemoResult> {
+pub(crate) fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> Result<DemoResult> {
     let start = Instant::now();
     std::fs::create_dir_all(dir).map_err(io(format!("creating {}", dir.display())))?;
     let dir = dir

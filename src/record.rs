@@ -2,13 +2,13 @@
 //! post-processing (recording.md §1; architecture.md "One contract"). The recorder, `replay` and
 //! post-processing all read and write these types; nothing else defines a topic or a schema.
 
-pub mod clock;
+pub(crate) mod clock;
 pub mod latch;
-pub mod metadata;
-pub mod schemas;
+pub(crate) mod metadata;
+pub(crate) mod schemas;
 pub mod session;
 pub mod sink;
-pub mod time;
+pub(crate) mod time;
 
 use std::collections::BTreeMap;
 
@@ -17,9 +17,9 @@ use serde::{Deserialize, Serialize};
 pub use time::TimeFields;
 
 /// `packmap.schema_version` on decoded channels (§1.1, §1.4).
-pub const SCHEMA_VERSION: &str = "1";
+pub(crate) const SCHEMA_VERSION: &str = "1";
 /// The MCAP schema encoding of every decoded channel.
-pub const SCHEMA_ENCODING: &str = "jsonschema";
+pub(crate) const SCHEMA_ENCODING: &str = "jsonschema";
 
 /// One row of the §1.1 topic table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,7 +27,7 @@ pub struct Topic {
     /// The fixed channel id.
     pub id: u16,
     pub topic: &'static str,
-    pub message_encoding: &'static str,
+    pub(crate) message_encoding: &'static str,
     /// `None` for raw (schema 0).
     pub schema_name: Option<&'static str>,
     pub schema: Option<&'static str>,
@@ -52,14 +52,16 @@ pub const RAW: Topic = Topic {
     schema_name: None,
     schema: None,
 };
-pub const GNSS_FIX: Topic = topic!(
+pub(crate) const GNSS_FIX: Topic = topic!(
     2,
     "/gnss/fix",
     "foxglove.LocationFix",
     schemas::LOCATION_FIX
 );
-pub const GNSS_BESTPOS: Topic = topic!(3, "/gnss/bestpos", "packmap.BestPos", schemas::BEST_POS);
-pub const GNSS_MARKPOS: Topic = topic!(4, "/gnss/markpos", "packmap.MarkPos", schemas::MARK_POS);
+pub(crate) const GNSS_BESTPOS: Topic =
+    topic!(3, "/gnss/bestpos", "packmap.BestPos", schemas::BEST_POS);
+pub(crate) const GNSS_MARKPOS: Topic =
+    topic!(4, "/gnss/markpos", "packmap.MarkPos", schemas::MARK_POS);
 pub const CAMERA_MARK: Topic = topic!(
     5,
     "/camera/mark",
@@ -72,32 +74,33 @@ pub const ATTITUDE_RECORD: Topic = topic!(
     "packmap.AttitudeRecord",
     schemas::ATTITUDE_RECORD
 );
-pub const RECEIVER_TIME: Topic = topic!(
+pub(crate) const RECEIVER_TIME: Topic = topic!(
     7,
     "/receiver/time",
     "packmap.ReceiverTime",
     schemas::RECEIVER_TIME
 );
-pub const RECEIVER_STATUS: Topic = topic!(
+pub(crate) const RECEIVER_STATUS: Topic = topic!(
     8,
     "/receiver/status",
     "packmap.ReceiverStatus",
     schemas::RECEIVER_STATUS
 );
-pub const RECEIVER_VERSION: Topic = topic!(
+pub(crate) const RECEIVER_VERSION: Topic = topic!(
     9,
     "/receiver/version",
     "packmap.ReceiverVersion",
     schemas::RECEIVER_VERSION
 );
-pub const RECEIVER_RESPONSE: Topic = topic!(
+pub(crate) const RECEIVER_RESPONSE: Topic = topic!(
     10,
     "/receiver/response",
     "packmap.CommandResponse",
     schemas::COMMAND_RESPONSE
 );
-pub const PACKMAP_LOG: Topic = topic!(11, "/packmap/log", "foxglove.Log", schemas::LOG);
-pub const PACKMAP_STATS: Topic = topic!(12, "/packmap/stats", "packmap.Stats", schemas::STATS);
+pub(crate) const PACKMAP_LOG: Topic = topic!(11, "/packmap/log", "foxglove.Log", schemas::LOG);
+pub(crate) const PACKMAP_STATS: Topic =
+    topic!(12, "/packmap/stats", "packmap.Stats", schemas::STATS);
 
 /// Every topic in table order: the order in which each segment registers them (§1.1).
 pub const TOPICS: [Topic; 12] = [
@@ -139,8 +142,8 @@ pub struct Header {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FoxgloveTime {
-    pub sec: u64,
-    pub nsec: u32,
+    pub(crate) sec: u64,
+    pub(crate) nsec: u32,
 }
 
 impl FoxgloveTime {
@@ -155,59 +158,59 @@ impl FoxgloveTime {
 /// `/gnss/fix`: foxglove.LocationFix with the §1.3 fields (Foxglove's Map panel draws it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LocationFix {
-    pub timestamp: FoxgloveTime,
-    pub frame_id: String,
-    pub latitude: f64,
-    pub longitude: f64,
+    pub(crate) timestamp: FoxgloveTime,
+    pub(crate) frame_id: String,
+    pub(crate) latitude: f64,
+    pub(crate) longitude: f64,
     /// Ellipsoidal: height above MSL + undulation.
-    pub altitude: f64,
+    pub(crate) altitude: f64,
     /// Row-major 3×3, diagonal ENU variances (m²).
-    pub position_covariance: [f64; 9],
+    pub(crate) position_covariance: [f64; 9],
     /// 2 = diagonal known.
-    pub position_covariance_type: u8,
+    pub(crate) position_covariance_type: u8,
     #[serde(flatten)]
-    pub time: TimeFields,
-    pub position_type: String,
-    pub solution_status: String,
+    pub(crate) time: TimeFields,
+    pub(crate) position_type: String,
+    pub(crate) solution_status: String,
 }
 
 /// `/gnss/bestpos`: every BESTPOS; OEM3 leaves the fields it lacks `null`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BestPos {
     #[serde(flatten)]
-    pub time: TimeFields,
-    pub header: Header,
-    pub solution_status: String,
-    pub solution_status_code: u32,
-    pub position_type: String,
-    pub position_type_code: u32,
-    pub latitude_deg: f64,
-    pub longitude_deg: f64,
-    pub height_msl_m: f64,
-    pub undulation_m: f64,
-    pub datum_id: u32,
-    pub latitude_sigma_m: f64,
-    pub longitude_sigma_m: f64,
-    pub height_sigma_m: f64,
-    pub base_station_id: Option<String>,
-    pub differential_age_s: Option<f64>,
-    pub solution_age_s: Option<f64>,
-    pub sats_tracked: Option<u32>,
-    pub sats_in_solution: Option<u32>,
-    pub sats_l1_in_solution: Option<u32>,
-    pub sats_multi_in_solution: Option<u32>,
-    pub extended_solution_status: Option<u32>,
-    pub galileo_beidou_signal_mask: Option<u32>,
-    pub gps_glonass_signal_mask: Option<u32>,
+    pub(crate) time: TimeFields,
+    pub(crate) header: Header,
+    pub(crate) solution_status: String,
+    pub(crate) solution_status_code: u32,
+    pub(crate) position_type: String,
+    pub(crate) position_type_code: u32,
+    pub(crate) latitude_deg: f64,
+    pub(crate) longitude_deg: f64,
+    pub(crate) height_msl_m: f64,
+    pub(crate) undulation_m: f64,
+    pub(crate) datum_id: u32,
+    pub(crate) latitude_sigma_m: f64,
+    pub(crate) longitude_sigma_m: f64,
+    pub(crate) height_sigma_m: f64,
+    pub(crate) base_station_id: Option<String>,
+    pub(crate) differential_age_s: Option<f64>,
+    pub(crate) solution_age_s: Option<f64>,
+    pub(crate) sats_tracked: Option<u32>,
+    pub(crate) sats_in_solution: Option<u32>,
+    pub(crate) sats_l1_in_solution: Option<u32>,
+    pub(crate) sats_multi_in_solution: Option<u32>,
+    pub(crate) extended_solution_status: Option<u32>,
+    pub(crate) galileo_beidou_signal_mask: Option<u32>,
+    pub(crate) gps_glonass_signal_mask: Option<u32>,
 }
 
 /// `/gnss/markpos` = BestPos + the mark fields; the header time is the mark time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MarkPos {
     #[serde(flatten)]
-    pub position: BestPos,
+    pub(crate) position: BestPos,
     /// `MARK1`, `MARK2`, …
-    pub mark_input: String,
+    pub(crate) mark_input: String,
     /// From the same input's `/camera/mark` within 1 ms, else `null` (§1.5).
     pub mark_number: Option<u64>,
 }
@@ -277,69 +280,69 @@ pub struct AttitudeRecord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReceiverTime {
     #[serde(flatten)]
-    pub time: TimeFields,
-    pub header: Header,
-    pub clock_status: String,
-    pub clock_status_code: u32,
-    pub clock_offset_s: f64,
-    pub clock_offset_sigma_s: f64,
-    pub utc_offset_s: f64,
-    pub utc_year: u32,
-    pub utc_month: u32,
-    pub utc_day: u32,
-    pub utc_hour: u32,
-    pub utc_minute: u32,
-    pub utc_ms: u32,
-    pub utc_status: String,
-    pub utc_status_code: u32,
+    pub(crate) time: TimeFields,
+    pub(crate) header: Header,
+    pub(crate) clock_status: String,
+    pub(crate) clock_status_code: u32,
+    pub(crate) clock_offset_s: f64,
+    pub(crate) clock_offset_sigma_s: f64,
+    pub(crate) utc_offset_s: f64,
+    pub(crate) utc_year: u32,
+    pub(crate) utc_month: u32,
+    pub(crate) utc_day: u32,
+    pub(crate) utc_hour: u32,
+    pub(crate) utc_minute: u32,
+    pub(crate) utc_ms: u32,
+    pub(crate) utc_status: String,
+    pub(crate) utc_status_code: u32,
     /// −round(utc_offset) when UTC is VALID, else `null`.
-    pub leap_seconds_in_use: Option<i64>,
+    pub(crate) leap_seconds_in_use: Option<i64>,
 }
 
 /// One RXSTATUS status group.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct StatusWord {
-    pub group: String,
-    pub status: u32,
-    pub priority_mask: u32,
-    pub set_mask: u32,
-    pub clear_mask: u32,
+pub(crate) struct StatusWord {
+    pub(crate) group: String,
+    pub(crate) status: u32,
+    pub(crate) priority_mask: u32,
+    pub(crate) set_mask: u32,
+    pub(crate) clear_mask: u32,
 }
 
 /// `/receiver/status`: an RXSTATUS log.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReceiverStatus {
     #[serde(flatten)]
-    pub time: TimeFields,
-    pub header: Header,
-    pub error_word: u32,
-    pub status_words: Vec<StatusWord>,
+    pub(crate) time: TimeFields,
+    pub(crate) header: Header,
+    pub(crate) error_word: u32,
+    pub(crate) status_words: Vec<StatusWord>,
 }
 
 /// One VERSION component.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct VersionComponent {
+pub(crate) struct VersionComponent {
     #[serde(rename = "type")]
-    pub kind: String,
-    pub type_code: u32,
-    pub model: String,
-    pub psn: String,
-    pub hw_version: String,
-    pub sw_version: String,
-    pub boot_version: String,
-    pub compile_date: String,
-    pub compile_time: String,
+    pub(crate) kind: String,
+    pub(crate) type_code: u32,
+    pub(crate) model: String,
+    pub(crate) psn: String,
+    pub(crate) hw_version: String,
+    pub(crate) sw_version: String,
+    pub(crate) boot_version: String,
+    pub(crate) compile_date: String,
+    pub(crate) compile_time: String,
 }
 
 /// `/receiver/version`: a VERSION log.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReceiverVersion {
     #[serde(flatten)]
-    pub time: TimeFields,
-    pub header: Header,
-    pub components: Vec<VersionComponent>,
+    pub(crate) time: TimeFields,
+    pub(crate) header: Header,
+    pub(crate) components: Vec<VersionComponent>,
 }
 
 /// `/receiver/response`: one command attempt and its answer.
@@ -439,7 +442,7 @@ impl Record {
         }
     }
 
-    pub fn time(&self) -> &TimeFields {
+    pub(crate) fn time(&self) -> &TimeFields {
         match self {
             Record::Fix(r) => &r.time,
             Record::BestPos(r) => &r.time,
@@ -476,7 +479,7 @@ impl Record {
     }
 
     /// Marks and mark positions are flushed promptly by the recorder (§2.3 `flush_after`).
-    pub fn flush_after(&self) -> bool {
+    pub(crate) fn flush_after(&self) -> bool {
         matches!(self, Record::CameraMark(_) | Record::MarkPos(_))
     }
 }

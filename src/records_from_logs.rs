@@ -4,7 +4,7 @@
 //! pass-through chunks (attitude.md §1). The daemon's reader, `replay` and post-processing of raw
 //! streams use this one conversion after the one decode path (`decode.rs`).
 
-pub mod stream;
+pub(crate) mod stream;
 
 use std::collections::{BTreeMap, VecDeque};
 
@@ -38,9 +38,9 @@ use crate::record::{
 #[derive(Debug, Clone)]
 pub struct RecordsConfig {
     /// `mark.exposure_offset_ms`, in seconds (recording.md §1.5 `/camera/mark`).
-    pub exposure_offset_s: f64,
+    pub(crate) exposure_offset_s: f64,
     /// The compass port (`compass.port`) and its decoder; `None` when no compass is configured.
-    pub compass: Option<(String, PortConfig)>,
+    pub(crate) compass: Option<(String, PortConfig)>,
 }
 
 impl Default for RecordsConfig {
@@ -103,18 +103,18 @@ impl RecordBuilder {
     }
 
     /// Leap seconds for the §1.3 conversion: the receiver's, else the built-in table for `week`.
-    pub fn leap_seconds(&self, week: u32, seconds: f64) -> i64 {
+    pub(crate) fn leap_seconds(&self, week: u32, seconds: f64) -> i64 {
         self.leap_s
             .unwrap_or_else(|| crate::geodesy::gpstime::builtin_leap_seconds(week, seconds))
     }
 
     /// Whether the receiver has reported the leap seconds (else the table is in use: the caller warns).
-    pub fn leap_seconds_known(&self) -> bool {
+    pub(crate) fn leap_seconds_known(&self) -> bool {
         self.leap_s.is_some()
     }
 
     /// The MCAP `log_time` of a record (§1.3).
-    pub fn log_time_ns(&self, record: &Record) -> u64 {
+    pub(crate) fn log_time_ns(&self, record: &Record) -> u64 {
         let t = record.time();
         let leap = self.leap_seconds(t.gps_week.unwrap_or(0), t.gps_seconds.unwrap_or(0.0));
         t.log_time_ns(leap)
@@ -344,7 +344,7 @@ impl RecordBuilder {
     }
 
     /// A link loss or framer reset: the compass partial frame is cut, never joined across (attitude.md §1.4).
-    pub fn link_lost(&mut self, host_time_ns: u64, out: &mut Vec<Record>) {
+    pub(crate) fn link_lost(&mut self, host_time_ns: u64, out: &mut Vec<Record>) {
         if let Some(port) = self.compass.as_mut() {
             let records = port.report_gap(GapEvidence::NewSegment);
             out.extend(records.into_iter().map(|r| {
@@ -355,7 +355,7 @@ impl RecordBuilder {
     }
 
     /// End of input: held-back compass records are released.
-    pub fn finish(&mut self, host_time_ns: u64, out: &mut Vec<Record>) {
+    pub(crate) fn finish(&mut self, host_time_ns: u64, out: &mut Vec<Record>) {
         if let Some(port) = self.compass.as_mut() {
             let records = port.finish();
             out.extend(records.into_iter().map(|r| {
@@ -500,7 +500,7 @@ fn completing_host(hosts: &VecDeque<(u32, f64, u64)>, r: &CompassRecord) -> Opti
 }
 
 /// `/attitude/record` from the drivers' compass record (attitude.md §1.3).
-pub fn attitude_record(r: &CompassRecord, host_time_ns: u64) -> AttitudeRecord {
+pub(crate) fn attitude_record(r: &CompassRecord, host_time_ns: u64) -> AttitudeRecord {
     let first = r.first_byte_time();
     let time = if r.timed {
         let code = r.time_status.map(u32::from);

@@ -20,7 +20,7 @@ use crate::records_from_logs::stream::RecordStream;
 use crate::records_from_logs::{RecordsConfig, records_config};
 
 /// Bytes per raw block for byte files: the daemon's `serial.read_buffer_bytes` default.
-pub const BLOCK_BYTES: usize = 4096;
+pub(crate) const BLOCK_BYTES: usize = 4096;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
@@ -45,16 +45,16 @@ pub enum ReplayError {
 /// Counts of what a replay wrote.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct ReplaySummary {
-    pub bytes: u64,
-    pub raw_blocks: u64,
+    pub(crate) bytes: u64,
+    pub(crate) raw_blocks: u64,
     /// Messages per topic, raw included.
-    pub by_topic: BTreeMap<String, u64>,
+    pub(crate) by_topic: BTreeMap<String, u64>,
     /// The receiver never reported its leap seconds: the built-in table was used (§1.3 WARN).
-    pub leap_seconds_from_table: bool,
+    pub(crate) leap_seconds_from_table: bool,
 }
 
 /// The decode path plus the sink: one block in, raw message and records out.
-pub struct Replayer<W: Write + Seek> {
+pub(crate) struct Replayer<W: Write + Seek> {
     stream: RecordStream,
     sink: McapSink<W>,
     sequences: [u32; 13],
@@ -63,7 +63,7 @@ pub struct Replayer<W: Write + Seek> {
 }
 
 impl<W: Write + Seek> Replayer<W> {
-    pub fn new(sink: McapSink<W>, records: RecordsConfig) -> Result<Self, ReplayError> {
+    pub(crate) fn new(sink: McapSink<W>, records: RecordsConfig) -> Result<Self, ReplayError> {
         let stream = RecordStream::new(records).map_err(|e| ReplayError::Compass(e.to_string()))?;
         Ok(Replayer {
             stream,
@@ -110,7 +110,7 @@ impl<W: Write + Seek> Replayer<W> {
 
     /// One block as read from the port, received at `host_time_ns`. The raw message is written first
     /// (recording.md §1.2: a block is queued before it is decoded); an empty block marks a link loss.
-    pub fn block(&mut self, bytes: &[u8], host_time_ns: u64) -> Result<(), ReplayError> {
+    pub(crate) fn block(&mut self, bytes: &[u8], host_time_ns: u64) -> Result<(), ReplayError> {
         let seq = self.next_sequence(RAW.id);
         self.sink
             .write_message(RAW.id, seq, host_time_ns, host_time_ns, bytes)?;
@@ -127,7 +127,7 @@ impl<W: Write + Seek> Replayer<W> {
     }
 
     /// End of input: held-back compass records, then the MCAP summary.
-    pub fn finish(mut self, host_time_ns: u64) -> Result<ReplaySummary, ReplayError> {
+    pub(crate) fn finish(mut self, host_time_ns: u64) -> Result<ReplaySummary, ReplayError> {
         let mut records = Vec::new();
         self.stream.finish(host_time_ns, &mut records);
         self.write_records(records, host_time_ns)?;
@@ -147,7 +147,7 @@ impl<W: Write + Seek> Replayer<W> {
 /// ns, built-in leap seconds) of the last validly timed frame that ended in it or before; blocks before
 /// the first such frame get the first one's time. Deterministic, so the same file gives the same MCAP
 /// bytes, and Foxglove shows one timeline.
-pub fn synthetic_host_times(data: &[u8], block: usize) -> Vec<u64> {
+pub(crate) fn synthetic_host_times(data: &[u8], block: usize) -> Vec<u64> {
     let mut decoder = Decoder::new();
     let mut times: Vec<Option<u64>> = Vec::new();
     let mut last: Option<u64> = None;
@@ -269,7 +269,7 @@ fn session_metadata(
 }
 
 /// The `/novatel/raw` payloads of an MCAP file with their host times, in file order.
-pub fn raw_blocks_of_mcap(data: &[u8]) -> Result<Vec<(Vec<u8>, u64)>, String> {
+pub(crate) fn raw_blocks_of_mcap(data: &[u8]) -> Result<Vec<(Vec<u8>, u64)>, String> {
     let stream = mcap::MessageStream::new(data).map_err(|e| e.to_string())?;
     let mut out = Vec::new();
     for m in stream {

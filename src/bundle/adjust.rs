@@ -86,10 +86,10 @@ pub enum AdjustError {
 /// One iteration of the trace (§8 report: vᵀPv, σ̂0, step, μ).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Iteration {
-    pub vtpv: f64,
-    pub step: f64,
-    pub mu: f64,
-    pub accepted: bool,
+    pub(crate) vtpv: f64,
+    pub(crate) step: f64,
+    pub(crate) mu: f64,
+    pub(crate) accepted: bool,
     /// `max|RᵀR − I|` and `max|det R − 1|` over all rotations after the iteration (§4).
     pub orthogonality: f64,
     pub determinant: f64,
@@ -107,15 +107,15 @@ pub enum Termination {
 pub struct RowQuality {
     pub kind: Kind,
     pub m: usize,
-    pub components: [usize; 3],
+    pub(crate) components: [usize; 3],
     pub v: Vector3<f64>,
     pub sigma: Vector3<f64>,
     pub redundancy: Vector3<f64>,
     /// Baarda's w (σ0 = 1).
-    pub w: Vector3<f64>,
-    pub mdb: Vector3<f64>,
+    pub(crate) w: Vector3<f64>,
+    pub(crate) mdb: Vector3<f64>,
     /// This row's share `vᵀPv` of the sum (its components with their weights).
-    pub vtpv: f64,
+    pub(crate) vtpv: f64,
 }
 
 /// The result of one solve (no snooping).
@@ -181,7 +181,7 @@ fn vtpv(rows: &[Row]) -> f64 {
 }
 
 /// Apply an increment: points additively, rotations by `R ← R exp([δ]×)` (§4).
-pub fn apply(net: &mut Network, layout: &Layout, step: &normals::Step) {
+pub(crate) fn apply(net: &mut Network, layout: &Layout, step: &normals::Step) {
     for (u, &j) in layout.unknown_points.iter().enumerate() {
         net.points[j].position += step.dp[u];
     }
@@ -492,7 +492,7 @@ fn row_quality(row: &Row, cofactors: &Cofactors) -> RowQuality {
 
 impl Solution {
     /// The unscaled 3×3 cofactor of an unknown point, eliminated or in the reduced system.
-    pub fn point_cofactor(&self, at: PointUnknown) -> Matrix3<f64> {
+    pub(crate) fn point_cofactor(&self, at: PointUnknown) -> Matrix3<f64> {
         match at {
             PointUnknown::Eliminated(u) => self.cofactors.q11[u],
             PointUnknown::Reduced(c) => Matrix3::from_fn(|a, b| self.cofactors.q22[(c + a, c + b)]),
@@ -512,10 +512,10 @@ impl Solution {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Rejection {
     pub observation: String,
-    pub component: usize,
+    pub(crate) component: usize,
     pub w: f64,
-    pub v: f64,
-    pub mdb: f64,
+    pub(crate) v: f64,
+    pub(crate) mdb: f64,
     pub redundancy: f64,
 }
 
@@ -524,7 +524,7 @@ pub struct Rejection {
 pub struct Adjustment {
     pub solution: Solution,
     pub rejections: Vec<Rejection>,
-    pub removals: Vec<Removal>,
+    pub(crate) removals: Vec<Removal>,
     pub warnings: Vec<String>,
 }
 

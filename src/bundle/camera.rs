@@ -13,11 +13,11 @@ pub const XO: usize = 1;
 pub const YO: usize = 2;
 pub const K1: usize = 3;
 pub const K2: usize = 4;
-pub const K3: usize = 5;
+pub(crate) const K3: usize = 5;
 pub const P1: usize = 6;
-pub const P2: usize = 7;
-pub const B1: usize = 8;
-pub const B2: usize = 9;
+pub(crate) const P2: usize = 7;
+pub(crate) const B1: usize = 8;
+pub(crate) const B2: usize = 9;
 
 /// Interior orientation: c, x_o, y_o [px], k1–k3 [px⁻², px⁻⁴, px⁻⁶], p1, p2 [px⁻¹], b1, b2 (§2.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,12 +42,12 @@ impl Interior {
     }
 
     /// The radial distortion δr [px] at `r` px from the principal point (the thesis' fig. 6.1 profile).
-    pub fn radial_distortion(&self, r: f64) -> f64 {
+    pub(crate) fn radial_distortion(&self, r: f64) -> f64 {
         r * self.radial_factor(r * r)
     }
 
     /// The distortion correction `(δx, δy)` (2.21) at reduced coordinates (x̄, ȳ).
-    pub fn distortion(&self, xb: f64, yb: f64) -> Vector2<f64> {
+    pub(crate) fn distortion(&self, xb: f64, yb: f64) -> Vector2<f64> {
         let v = &self.values;
         let r2 = xb * xb + yb * yb;
         let radial = self.radial_factor(r2);
@@ -84,14 +84,14 @@ impl Interior {
 
 /// Geometry of one ray: the camera-frame vector `q` and the prediction.
 #[derive(Debug, Clone, Copy)]
-pub struct Projection {
-    pub q: Vector3<f64>,
-    pub predicted: Vector2<f64>,
+pub(crate) struct Projection {
+    pub(crate) q: Vector3<f64>,
+    pub(crate) predicted: Vector2<f64>,
 }
 
 /// Prediction `f` of a measured image point `uv` (2.22). `q3 ≤ 0` (behind the camera) is the caller's
 /// to handle (§2.1); the value is still returned.
-pub fn project(
+pub(crate) fn project(
     io: &Interior,
     r: &Matrix3<f64>,
     p: &Vector3<f64>,
@@ -114,19 +114,19 @@ pub fn project(
 
 /// Jacobians of the image-point prediction (§3.1).
 #[derive(Debug, Clone)]
-pub struct ImageJacobian {
-    pub projection: Projection,
-    pub point: Matrix2x3<f64>,
-    pub position: Matrix2x3<f64>,
+pub(crate) struct ImageJacobian {
+    pub(crate) projection: Projection,
+    pub(crate) point: Matrix2x3<f64>,
+    pub(crate) position: Matrix2x3<f64>,
     /// With respect to the rotation update `R ← R exp([δ]×)`.
-    pub rotation: Matrix2x3<f64>,
-    pub lever_arm: Matrix2x3<f64>,
+    pub(crate) rotation: Matrix2x3<f64>,
+    pub(crate) lever_arm: Matrix2x3<f64>,
     /// Columns in [`IO_NAMES`] order.
-    pub interior: [[f64; 2]; 10],
+    pub(crate) interior: [[f64; 2]; 10],
 }
 
 /// The prediction and all its Jacobians.
-pub fn linearise(
+pub(crate) fn linearise(
     io: &Interior,
     r: &Matrix3<f64>,
     p: &Vector3<f64>,

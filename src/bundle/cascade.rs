@@ -14,8 +14,8 @@ pub struct Removal {
 /// Limits of §7.6.
 #[derive(Debug, Clone, Copy)]
 pub struct CascadeLimits {
-    pub min_rays: usize,
-    pub min_points_per_photo: usize,
+    pub(crate) min_rays: usize,
+    pub(crate) min_points_per_photo: usize,
 }
 
 impl Default for CascadeLimits {
@@ -28,7 +28,7 @@ impl Default for CascadeLimits {
 }
 
 /// Whether image observation k is a valid ray now (active, both ends active, in front of the camera).
-pub fn valid_ray(net: &Network, k: usize) -> bool {
+pub(crate) fn valid_ray(net: &Network, k: usize) -> bool {
     let o = &net.image[k];
     let (ph, pt) = (&net.photos[o.photo], &net.points[o.point]);
     if !(o.active && ph.active && pt.active) {
@@ -48,7 +48,7 @@ pub fn valid_ray(net: &Network, k: usize) -> bool {
 }
 
 /// Run the cascade to a fixed point; `cause` is appended to the first removals' reasons.
-pub fn run(net: &mut Network, limits: CascadeLimits, cause: &str) -> Vec<Removal> {
+pub(crate) fn run(net: &mut Network, limits: CascadeLimits, cause: &str) -> Vec<Removal> {
     let mut removals = Vec::new();
     // Rays behind their camera are dropped first (§2.1).
     for k in 0..net.image.len() {

@@ -8,7 +8,7 @@
 pub mod adjust;
 pub mod bal;
 pub mod camera;
-pub mod cascade;
+pub(crate) mod cascade;
 pub mod datum;
 pub mod frames;
 pub mod initial;

@@ -12,7 +12,7 @@ use crate::bundle::problem::{Network, Station};
 #[derive(Debug, Clone)]
 pub struct Layout {
     /// Network point → index among the eliminated unknown points.
-    pub point: Vec<Option<usize>>,
+    pub(crate) point: Vec<Option<usize>>,
     /// Eliminated unknown point → network point.
     pub unknown_points: Vec<usize>,
     /// Network point → first of its three reduced-system columns, for points that terrestrial
@@ -24,11 +24,11 @@ pub struct Layout {
     pub lever_arm: Vec<Option<usize>>,
     pub boresight: Vec<Option<usize>>,
     /// First column of each per-session GNSS offset.
-    pub gnss_offset: Vec<Option<usize>>,
+    pub(crate) gnss_offset: Vec<Option<usize>>,
     /// Size of the reduced system.
     pub n2: usize,
     /// A readable name per reduced unknown ("photo IMG_0042 κ-axis").
-    pub names: Vec<String>,
+    pub(crate) names: Vec<String>,
 }
 
 impl Layout {
@@ -138,12 +138,12 @@ impl Layout {
         }
     }
 
-    pub fn n_unknowns(&self) -> usize {
+    pub(crate) fn n_unknowns(&self) -> usize {
         3 * self.unknown_points.len() + self.n2
     }
 
     /// Every unknown point: (network point, where it sits).
-    pub fn point_unknowns(&self) -> impl Iterator<Item = (usize, PointUnknown)> + '_ {
+    pub(crate) fn point_unknowns(&self) -> impl Iterator<Item = (usize, PointUnknown)> + '_ {
         let eliminated = self
             .unknown_points
             .iter()
@@ -160,7 +160,7 @@ impl Layout {
 
 /// Where an unknown point's three unknowns are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PointUnknown {
+pub(crate) enum PointUnknown {
     /// Index among the eliminated points.
     Eliminated(usize),
     /// First reduced-system column.

@@ -9,13 +9,13 @@ use crate::bundle::frames::MappingFrame;
 /// A camera: block-invariant interior orientation (§2.2), lever arm and boresight (§3).
 #[derive(Debug, Clone)]
 pub struct Camera {
-    pub id: String,
+    pub(crate) id: String,
     pub interior: Interior,
     /// Which of [`crate::bundle::camera::IO_NAMES`] are estimated.
     pub estimate_interior: [bool; 10],
     /// Prior σ of estimated IO parameters, centred at `interior_prior` (§3.4).
-    pub interior_sigma: [Option<f64>; 10],
-    pub interior_prior: Interior,
+    pub(crate) interior_sigma: [Option<f64>; 10],
+    pub(crate) interior_prior: Interior,
     /// Antenna relative to the perspective centre, camera frame [m] (3.18).
     pub lever_arm: Vector3<f64>,
     pub estimate_lever_arm: bool,
@@ -24,7 +24,7 @@ pub struct Camera {
     pub boresight: Matrix3<f64>,
     pub estimate_boresight: bool,
     /// Prior (value, σ [rad] about the axes of the update).
-    pub boresight_prior: Option<(Matrix3<f64>, Vector3<f64>)>,
+    pub(crate) boresight_prior: Option<(Matrix3<f64>, Vector3<f64>)>,
 }
 
 impl Camera {
@@ -68,11 +68,11 @@ pub struct GpsObservation {
 #[derive(Debug, Clone)]
 pub struct GnssOffset {
     /// The session's name, for reports.
-    pub id: String,
+    pub(crate) id: String,
     /// The current estimate, mapping frame [m].
-    pub value: Vector3<f64>,
+    pub(crate) value: Vector3<f64>,
     /// The prior covariance of the offset, mapping frame [m²].
-    pub prior_covariance: Matrix3<f64>,
+    pub(crate) prior_covariance: Matrix3<f64>,
 }
 
 /// How compass angles enter the adjustment (§3.3 `observations.attitude.use`).
@@ -115,7 +115,7 @@ pub struct Photo {
 
 impl Photo {
     /// The perspective centre `r_c = p − R_c^M a` (§3).
-    pub fn perspective_centre(&self, lever_arm: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn perspective_centre(&self, lever_arm: &Vector3<f64>) -> Vector3<f64> {
         self.position - self.rotation.transpose() * lever_arm
     }
 }
@@ -187,7 +187,7 @@ pub enum TerrestrialKind {
 
 impl TerrestrialKind {
     /// Whether the value is an angle (degrees in files, radians inside, residuals wrapped).
-    pub fn is_angle(&self) -> bool {
+    pub(crate) fn is_angle(&self) -> bool {
         matches!(
             self,
             TerrestrialKind::Azimuth
@@ -222,7 +222,7 @@ pub struct TerrestrialObservation {
 
 impl TerrestrialObservation {
     /// Every station the observation refers to.
-    pub fn stations(&self) -> impl Iterator<Item = Station> + '_ {
+    pub(crate) fn stations(&self) -> impl Iterator<Item = Station> + '_ {
         std::iter::once(self.station)
             .chain(self.target)
             .chain(self.backsight)

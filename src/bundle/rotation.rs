@@ -7,24 +7,24 @@
 use nalgebra::{Matrix3, Vector3};
 
 /// `[v]×`, so that `[v]× w = v × w`.
-pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
 /// Passive elementary rotation about x (thesis A.1).
-pub fn rot_x(a: f64) -> Matrix3<f64> {
+pub(crate) fn rot_x(a: f64) -> Matrix3<f64> {
     let (s, c) = a.sin_cos();
     Matrix3::new(1.0, 0.0, 0.0, 0.0, c, s, 0.0, -s, c)
 }
 
 /// Passive elementary rotation about y (thesis A.2).
-pub fn rot_y(a: f64) -> Matrix3<f64> {
+pub(crate) fn rot_y(a: f64) -> Matrix3<f64> {
     let (s, c) = a.sin_cos();
     Matrix3::new(c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c)
 }
 
 /// Passive elementary rotation about z (thesis A.3).
-pub fn rot_z(a: f64) -> Matrix3<f64> {
+pub(crate) fn rot_z(a: f64) -> Matrix3<f64> {
     let (s, c) = a.sin_cos();
     Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
 }
@@ -114,7 +114,7 @@ pub fn log(r: &Matrix3<f64>) -> Vector3<f64> {
 
 /// `R ← R·exp([δ]×)` followed by one step of `R(3I − RᵀR)/2`, which only removes rounding (O(1e-16));
 /// the exponential itself keeps R orthogonal, so nothing of the correction is undone (§4).
-pub fn update(r: &Matrix3<f64>, delta: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn update(r: &Matrix3<f64>, delta: &Vector3<f64>) -> Matrix3<f64> {
     let n = r * exp(delta);
     n * (Matrix3::identity() * 3.0 - n.transpose() * n) * 0.5
 }

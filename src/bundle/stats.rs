@@ -75,7 +75,7 @@ fn gamma_p(a: f64, x: f64) -> f64 {
 }
 
 /// χ²(k) cumulative distribution.
-pub fn chi2_cdf(x: f64, k: f64) -> f64 {
+pub(crate) fn chi2_cdf(x: f64, k: f64) -> f64 {
     gamma_p(0.5 * k, 0.5 * x)
 }
 
@@ -94,7 +94,7 @@ pub fn chi2_quantile(p: f64, k: f64) -> f64 {
 }
 
 /// Standard normal quantile (two-sided critical value for α is `normal_quantile(1 − α/2)`).
-pub fn normal_quantile(p: f64) -> f64 {
+pub(crate) fn normal_quantile(p: f64) -> f64 {
     // Φ(z) = ½ erfc(−z/√2), and erfc from P(½, z²/2).
     let cdf = |z: f64| {
         if z >= 0.0 {
@@ -118,13 +118,13 @@ pub fn normal_quantile(p: f64) -> f64 {
 /// The global test `vᵀPv ~ χ²(r)`, two-sided at α (§7.1).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct GlobalTest {
-    pub statistic: f64,
-    pub lower: f64,
-    pub upper: f64,
+    pub(crate) statistic: f64,
+    pub(crate) lower: f64,
+    pub(crate) upper: f64,
     pub passed: bool,
 }
 
-pub fn global_test(vtpv: f64, redundancy: f64, alpha: f64) -> GlobalTest {
+pub(crate) fn global_test(vtpv: f64, redundancy: f64, alpha: f64) -> GlobalTest {
     let lower = chi2_quantile(0.5 * alpha, redundancy);
     let upper = chi2_quantile(1.0 - 0.5 * alpha, redundancy);
     GlobalTest {
@@ -137,15 +137,15 @@ pub fn global_test(vtpv: f64, redundancy: f64, alpha: f64) -> GlobalTest {
 
 /// Mean, sample σ (n−1; `None` for n = 1) and RMSE of a sample (Tables 6.7, 6.8, 6.16).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Sample {
-    pub n: usize,
-    pub mean: f64,
-    pub sigma: Option<f64>,
-    pub rmse: f64,
-    pub max_abs: f64,
+pub(crate) struct Sample {
+    pub(crate) n: usize,
+    pub(crate) mean: f64,
+    pub(crate) sigma: Option<f64>,
+    pub(crate) rmse: f64,
+    pub(crate) max_abs: f64,
 }
 
-pub fn sample(values: &[f64]) -> Option<Sample> {
+pub(crate) fn sample(values: &[f64]) -> Option<Sample> {
     let n = values.len();
     if n == 0 {
         return None;
@@ -166,15 +166,15 @@ pub fn sample(values: &[f64]) -> Option<Sample> {
 
 /// Check-point statistics from ENU differences (estimate − known) (§7.5).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct CheckStatistics {
-    pub horizontal: Sample,
-    pub vertical: Sample,
-    pub east: Sample,
-    pub north: Sample,
-    pub three_d_rmse: f64,
+pub(crate) struct CheckStatistics {
+    pub(crate) horizontal: Sample,
+    pub(crate) vertical: Sample,
+    pub(crate) east: Sample,
+    pub(crate) north: Sample,
+    pub(crate) three_d_rmse: f64,
 }
 
-pub fn check_statistics(enu: &[Vector3<f64>]) -> Option<CheckStatistics> {
+pub(crate) fn check_statistics(enu: &[Vector3<f64>]) -> Option<CheckStatistics> {
     let h: Vec<f64> = enu.iter().map(|d| (d.x * d.x + d.y * d.y).sqrt()).collect();
     let u: Vec<f64> = enu.iter().map(|d| d.z).collect();
     let e: Vec<f64> = enu.iter().map(|d| d.x).collect();

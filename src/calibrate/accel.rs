@@ -7,19 +7,19 @@ use super::six_position::{self, Period, PositionMean, SixPositionResult};
 use super::static_periods::{AccelSample, StaticOptions, find_static_periods};
 
 /// mGal per m/s² (1 mGal = 1e−5 m/s², the thesis' unit).
-pub const MGAL_PER_M_S2: f64 = 1e5;
+pub(crate) const MGAL_PER_M_S2: f64 = 1e5;
 /// ppm per unit scale.
-pub const PPM: f64 = 1e6;
+pub(crate) const PPM: f64 = 1e6;
 
 /// Settings of the calibration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AccelOptions {
-    pub detection: StaticOptions,
+    pub(crate) detection: StaticOptions,
     /// A static period further than this from every axis is not used (degrees). The thesis' positions
     /// are "roughly" aligned; 15° keeps the off-axis correction small while tolerating a rough mount.
-    pub max_tilt_deg: f64,
+    pub(crate) max_tilt_deg: f64,
     /// Local gravity, m/s² (normal gravity of the site, see [`super::gravity`]).
-    pub gravity_m_s2: f64,
+    pub(crate) gravity_m_s2: f64,
 }
 
 impl AccelOptions {
@@ -38,8 +38,8 @@ pub struct AccelCalibration {
     pub periods: Vec<Period>,
     pub positions: [PositionMean; 6],
     pub result: SixPositionResult,
-    pub gravity_m_s2: f64,
-    pub samples: usize,
+    pub(crate) gravity_m_s2: f64,
+    pub(crate) samples: usize,
 }
 
 impl AccelCalibration {
@@ -56,7 +56,7 @@ impl AccelCalibration {
         (self.result.sigma_scale() * PPM).into()
     }
     /// Pooled sample σ per axis over all positions, mGal.
-    pub fn noise_mgal(&self) -> [f64; 3] {
+    pub(crate) fn noise_mgal(&self) -> [f64; 3] {
         let mut out = [0.0; 3];
         let n: usize = self.positions.iter().map(|p| p.samples).sum();
         for (k, o) in out.iter_mut().enumerate() {

@@ -43,18 +43,18 @@ pub struct AccelCorrection {
 /// How the correction was obtained.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AccelProvenance {
-    pub method: String,
-    pub source: String,
-    pub gravity_m_s2: f64,
-    pub unit_g_m_s2: f64,
-    pub iterations: usize,
-    pub sigma_bias_mgal: [f64; 3],
-    pub sigma_scale_ppm: [f64; 3],
-    pub noise_mgal: [f64; 3],
-    pub samples: [usize; 6],
-    pub static_periods: usize,
-    pub correlation: Vec<[f64; 6]>,
+pub(crate) struct AccelProvenance {
+    pub(crate) method: String,
+    pub(crate) source: String,
+    pub(crate) gravity_m_s2: f64,
+    pub(crate) unit_g_m_s2: f64,
+    pub(crate) iterations: usize,
+    pub(crate) sigma_bias_mgal: [f64; 3],
+    pub(crate) sigma_scale_ppm: [f64; 3],
+    pub(crate) noise_mgal: [f64; 3],
+    pub(crate) samples: [usize; 6],
+    pub(crate) static_periods: usize,
+    pub(crate) correlation: Vec<[f64; 6]>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,7 +62,7 @@ pub struct AccelProvenance {
 pub struct AccelFile {
     pub accelerometer: AccelCorrection,
     #[serde(default)]
-    pub calibration: Option<AccelProvenance>,
+    pub(crate) calibration: Option<AccelProvenance>,
 }
 
 impl AccelFile {
@@ -93,7 +93,7 @@ impl AccelFile {
     }
 
     /// The file's text, with a comment that states the correction.
-    pub fn to_toml(&self) -> String {
+    pub(crate) fn to_toml(&self) -> String {
         let body = toml::to_string(self).unwrap_or_default();
         format!(
             "# packmap accelerometer calibration (attitude.md §4; `packmap calibrate accel`)\n\

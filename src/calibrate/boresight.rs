@@ -26,7 +26,7 @@ pub struct BoresightExposure {
     /// Adjusted `R_M^c`.
     pub camera_rotation: Matrix3<f64>,
     /// `R_ll^M` at the exposure (identity when the mapping frame is the local level there).
-    pub local_level_to_mapping: Matrix3<f64>,
+    pub(crate) local_level_to_mapping: Matrix3<f64>,
     /// Compass roll, pitch, yaw (rad), yaw = −true azimuth.
     pub roll_pitch_yaw: Vector3<f64>,
 }
@@ -37,7 +37,7 @@ pub struct BoresightResult {
     /// `R_b^c`, the SO(3) projection of the mean matrix.
     pub rotation: Matrix3<f64>,
     /// Per exposure: the residual rotation vector about the body axes, rad.
-    pub residuals: Vec<(String, Vector3<f64>)>,
+    pub(crate) residuals: Vec<(String, Vector3<f64>)>,
     /// Sample σ of the residuals per axis (n − 1), rad.
     pub spread: Vector3<f64>,
     /// σ of the mean per axis, spread/√n, rad.
@@ -46,7 +46,7 @@ pub struct BoresightResult {
 
 impl BoresightResult {
     /// (ω, φ, κ) of `R_b^c` in degrees, the camera file's `omega_phi_kappa_deg` (bundle.md §2.3).
-    pub fn omega_phi_kappa_deg(&self) -> [f64; 3] {
+    pub(crate) fn omega_phi_kappa_deg(&self) -> [f64; 3] {
         let (o, p, k) = rotation::to_opk(&self.rotation);
         [o.to_degrees(), p.to_degrees(), k.to_degrees()]
     }
@@ -61,7 +61,7 @@ impl BoresightResult {
 }
 
 /// The nearest rotation to a matrix in the Frobenius norm: `U·diag(1, 1, det(UVᵀ))·Vᵀ`.
-pub fn project_to_so3(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+pub(crate) fn project_to_so3(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     let svd = m.svd(true, true);
     let (u, v_t) = (svd.u?, svd.v_t?);
     let d = (u * v_t).determinant().signum();
@@ -69,7 +69,7 @@ pub fn project_to_so3(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
 }
 
 /// Average rotations by the SO(3) projection of their mean, with residuals `vee(log(R̄ᵀR_i))`.
-pub fn average_rotations(named: &[(String, Matrix3<f64>)]) -> Result<BoresightResult> {
+pub(crate) fn average_rotations(named: &[(String, Matrix3<f64>)]) -> Result<BoresightResult> {
     if named.len() < 2 {
         return Err(CalibrateError::Data(format!(
             "boresight: {} exposure(s); expected at least 2 (the thesis used 12 to 20)",
@@ -119,9 +119,9 @@ pub fn calibrate_boresight(exposures: &[BoresightExposure]) -> Result<BoresightR
 /// One exposure for the lever arm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeverArmExposure {
-    pub photo: String,
+    pub(crate) photo: String,
     /// Adjusted `R_M^c`.
-    pub camera_rotation: Matrix3<f64>,
+    pub(crate) camera_rotation: Matrix3<f64>,
     /// Adjusted perspective centre r_c, mapping frame, m.
     pub centre: Vector3<f64>,
     /// Antenna position from GPS, mapping frame, m.
@@ -132,8 +132,8 @@ pub struct LeverArmExposure {
 pub struct LeverArmResult {
     /// Mean lever arm a in the camera frame (x left, y up, z forward, bundle.md §1), m.
     pub lever_arm: Vector3<f64>,
-    pub residuals: Vec<(String, Vector3<f64>)>,
-    pub spread: Vector3<f64>,
+    pub(crate) residuals: Vec<(String, Vector3<f64>)>,
+    pub(crate) spread: Vector3<f64>,
     pub sigma: Vector3<f64>,
 }
 

@@ -158,7 +158,7 @@ pub fn parse_input(text: &str, path: &Path) -> Result<BoresightInput> {
 
 /// The table form of exposures (the inverse of [`parse_input`] up to rounding; `R_ll^M` is dropped, as
 /// the input form assumes it is the identity).
-pub fn input_to_csv(input: &BoresightInput) -> String {
+pub(crate) fn input_to_csv(input: &BoresightInput) -> String {
     let mut out = String::from(
         "photo,omega_deg,phi_deg,kappa_deg,roll_deg,pitch_deg,azimuth_deg,x_m,y_m,z_m,gps_x_m,gps_y_m,gps_z_m\n",
     );
@@ -186,7 +186,7 @@ pub fn input_to_csv(input: &BoresightInput) -> String {
     out
 }
 
-pub fn read_input(path: &Path) -> Result<BoresightInput> {
+pub(crate) fn read_input(path: &Path) -> Result<BoresightInput> {
     let text = std::fs::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
     parse_input(&text, path)
 }
@@ -285,7 +285,7 @@ pub fn to_toml(b: &BoresightResult, lever: Option<&LeverArmResult>, source: &str
     )
 }
 
-pub fn write(path: &Path, text: &str) -> Result<()> {
+pub(crate) fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| CalibrateError::write(path, e))
 }
 

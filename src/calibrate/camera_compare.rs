@@ -27,7 +27,7 @@ pub struct ParameterRow {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comparison {
-    pub names: Vec<String>,
+    pub(crate) names: Vec<String>,
     pub rows: Vec<ParameterRow>,
     /// Largest |δ_a − δ_b| over the four image corners and all pairs of calibrations, px.
     pub corner_difference_px: f64,

@@ -32,7 +32,7 @@ pub enum CalibrateError {
 }
 
 impl CalibrateError {
-    pub fn at_line(path: &std::path::Path, line: usize, message: impl Into<String>) -> Self {
+    pub(crate) fn at_line(path: &std::path::Path, line: usize, message: impl Into<String>) -> Self {
         CalibrateError::AtLine {
             path: path.display().to_string(),
             line,
@@ -40,21 +40,21 @@ impl CalibrateError {
         }
     }
 
-    pub fn in_file(path: &std::path::Path, message: impl Into<String>) -> Self {
+    pub(crate) fn in_file(path: &std::path::Path, message: impl Into<String>) -> Self {
         CalibrateError::InFile {
             path: path.display().to_string(),
             message: message.into(),
         }
     }
 
-    pub fn read(path: &std::path::Path, source: std::io::Error) -> Self {
+    pub(crate) fn read(path: &std::path::Path, source: std::io::Error) -> Self {
         CalibrateError::Read {
             path: path.display().to_string(),
             source,
         }
     }
 
-    pub fn write(path: &std::path::Path, source: std::io::Error) -> Self {
+    pub(crate) fn write(path: &std::path::Path, source: std::io::Error) -> Self {
         CalibrateError::Write {
             path: path.display().to_string(),
             source,
@@ -69,4 +69,4 @@ impl From<crate::record::session::SessionError> for CalibrateError {
     }
 }
 
-pub type Result<T> = std::result::Result<T, CalibrateError>;
+pub(crate) type Result<T> = std::result::Result<T, CalibrateError>;

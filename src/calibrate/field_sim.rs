@@ -79,7 +79,7 @@ pub struct FieldSession {
 }
 
 /// The project's frame: the local level at Calgary (bundle.md §1 test vector site).
-pub fn frame() -> MappingFrame {
+pub(crate) fn frame() -> MappingFrame {
     MappingFrame::LocalLevel {
         lat: 51.08f64.to_radians(),
         lon: (-114.13f64).to_radians(),

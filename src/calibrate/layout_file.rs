@@ -72,7 +72,7 @@ struct Top {
 }
 
 /// Every layout of `attitude.dmc.records` in `text`; `path` names the file in errors.
-pub fn parse_layouts(text: &str, path: &Path) -> Result<Vec<RecordLayout>> {
+pub(crate) fn parse_layouts(text: &str, path: &Path) -> Result<Vec<RecordLayout>> {
     let top: Top = toml::from_str(text)
         .map_err(|e| CalibrateError::in_file(path, format!("not a record layout file: {e}")))?;
     let mut out = Vec::new();
@@ -119,7 +119,7 @@ pub fn parse_layouts(text: &str, path: &Path) -> Result<Vec<RecordLayout>> {
 }
 
 /// The accelerometer layout of a file: the one record with fields `ax`, `ay`, `az`.
-pub fn read_accel_layout(path: &Path) -> Result<RecordLayout> {
+pub(crate) fn read_accel_layout(path: &Path) -> Result<RecordLayout> {
     let text = std::fs::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
     let layouts = parse_layouts(&text, path)?;
     let has = |l: &RecordLayout, n: &str| l.fields.iter().any(|f| f.name == n);

@@ -68,9 +68,9 @@ impl AccelFields {
 pub struct RawRead {
     pub samples: Vec<AccelSample>,
     /// Compass records and fragments seen on the port.
-    pub records: u64,
+    pub(crate) records: u64,
     /// Records of other layouts (angle records, replies) and fragments.
-    pub skipped: u64,
+    pub(crate) skipped: u64,
     /// Raw records without a receiver time.
     pub untimed: u64,
 }
@@ -164,7 +164,7 @@ struct AttitudeText {
 }
 
 /// Samples from MCAP segments (already expanded to files, in order).
-pub fn samples_from_mcap(segments: &[PathBuf], layout: &RecordLayout) -> Result<RawRead> {
+pub(crate) fn samples_from_mcap(segments: &[PathBuf], layout: &RecordLayout) -> Result<RawRead> {
     let fields = AccelFields::of(layout)?;
     let mut read = RawRead::default();
     for path in segments {
@@ -196,7 +196,7 @@ pub fn samples_from_mcap(segments: &[PathBuf], layout: &RecordLayout) -> Result<
 }
 
 /// Samples from one input: a `.gps` byte stream, or MCAP segments / session directories.
-pub fn samples_from_path(
+pub(crate) fn samples_from_path(
     path: &Path,
     port: &str,
     layout: &RecordLayout,

@@ -24,7 +24,7 @@ use super::static_periods::AccelSample;
 pub const POSITION_NAMES: [&str; 6] = ["+x", "-x", "+y", "-y", "+z", "-z"];
 
 /// Convergence of the iteration: max |Δb| below 0.01 mGal (attitude.md §4.1 step 3).
-pub const BIAS_TOLERANCE_M_S2: f64 = 1e-7;
+pub(crate) const BIAS_TOLERANCE_M_S2: f64 = 1e-7;
 /// Iterations allowed before the calibration is refused (§4.1 step 3).
 pub const MAX_ITERATIONS: usize = 50;
 
@@ -34,28 +34,28 @@ pub struct Period {
     pub samples: Range<usize>,
     pub t_start: f64,
     pub t_end: f64,
-    pub mean: Vector3<f64>,
+    pub(crate) mean: Vector3<f64>,
     /// Index into [`POSITION_NAMES`]; `None` when the period is too far from any axis.
     pub position: Option<usize>,
     /// Angle between the mean reading and its dominant axis, degrees.
-    pub tilt_deg: f64,
+    pub(crate) tilt_deg: f64,
 }
 
 /// The pooled statistics of one position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PositionMean {
-    pub mean: Vector3<f64>,
+    pub(crate) mean: Vector3<f64>,
     /// Covariance of the mean, `S/N` with S the pooled sample covariance (m/s²)².
-    pub covariance: Matrix3<f64>,
-    pub samples: usize,
+    pub(crate) covariance: Matrix3<f64>,
+    pub(crate) samples: usize,
     pub periods: usize,
     /// Pooled sample σ per axis, m/s².
-    pub noise: Vector3<f64>,
+    pub(crate) noise: Vector3<f64>,
 }
 
 /// Classify each period by its dominant axis and sign (step 2). A period whose mean is more than
 /// `max_tilt_deg` from every axis is kept with `position = None` (reported, not used).
-pub fn classify(
+pub(crate) fn classify(
     samples: &[AccelSample],
     ranges: &[Range<usize>],
     max_tilt_deg: f64,
@@ -95,7 +95,7 @@ pub fn classify(
 /// Pool the periods of each position (step 2: repeated periods are pooled). The covariance is pooled
 /// about each period's own mean, so a position revisited at a slightly different tilt does not inflate it.
 /// All six positions are required; the error names the missing ones.
-pub fn pool(samples: &[AccelSample], periods: &[Period]) -> Result<[PositionMean; 6]> {
+pub(crate) fn pool(samples: &[AccelSample], periods: &[Period]) -> Result<[PositionMean; 6]> {
     let mut out: [Option<PositionMean>; 6] = [None; 6];
     for (index, slot) in out.iter_mut().enumerate() {
         let mine: Vec<&Period> = periods
@@ -252,7 +252,7 @@ pub struct SixPositionResult {
     pub estimate: BiasScale,
     pub iterations: usize,
     /// Covariance of (b_x, b_y, b_z, s_x, s_y, s_z), units (m/s²)² and 1.
-    pub covariance: SMatrix<f64, 6, 6>,
+    pub(crate) covariance: SMatrix<f64, 6, 6>,
 }
 
 impl SixPositionResult {
@@ -264,7 +264,7 @@ impl SixPositionResult {
         )
     }
 
-    pub fn sigma_scale(&self) -> Vector3<f64> {
+    pub(crate) fn sigma_scale(&self) -> Vector3<f64> {
         Vector3::new(
             self.covariance[(3, 3)].sqrt(),
             self.covariance[(4, 4)].sqrt(),
@@ -273,7 +273,7 @@ impl SixPositionResult {
     }
 
     /// The correlation matrix of (b, s).
-    pub fn correlation(&self) -> SMatrix<f64, 6, 6> {
+    pub(crate) fn correlation(&self) -> SMatrix<f64, 6, 6> {
         let d = self.covariance.diagonal().map(f64::sqrt);
         SMatrix::<f64, 6, 6>::from_fn(|r, c| {
             if d[r] > 0.0 && d[c] > 0.0 {

@@ -19,19 +19,19 @@ pub struct AccelSample {
 
 /// Detection settings (attitude.md §4.1 step 1 defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StaticOptions {
+pub(crate) struct StaticOptions {
     /// Moving-variance window, s (1 s).
-    pub window_s: f64,
+    pub(crate) window_s: f64,
     /// Length of the quietest stretch that sets the reference level, s (10 s).
-    pub reference_s: f64,
+    pub(crate) reference_s: f64,
     /// Minimum length of a static period, s (10 s).
-    pub min_static_s: f64,
+    pub(crate) min_static_s: f64,
     /// Threshold factor k on the reference variance. The spec leaves k open (imu_tk tries 2…10,
     /// attitude.md §4.3). With 1-s windows of 10 samples the summed variance has 27 degrees of freedom and
     /// the quietest 10 s sit ≈ 20 % below the mean, so k = 3 lets ≈ 1e−4 of static samples through as
     /// "moving" and splits periods (seen in the six-position simulation); k = 6 puts that below 1e−12,
     /// while a hand-held turn is 10³–10⁴ times noisier than the noise.
-    pub k: f64,
+    pub(crate) k: f64,
 }
 
 impl Default for StaticOptions {
@@ -46,7 +46,7 @@ impl Default for StaticOptions {
 }
 
 /// The median sampling interval, s.
-pub fn sampling_interval(samples: &[AccelSample]) -> Option<f64> {
+pub(crate) fn sampling_interval(samples: &[AccelSample]) -> Option<f64> {
     let mut dt: Vec<f64> = samples
         .windows(2)
         .map(|w| w[1].t - w[0].t)
@@ -72,7 +72,7 @@ fn summed_variance(samples: &[AccelSample], range: Range<usize>) -> f64 {
 }
 
 /// The static periods, as sample index ranges in time order. `samples` must be in time order.
-pub fn find_static_periods(
+pub(crate) fn find_static_periods(
     samples: &[AccelSample],
     options: &StaticOptions,
 ) -> Result<Vec<Range<usize>>> {

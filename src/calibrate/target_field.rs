@@ -17,20 +17,20 @@ use crate::bundle::problem::Network;
 /// One adjusted exposure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AdjustedExposure {
-    pub photo: String,
+    pub(crate) photo: String,
     /// `R_M^c`.
-    pub rotation: Matrix3<f64>,
+    pub(crate) rotation: Matrix3<f64>,
     /// Perspective centre, mapping frame.
-    pub centre: Vector3<f64>,
+    pub(crate) centre: Vector3<f64>,
     /// σ about the rotation update axes (rad) and of the centre (m), scaled by σ̂0.
-    pub sigma_rotation: Vector3<f64>,
-    pub sigma_centre: Vector3<f64>,
+    pub(crate) sigma_rotation: Vector3<f64>,
+    pub(crate) sigma_centre: Vector3<f64>,
 }
 
 /// The adjusted network and what the calibrations need from it.
 #[derive(Debug, Clone)]
 pub struct TargetFieldSolution {
-    pub network: Network,
+    pub(crate) network: Network,
     pub adjustment: Adjustment,
     pub exposures: Vec<AdjustedExposure>,
 }
@@ -131,7 +131,7 @@ pub fn calibration_pairs(
 /// The result of a self-calibration: the camera's interior orientation with σ.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelfCalibration {
-    pub camera: String,
+    pub(crate) camera: String,
     pub values: [f64; 10],
     /// σ of the estimated parameters (σ̂0-scaled); `None` for constants.
     pub sigma: [Option<f64>; 10],
@@ -140,7 +140,7 @@ pub struct SelfCalibration {
     pub photos: usize,
     pub image_points: usize,
     /// Pairs of estimated parameters with |ρ| > 0.95 (bundle.md §7.2 flags them).
-    pub high_correlations: Vec<(String, String, f64)>,
+    pub(crate) high_correlations: Vec<(String, String, f64)>,
 }
 
 /// Self-calibrate camera `camera` of a target-field network for the parameters flagged in

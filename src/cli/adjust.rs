@@ -14,10 +14,10 @@ use crate::project;
 pub struct AdjustArgs {
     /// The project file (TOML, bundle.md §8); paths in it are relative to it.
     #[arg(long)]
-    pub project: PathBuf,
+    pub(crate) project: PathBuf,
     /// Output directory (created if missing).
     #[arg(short = 'o', long = "output")]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
 }
 
 pub fn run(args: AdjustArgs) -> anyhow::Result<()> {

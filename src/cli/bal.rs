@@ -13,20 +13,20 @@ use crate::bundle::bal::{self, BalOptions};
 #[derive(Debug, clap::Args)]
 pub struct BalArgs {
     /// The BAL problem file (text).
-    pub file: PathBuf,
+    pub(crate) file: PathBuf,
     /// Print one JSON object (cli.md) instead of the text summary.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
     /// Worker threads for evaluation and the Schur complement, 1 to the number of cores (default:
     /// available cores, at most 2). More threads than cores only slow the solve.
     #[arg(long)]
-    pub threads: Option<usize>,
+    pub(crate) threads: Option<usize>,
     /// Maximum number of LM iterations.
     #[arg(long, default_value_t = 100)]
-    pub max_iterations: usize,
+    pub(crate) max_iterations: usize,
     /// Print the per-iteration trace (text mode).
     #[arg(long)]
-    pub trace: bool,
+    pub(crate) trace: bool,
 }
 
 pub fn run(args: BalArgs) -> anyhow::Result<()> {

@@ -20,11 +20,11 @@ use packmap_drivers::attitude::reassembly::PassFamily;
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
     #[command(subcommand)]
-    pub command: CalibrateCommand,
+    pub(crate) command: CalibrateCommand,
 }
 
 #[derive(Debug, clap::Subcommand)]
-pub enum CalibrateCommand {
+pub(crate) enum CalibrateCommand {
     // No doc comments here: each sub-command's `--help` is its Args struct's documentation, with the
     // examples the CLI contract asks for.
     Accel(AccelArgs),
@@ -49,47 +49,47 @@ pub enum CalibrateCommand {
 ///   packmap calibrate accel --simulate config/scenarios/six_position.toml --write-stream six.gps -o accel.toml
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct AccelArgs {
+pub(crate) struct AccelArgs {
     /// A receiver byte stream (`.gps`), MCAP segments or session directories.
     #[arg(required_unless_present = "simulate")]
-    pub inputs: Vec<PathBuf>,
+    pub(crate) inputs: Vec<PathBuf>,
     /// Simulate this six-position scenario instead of reading INPUTS (its gravity is then the default).
     #[arg(long, conflicts_with = "inputs")]
-    pub simulate: Option<PathBuf>,
+    pub(crate) simulate: Option<PathBuf>,
     /// With --simulate: write the simulated receiver byte stream here.
     #[arg(long, requires = "simulate")]
-    pub write_stream: Option<PathBuf>,
+    pub(crate) write_stream: Option<PathBuf>,
     /// The calibration file to write (TOML).
     #[arg(short = 'o', long = "output")]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
     /// The receiver port the compass is on.
     #[arg(long, default_value = "COM2")]
-    pub port: String,
+    pub(crate) port: String,
     /// Receiver family of a `.gps` stream: `oem4` (OEM4 … OEM7, PASSCOMx) or `oem3` (COMnB).
     #[arg(long, default_value = "oem4")]
-    pub family: String,
+    pub(crate) family: String,
     /// A TOML file with the raw record layout (`[[attitude.dmc.records]]`, attitude.md §2.1); default:
     /// the spec's placeholder layout.
     #[arg(long)]
-    pub layout: Option<PathBuf>,
+    pub(crate) layout: Option<PathBuf>,
     /// Local gravity, m/s² (else normal gravity from --latitude and --height).
     #[arg(long, conflicts_with = "latitude")]
-    pub gravity: Option<f64>,
+    pub(crate) gravity: Option<f64>,
     /// Geodetic latitude of the calibration site, degrees (WGS-84 normal gravity).
     #[arg(long, allow_hyphen_values = true)]
-    pub latitude: Option<f64>,
+    pub(crate) latitude: Option<f64>,
     /// Ellipsoidal height of the site, m.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub height: f64,
+    pub(crate) height: f64,
     /// Static threshold k: moving variance below k × that of the quietest 10 s.
     #[arg(long, default_value_t = 6.0)]
-    pub k: f64,
+    pub(crate) k: f64,
     /// Periods further than this from every axis are not used, degrees.
     #[arg(long, default_value_t = 15.0)]
-    pub max_tilt_deg: f64,
+    pub(crate) max_tilt_deg: f64,
     /// Largest idle time between pass-through chunks before a gap is assumed, s.
     #[arg(long, default_value_t = 1.0)]
-    pub max_idle_s: f64,
+    pub(crate) max_idle_s: f64,
 }
 
 pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
@@ -192,7 +192,7 @@ fn run_accel(args: AccelArgs) -> anyhow::Result<()> {
 }
 
 /// The text report of an accelerometer calibration.
-pub fn accel_report(
+pub(crate) fn accel_report(
     cal: &AccelCalibration,
     read: &raw_records::RawRead,
     source: &str,
@@ -278,19 +278,19 @@ pub fn accel_report(
 ///   packmap calibrate boresight --project field/project.toml --write-table field.csv -o boresight.toml
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct BoresightArgs {
+pub(crate) struct BoresightArgs {
     /// The exposures table (CSV).
     #[arg(required_unless_present = "project")]
-    pub input: Option<PathBuf>,
+    pub(crate) input: Option<PathBuf>,
     /// A target-field project to adjust instead of a table.
     #[arg(long, conflicts_with = "input")]
-    pub project: Option<PathBuf>,
+    pub(crate) project: Option<PathBuf>,
     /// With --project: write the adjusted exposures as a table (the INPUT form) here.
     #[arg(long, requires = "project")]
-    pub write_table: Option<PathBuf>,
+    pub(crate) write_table: Option<PathBuf>,
     /// The calibration file to write (TOML).
     #[arg(short = 'o', long = "output")]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
 }
 
 /// The exposures of a target-field project, adjusted on the targets.
@@ -349,7 +349,7 @@ fn run_boresight(args: BoresightArgs) -> anyhow::Result<()> {
 }
 
 /// The text report of a boresight (and lever-arm) calibration.
-pub fn boresight_report(
+pub(crate) fn boresight_report(
     b: &crate::calibrate::boresight::BoresightResult,
     lever: Option<&crate::calibrate::boresight::LeverArmResult>,
     source: &str,
@@ -422,22 +422,22 @@ pub fn boresight_report(
 ///   packmap calibrate camera winter.toml summer.toml indoors.toml -o dc260.toml
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
-pub struct CameraArgs {
+pub(crate) struct CameraArgs {
     /// Camera files, one per calibration.
     #[arg(required_unless_present = "project")]
-    pub inputs: Vec<PathBuf>,
+    pub(crate) inputs: Vec<PathBuf>,
     /// Self-calibrate on this target-field project instead of comparing files.
     #[arg(long, conflicts_with = "inputs", requires = "output")]
-    pub project: Option<PathBuf>,
+    pub(crate) project: Option<PathBuf>,
     /// With --project: the parameters to estimate, from c, xo, yo, k1, k2, k3, p1, p2, b1, b2.
     #[arg(long, default_value = "c,xo,yo,k1,k2", value_delimiter = ',')]
-    pub estimate: Vec<String>,
+    pub(crate) estimate: Vec<String>,
     /// With --project: the camera id to calibrate (default: the project's first camera).
     #[arg(long)]
-    pub camera: Option<String>,
+    pub(crate) camera: Option<String>,
     /// Write the combined (or self-calibrated) camera file here.
     #[arg(short = 'o', long = "output")]
-    pub output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
 }
 
 fn run_camera(args: CameraArgs) -> anyhow::Result<()> {

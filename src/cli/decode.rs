@@ -26,28 +26,28 @@ use crate::records_from_logs::stream::RecordStream;
 #[derive(Debug, clap::Args)]
 pub struct DecodeArgs {
     /// The byte stream as the receiver sent it (e.g. a `.gps` capture or `packmap export raw` output).
-    pub file: PathBuf,
+    pub(crate) file: PathBuf,
     /// Print the summary as one JSON object (cli.md) instead of text.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
     /// Print one JSON object per item (frame, response, prompt, unknown run) on stdout, in stream
     /// order; the summary follows as the last line with `--json`, else goes to stderr.
     #[arg(long)]
-    pub records: bool,
+    pub(crate) records: bool,
     /// The receiver port the compass is plugged into: its PASSCOM<n> chunks are re-assembled and
     /// decoded into compass records (counted under `attitude`; printed with `--records`).
     #[arg(long, default_value = "COM2")]
-    pub compass_port: String,
+    pub(crate) compass_port: String,
     /// The compass decoder for that port.
     #[arg(long, value_enum, default_value = "leica-dmc")]
-    pub compass_decoder: CompassChoice,
+    pub(crate) compass_decoder: CompassChoice,
     /// The compass port's baud rate (byte times inside a chunk, attitude.md §1.2).
     #[arg(long, default_value_t = 9600)]
-    pub compass_baud: u32,
+    pub(crate) compass_baud: u32,
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum CompassChoice {
+pub(crate) enum CompassChoice {
     LeicaDmc,
     Hmr3000,
     /// No compass re-assembly.
@@ -56,18 +56,18 @@ pub enum CompassChoice {
 
 /// Compass records decoded per source port: the `attitude` object of cli.md.
 #[derive(Debug, Default, Clone, Copy, Serialize, PartialEq, Eq)]
-pub struct AttitudeCount {
+pub(crate) struct AttitudeCount {
     /// Records that decoded.
-    pub records: u64,
+    pub(crate) records: u64,
     /// Fragments: gaps, bad hex, checksums, truncated or over-long frames (attitude.md §1.4).
-    pub errors: u64,
+    pub(crate) errors: u64,
 }
 
 /// What `packmap decode` reports: the framing summary plus the compass records per port.
 #[derive(Debug)]
-pub struct DecodeReport {
-    pub summary: Summary,
-    pub attitude: BTreeMap<String, AttitudeCount>,
+pub(crate) struct DecodeReport {
+    pub(crate) summary: Summary,
+    pub(crate) attitude: BTreeMap<String, AttitudeCount>,
 }
 
 impl DecodeReport {
@@ -134,7 +134,7 @@ fn compass_config(args: &DecodeArgs) -> Option<(String, PortConfig)> {
 /// Decodes a whole file, writing NDJSON items and records to `records` when given. Typed messages go
 /// through the same record conversion as `replay` and the daemon, so compass records here are the
 /// ones a recording would hold.
-pub fn decode_file(
+pub(crate) fn decode_file(
     path: &Path,
     compass: Option<(String, PortConfig)>,
     mut records: Option<&mut dyn Write>,

@@ -11,7 +11,7 @@ use crate::demo::{self, TARGET_HORIZONTAL_M, TARGET_VERTICAL_M};
 pub struct DemoArgs {
     /// The output directory (created if missing).
     #[arg(short = 'o', long = "output", default_value = "packmap-demo")]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
 }
 
 pub fn run(args: DemoArgs) -> anyhow::Result<()> {

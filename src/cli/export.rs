@@ -13,11 +13,11 @@ use crate::record::session::expand_session_paths;
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     #[command(subcommand)]
-    pub what: ExportKind,
+    pub(crate) what: ExportKind,
 }
 
 #[derive(Debug, clap::Subcommand)]
-pub enum ExportKind {
+pub(crate) enum ExportKind {
     /// The receiver byte stream of one or more segments, byte-exact (for RTKLIB `convbin -r nov`).
     ///
     /// Example: `packmap export raw sessions/20260612T081500Z -o stream.gps`

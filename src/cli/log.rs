@@ -16,19 +16,19 @@ use crate::recorder::setup_plan;
 pub struct LogArgs {
     /// The configuration; default `/etc/packmap/packmap.toml` when it exists, else built-in defaults.
     #[arg(long)]
-    pub config: Option<PathBuf>,
+    pub(crate) config: Option<PathBuf>,
     /// The receiver's serial device (overrides `serial.path`).
     #[arg(long)]
-    pub port: Option<String>,
+    pub(crate) port: Option<String>,
     /// The baud rate (overrides `serial.baud`).
     #[arg(long)]
-    pub baud: Option<u32>,
+    pub(crate) baud: Option<u32>,
     /// Where sessions, `status.json` and the lock live (overrides `state_dir`).
     #[arg(long)]
-    pub state_dir: Option<PathBuf>,
+    pub(crate) state_dir: Option<PathBuf>,
     /// Validate the configuration, print the set-up sequence and the bandwidth estimate, and exit.
     #[arg(long)]
-    pub check: bool,
+    pub(crate) check: bool,
 }
 
 /// Bytes per second of a log at 1 Hz (novatel.md §4.5), for the `--check` estimate.

@@ -17,28 +17,28 @@ use crate::pick::server::{self, state::AppState, state::Settings};
 pub struct PickArgs {
     /// The project file (bundle.md §8); the database `NAME.pick.sqlite` is kept beside it.
     #[arg(long)]
-    pub project: PathBuf,
+    pub(crate) project: PathBuf,
     /// TCP port on 127.0.0.1 (0 = any free port).
     #[arg(long, default_value_t = 8765)]
-    pub port: u16,
+    pub(crate) port: u16,
     /// The photos: a directory or a list file (default: the project's `[postprocess] images`).
     #[arg(long)]
-    pub images: Option<PathBuf>,
+    pub(crate) images: Option<PathBuf>,
     /// Exterior orientations for epipolar lines and back-projection (default: `[inputs] exposures`).
     #[arg(long)]
-    pub exposures: Option<PathBuf>,
+    pub(crate) exposures: Option<PathBuf>,
     /// Adjusted orientations, e.g. `packmap adjust`'s `orientations.csv` (replace the exposures').
     #[arg(long)]
-    pub orientations: Option<PathBuf>,
+    pub(crate) orientations: Option<PathBuf>,
     /// Object points to back-project, e.g. an adjustment's `points.csv` (default: `[inputs] control`).
     #[arg(long)]
-    pub points: Option<PathBuf>,
+    pub(crate) points: Option<PathBuf>,
     /// The database (default: beside the project file).
     #[arg(long)]
-    pub database: Option<PathBuf>,
+    pub(crate) database: Option<PathBuf>,
     /// Smallest σ (px) given to an automatically centred measurement.
     #[arg(long, default_value_t = 0.1)]
-    pub sigma_floor_px: f64,
+    pub(crate) sigma_floor_px: f64,
 }
 
 pub fn run(args: PickArgs) -> anyhow::Result<()> {

@@ -21,10 +21,10 @@ use crate::sim::scenario::Scenario;
 pub struct PlanArgs {
     /// A simulation scenario (`packmap simulate --scenario`): geometry, sensors and their σ.
     #[arg(long)]
-    pub scenario: PathBuf,
+    pub(crate) scenario: PathBuf,
     /// Print one JSON object (cli.md) instead of a table.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
 }
 
 /// One check point's predicted σ (E, N, U) [m].

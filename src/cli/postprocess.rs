@@ -16,16 +16,16 @@ use crate::postprocess::pipeline;
 pub struct PostprocessArgs {
     /// The project file (bundle.md §8; the `[postprocess]` tables of postprocess.md §1.5).
     #[arg(long)]
-    pub project: PathBuf,
+    pub(crate) project: PathBuf,
     /// The output directory (created if missing).
     #[arg(short = 'o', long = "output")]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
     /// No progress bar.
     #[arg(long)]
-    pub quiet: bool,
+    pub(crate) quiet: bool,
     /// Stop after `exposures.csv` (no bundle adjustment; e.g. before image measurements exist).
     #[arg(long)]
-    pub no_adjust: bool,
+    pub(crate) no_adjust: bool,
 }
 
 pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {

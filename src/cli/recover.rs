@@ -15,7 +15,7 @@ use crate::recorder::recover::{find_parts, recover_segment};
 pub struct RecoverArgs {
     /// Segments (`NNNN.mcap.part`) or directories holding them.
     #[arg(required = true)]
-    pub paths: Vec<PathBuf>,
+    pub(crate) paths: Vec<PathBuf>,
 }
 
 pub fn run(args: RecoverArgs) -> anyhow::Result<()> {

@@ -14,17 +14,17 @@ use crate::config::Config;
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
     /// A raw receiver byte stream (`.gps`, `packmap export raw` output) or an `.mcap` session.
-    pub file: PathBuf,
+    pub(crate) file: PathBuf,
     /// The MCAP file to write.
     #[arg(short = 'o', long = "output")]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
     /// The daemon configuration the stream was recorded with (compass port, mark exposure offset…);
     /// default: the built-in defaults.
     #[arg(long)]
-    pub config: Option<PathBuf>,
+    pub(crate) config: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
-    pub quiet: bool,
+    pub(crate) quiet: bool,
 }
 
 /// Files above this size get a progress bar (issue 4: "on long files").

@@ -15,40 +15,40 @@ use crate::sim::scenario::Scenario;
 pub struct SimulateArgs {
     /// Scenario TOML (default: the embedded `demo`, config/scenarios/demo.toml).
     #[arg(long)]
-    pub scenario: Option<PathBuf>,
+    pub(crate) scenario: Option<PathBuf>,
     /// Output directory (file mode).
     #[arg(short = 'o', long = "output", required_unless_present = "serve")]
-    pub output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
     /// Act as a receiver on a pseudo-terminal instead of writing files.
     #[arg(long)]
-    pub serve: bool,
+    pub(crate) serve: bool,
     /// With --serve: create a symlink to the pseudo-terminal's slave here (else its path is printed).
     #[arg(long, requires = "serve")]
-    pub link: Option<PathBuf>,
+    pub(crate) link: Option<PathBuf>,
     /// With --serve: time factor (2 = twice real time).
     #[arg(long, default_value_t = 1.0, requires = "serve")]
-    pub speed: f64,
+    pub(crate) speed: f64,
     /// With --serve: write every byte sent to this file.
     #[arg(long, requires = "serve")]
-    pub tee: Option<PathBuf>,
+    pub(crate) tee: Option<PathBuf>,
     /// With --serve: NDJSON `{"offset":…,"mono_ns":…}` per write (offset into the tee, CLOCK_MONOTONIC).
     #[arg(long, requires = "serve")]
-    pub tee_times: Option<PathBuf>,
+    pub(crate) tee_times: Option<PathBuf>,
     /// With --serve: send this byte file (a capture) at the line rate instead of the scenario's logs.
     #[arg(long, requires = "serve")]
-    pub stream: Option<PathBuf>,
+    pub(crate) stream: Option<PathBuf>,
     /// With --serve: the receiver's baud rate (default: the scenario's `receiver.baud`); a client at
     /// another rate gets noise and is not answered.
     #[arg(long, requires = "serve")]
-    pub baud: Option<u32>,
+    pub(crate) baud: Option<u32>,
     /// With --serve: misbehave (repeatable): `error-on=PAT`, `silent`, `drop-after=S`,
     /// `reappear-after=S`, `pause=S+D`, `stall-after=S`, `corrupt=RATE`.
     #[arg(long = "fault", requires = "serve")]
-    pub faults: Vec<String>,
+    pub(crate) faults: Vec<String>,
     /// File mode: also render the photos (circular targets; blur, noise, uneven exposure) as
     /// DIR/images/PHOTO.png, with their exact target centres in DIR/images/targets.csv.
     #[arg(long, conflicts_with = "serve")]
-    pub images: bool,
+    pub(crate) images: bool,
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {

@@ -17,10 +17,10 @@ use crate::recorder::status_file::{self, StatusFile};
 pub struct StatusArgs {
     /// The daemon's state directory; default as `packmap log` resolves it.
     #[arg(long)]
-    pub state_dir: Option<PathBuf>,
+    pub(crate) state_dir: Option<PathBuf>,
     /// One JSON object instead of text.
     #[arg(long)]
-    pub json: bool,
+    pub(crate) json: bool,
 }
 
 pub fn run(args: StatusArgs) -> anyhow::Result<()> {

@@ -10,16 +10,16 @@ use world_magnetic_model::uom::si::length::meter;
 
 /// D with its σ and the WMM warning zone.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Declination {
-    pub deg: f64,
-    pub sigma_deg: f64,
+pub(crate) struct Declination {
+    pub(crate) deg: f64,
+    pub(crate) sigma_deg: f64,
     /// `BlackoutZone` (H < 2000 nT) or `CautionZone` (H < 6000 nT): flag `declination_warning`.
-    pub warning: bool,
+    pub(crate) warning: bool,
 }
 
 /// Why the WMM gave no declination.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DeclinationError {
+pub(crate) enum DeclinationError {
     #[error(
         "survey date {0:04}-{1:02}-{2:02} is outside the World Magnetic Model (2020-01-01 … 2029-12-31)"
     )]
@@ -35,7 +35,7 @@ pub enum DeclinationError {
 
 /// The WMM at (lat, lon [deg], h [m]) on a UTC date (year, month, day): the one wrapper of the
 /// `world_magnetic_model` crate, for post-processing and the simulator alike.
-pub fn wmm(
+pub(crate) fn wmm(
     lat_deg: f64,
     lon_deg: f64,
     h_m: f64,

@@ -7,7 +7,7 @@ use std::fmt;
 /// Seconds from the Unix epoch to the GPS epoch (1980-01-06T00:00:00Z).
 pub const GPS_EPOCH_UNIX_S: i64 = 315_964_800;
 /// Seconds in a GPS week.
-pub const SECONDS_PER_WEEK: i64 = 604_800;
+pub(crate) const SECONDS_PER_WEEK: i64 = 604_800;
 
 const NS: i64 = 1_000_000_000;
 const WEEK_NS: i64 = SECONDS_PER_WEEK * NS;
@@ -28,7 +28,7 @@ impl GpsTime {
     }
 
     /// From seconds since the GPS epoch.
-    pub fn from_seconds(seconds: f64) -> Option<GpsTime> {
+    pub(crate) fn from_seconds(seconds: f64) -> Option<GpsTime> {
         if !seconds.is_finite() || seconds.abs() > 1e12 {
             return None;
         }
@@ -36,7 +36,7 @@ impl GpsTime {
     }
 
     /// From a UTC civil time and the leap seconds GPS − UTC in force (postprocess.md §1.1).
-    pub fn from_utc(
+    pub(crate) fn from_utc(
         year: i32,
         month: u32,
         day: u32,
@@ -70,7 +70,7 @@ impl GpsTime {
     }
 
     /// Nanoseconds of week.
-    pub fn tow_ns(self) -> i64 {
+    pub(crate) fn tow_ns(self) -> i64 {
         self.0.rem_euclid(WEEK_NS)
     }
 
@@ -79,12 +79,12 @@ impl GpsTime {
         (self.0 - other.0) as f64 * 1e-9
     }
 
-    pub fn add_seconds(self, seconds: f64) -> GpsTime {
+    pub(crate) fn add_seconds(self, seconds: f64) -> GpsTime {
         GpsTime(self.0 + (seconds * 1e9).round() as i64)
     }
 
     /// The UTC civil date for leap seconds `leap_s` (UTC = GPS − leap).
-    pub fn utc_date(self, leap_s: i64) -> (i32, u32, u32) {
+    pub(crate) fn utc_date(self, leap_s: i64) -> (i32, u32, u32) {
         let unix_s = self.0.div_euclid(NS) + GPS_EPOCH_UNIX_S - leap_s;
         civil_from_days(unix_s.div_euclid(86_400))
     }
@@ -115,7 +115,7 @@ impl fmt::Display for GpsTime {
 }
 
 /// Seconds of week with exactly 9 decimals, from integer nanoseconds (no float rounding).
-pub fn tow_9(t: GpsTime) -> String {
+pub(crate) fn tow_9(t: GpsTime) -> String {
     let ns = t.tow_ns();
     format!("{}.{:09}", ns / NS, ns % NS)
 }
@@ -123,7 +123,7 @@ pub fn tow_9(t: GpsTime) -> String {
 /// The GPS event time of a mark: receiver seconds − clock offset (postprocess.md §2; NovAtel MARKxTIME
 /// "GPS reference time = receiver time − offset"). Both terms are rounded to ns separately, which is
 /// exact at the 10 ns mark resolution.
-pub fn mark_event_time(
+pub(crate) fn mark_event_time(
     receiver_week: u32,
     receiver_seconds: f64,
     clock_offset_s: f64,
@@ -137,7 +137,7 @@ pub fn mark_event_time(
 
 /// `unix_ns = (315 964 800 + week·604 800 − leap_s)·10⁹ + round(seconds·10⁹)` (§1.3).
 /// `None` when the result is before 1970 or does not fit a u64.
-pub fn gps_to_unix_ns(week: u32, seconds: f64, leap_s: i64) -> Option<u64> {
+pub(crate) fn gps_to_unix_ns(week: u32, seconds: f64, leap_s: i64) -> Option<u64> {
     if !seconds.is_finite() {
         return None;
     }
@@ -147,7 +147,7 @@ pub fn gps_to_unix_ns(week: u32, seconds: f64, leap_s: i64) -> Option<u64> {
 }
 
 /// `leap_s = −round(utc_offset)`: NovAtel defines UTC = GPS + utc_offset (§1.3).
-pub fn leap_seconds_from_utc_offset(utc_offset_s: f64) -> i64 {
+pub(crate) fn leap_seconds_from_utc_offset(utc_offset_s: f64) -> i64 {
     -(utc_offset_s.round() as i64)
 }
 
@@ -174,7 +174,7 @@ const LEAP_TABLE: [(i32, u32, u32, i64); 18] = [
 ];
 
 /// The built-in leap-second table for a GPS time: the last resort of §1.3 (the caller warns).
-pub fn builtin_leap_seconds(week: u32, seconds: f64) -> i64 {
+pub(crate) fn builtin_leap_seconds(week: u32, seconds: f64) -> i64 {
     let gps_s = i64::from(week) * SECONDS_PER_WEEK + seconds as i64;
     let mut leap = 0;
     for &(y, m, d, value) in &LEAP_TABLE {
@@ -189,7 +189,7 @@ pub fn builtin_leap_seconds(week: u32, seconds: f64) -> i64 {
 }
 
 /// Days from 1970-01-01 to a proleptic Gregorian date (H. Hinnant's civil-from-days algorithm).
-pub fn days_from_civil(year: i32, month: u32, day: u32) -> i64 {
+pub(crate) fn days_from_civil(year: i32, month: u32, day: u32) -> i64 {
     let y = i64::from(year) - i64::from(month <= 2);
     let era = y.div_euclid(400);
     let yoe = y - era * 400;

@@ -13,10 +13,10 @@ const E2: f64 = 0.006_694_379_990_14;
 const FREE_AIR: f64 = 3.086e-6;
 
 /// Standard gravity g₀: the value of the unit "g" the compass reports in (not a local value).
-pub const STANDARD_GRAVITY: f64 = 9.806_65;
+pub(crate) const STANDARD_GRAVITY: f64 = 9.806_65;
 
 /// Normal gravity at geodetic latitude `lat_deg` and ellipsoidal height `h_m`, m/s².
-pub fn normal_gravity(lat_deg: f64, h_m: f64) -> f64 {
+pub(crate) fn normal_gravity(lat_deg: f64, h_m: f64) -> f64 {
     let s2 = lat_deg.to_radians().sin().powi(2);
     GAMMA_EQUATOR * (1.0 + SOMIGLIANA_K * s2) / (1.0 - E2 * s2).sqrt() - FREE_AIR * h_m
 }

@@ -5,23 +5,23 @@
 //! Angles are radians in the `*_rad` functions (the engine's convention) and degrees in [`Geodetic`]
 //! (the files' convention); both go through the same formulas.
 
-pub mod declination;
+pub(crate) mod declination;
 pub mod gpstime;
-pub mod gravity;
+pub(crate) mod gravity;
 
 use nalgebra::{Matrix3, Vector3};
 
 /// WGS84 semi-major axis, m (NIMA TR8350.2, Table 3.1).
-pub const WGS84_A: f64 = 6_378_137.0;
+pub(crate) const WGS84_A: f64 = 6_378_137.0;
 /// WGS84 flattening.
-pub const WGS84_F: f64 = 1.0 / 298.257_223_563;
+pub(crate) const WGS84_F: f64 = 1.0 / 298.257_223_563;
 
 fn e2() -> f64 {
     WGS84_F * (2.0 - WGS84_F)
 }
 
 /// Geodetic (φ, λ [rad], h [m]) → ECEF [m].
-pub fn geodetic_to_ecef_rad(lat: f64, lon: f64, h: f64) -> Vector3<f64> {
+pub(crate) fn geodetic_to_ecef_rad(lat: f64, lon: f64, h: f64) -> Vector3<f64> {
     let e2 = e2();
     let (sl, cl) = lat.sin_cos();
     let n = WGS84_A / (1.0 - e2 * sl * sl).sqrt();
@@ -72,7 +72,7 @@ pub fn ecef_to_geodetic_rad(x: &Vector3<f64>) -> (f64, f64, f64) {
 
 /// `R_CT^l = R_x(π/2−φ) R_z(π/2+λ)` (thesis 3.45) at (φ, λ [rad]), multiplied out: ECEF → ENU,
 /// rows E, N, U.
-pub fn ecef_to_enu_rad(lat: f64, lon: f64) -> Matrix3<f64> {
+pub(crate) fn ecef_to_enu_rad(lat: f64, lon: f64) -> Matrix3<f64> {
     let (sp, cp) = lat.sin_cos();
     let (sl, cl) = lon.sin_cos();
     Matrix3::new(-sl, cl, 0.0, -sp * cl, -sp * sl, cp, cp * cl, cp * sl, sp)
@@ -108,8 +108,8 @@ pub fn ecef_to_enu_rotation(lat_deg: f64, lon_deg: f64) -> Matrix3<f64> {
 #[derive(Debug, Clone, Copy)]
 pub struct LocalLevel {
     pub origin: Geodetic,
-    pub origin_ecef: Vector3<f64>,
-    pub rotation: Matrix3<f64>,
+    pub(crate) origin_ecef: Vector3<f64>,
+    pub(crate) rotation: Matrix3<f64>,
 }
 
 impl LocalLevel {

@@ -5,14 +5,14 @@
 /// Grey levels in [0, 1], row-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Gray {
-    pub width: usize,
-    pub height: usize,
+    pub(crate) width: usize,
+    pub(crate) height: usize,
     pub data: Vec<f32>,
 }
 
 impl Gray {
     /// A raster filled with one level.
-    pub fn filled(width: usize, height: usize, level: f32) -> Self {
+    pub(crate) fn filled(width: usize, height: usize, level: f32) -> Self {
         Gray {
             width,
             height,
@@ -21,7 +21,7 @@ impl Gray {
     }
 
     /// From an 8-bit grey image (the luminance of a decoded photo).
-    pub fn from_luma8(img: &image::GrayImage) -> Self {
+    pub(crate) fn from_luma8(img: &image::GrayImage) -> Self {
         Gray {
             width: img.width() as usize,
             height: img.height() as usize,
@@ -42,7 +42,7 @@ impl Gray {
     }
 
     /// The level of pixel (i, j); `None` outside.
-    pub fn pixel(&self, i: isize, j: isize) -> Option<f32> {
+    pub(crate) fn pixel(&self, i: isize, j: isize) -> Option<f32> {
         if i < 0 || j < 0 || i as usize >= self.width || j as usize >= self.height {
             return None;
         }
@@ -51,7 +51,7 @@ impl Gray {
 
     /// Bilinear interpolation at the image-frame position (u, v) between pixel centres; `None` where
     /// the four neighbours are not all inside the raster.
-    pub fn bilinear(&self, u: f64, v: f64) -> Option<f64> {
+    pub(crate) fn bilinear(&self, u: f64, v: f64) -> Option<f64> {
         let (x, y) = (u - 0.5, v - 0.5);
         if !(x.is_finite() && y.is_finite()) {
             return None;

@@ -22,7 +22,7 @@ pub enum DbError {
     Csv(#[from] measurements_csv::CsvError),
 }
 
-pub type Result<T> = std::result::Result<T, DbError>;
+pub(crate) type Result<T> = std::result::Result<T, DbError>;
 
 /// How a measurement's current position was made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -56,62 +56,62 @@ impl Method {
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Image {
-    pub id: i64,
+    pub(crate) id: i64,
     /// The photo id of `measurements.csv` (the file stem).
-    pub name: String,
+    pub(crate) name: String,
     /// `None` for a photo known only from imported measurements.
-    pub path: Option<String>,
-    pub width: Option<u32>,
-    pub height: Option<u32>,
-    pub camera: Option<String>,
-    pub sha256: Option<String>,
+    pub(crate) path: Option<String>,
+    pub(crate) width: Option<u32>,
+    pub(crate) height: Option<u32>,
+    pub(crate) camera: Option<String>,
+    pub(crate) sha256: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Point {
+pub(crate) struct Point {
     pub id: i64,
-    pub name: String,
+    pub(crate) name: String,
     /// `control`, `check` or `tie`.
     pub role: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Measurement {
-    pub id: i64,
-    pub image: String,
-    pub point: String,
-    pub x: f64,
-    pub y: f64,
-    pub sigma: Option<f64>,
-    pub method: Method,
-    pub created: String,
-    pub updated: String,
+    pub(crate) id: i64,
+    pub(crate) image: String,
+    pub(crate) point: String,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) sigma: Option<f64>,
+    pub(crate) method: Method,
+    pub(crate) created: String,
+    pub(crate) updated: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HistoryEntry {
-    pub id: i64,
-    pub at: String,
+    pub(crate) id: i64,
+    pub(crate) at: String,
     /// `create`, `replace`, `move`, `delete`, `import`.
-    pub action: String,
-    pub measurement: i64,
-    pub image: String,
-    pub point: String,
-    pub old: Option<[f64; 2]>,
-    pub new: Option<[f64; 2]>,
-    pub old_sigma: Option<f64>,
-    pub new_sigma: Option<f64>,
-    pub method: String,
+    pub(crate) action: String,
+    pub(crate) measurement: i64,
+    pub(crate) image: String,
+    pub(crate) point: String,
+    pub(crate) old: Option<[f64; 2]>,
+    pub(crate) new: Option<[f64; 2]>,
+    pub(crate) old_sigma: Option<f64>,
+    pub(crate) new_sigma: Option<f64>,
+    pub(crate) method: String,
 }
 
 /// What an import did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct ImportSummary {
-    pub added: usize,
-    pub replaced: usize,
-    pub unchanged: usize,
+    pub(crate) added: usize,
+    pub(crate) replaced: usize,
+    pub(crate) unchanged: usize,
     /// Photos named in the file that the database did not know (kept, without a file).
-    pub unknown_photos: usize,
+    pub(crate) unknown_photos: usize,
 }
 
 const SCHEMA: &str = "
@@ -155,7 +155,7 @@ CREATE TABLE IF NOT EXISTS history (
 ";
 
 /// Now as RFC 3339 UTC with milliseconds (civil-from-days, Hinnant's algorithm).
-pub fn now_utc() -> String {
+pub(crate) fn now_utc() -> String {
     let d = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .unwrap_or_default();
@@ -357,7 +357,7 @@ impl Database {
     }
 
     /// Adds or updates the image `name` (matched by name, so reopening a project keeps its ids).
-    pub fn upsert_image(&mut self, img: &Image) -> Result<i64> {
+    pub(crate) fn upsert_image(&mut self, img: &Image) -> Result<i64> {
         check_name("photo", &img.name)?;
         self.conn.execute(
             "INSERT INTO images (name, path, width, height, camera, sha256) VALUES (?1, ?2, ?3, ?4, ?5, ?6)
@@ -394,7 +394,7 @@ impl Database {
     }
 
     /// Sets a point's role (`control`, `check`, `tie`), creating the point.
-    pub fn set_point_role(&mut self, name: &str, role: &str) -> Result<()> {
+    pub(crate) fn set_point_role(&mut self, name: &str, role: &str) -> Result<()> {
         if !matches!(role, "control" | "check" | "tie") {
             return Err(DbError::Invalid(format!(
                 "role {role:?}: expected control, check or tie"
@@ -408,7 +408,7 @@ impl Database {
         Ok(())
     }
 
-    pub fn points(&self) -> Result<Vec<Point>> {
+    pub(crate) fn points(&self) -> Result<Vec<Point>> {
         let mut st = self
             .conn
             .prepare("SELECT id, name, role FROM points ORDER BY name")?;
@@ -432,13 +432,13 @@ impl Database {
         Ok(rows.collect::<rusqlite::Result<_>>()?)
     }
 
-    pub fn measurement(&self, id: i64) -> Result<Measurement> {
+    pub(crate) fn measurement(&self, id: i64) -> Result<Measurement> {
         get_measurement(&self.conn, id)
     }
 
     /// Measures `point` in `image`; an existing measurement of that point there is replaced (its old
     /// position stays in the history).
-    pub fn measure(
+    pub(crate) fn measure(
         &mut self,
         image: &str,
         point: &str,
@@ -454,7 +454,13 @@ impl Database {
     }
 
     /// Moves a measurement by hand (its method becomes `manual`, its σ is kept unless given).
-    pub fn move_to(&mut self, id: i64, x: f64, y: f64, sigma: Option<f64>) -> Result<Measurement> {
+    pub(crate) fn move_to(
+        &mut self,
+        id: i64,
+        x: f64,
+        y: f64,
+        sigma: Option<f64>,
+    ) -> Result<Measurement> {
         check_position(x, y, sigma)?;
         let tx = self.conn.transaction()?;
         let old = get_measurement(&tx, id)?;
@@ -469,7 +475,7 @@ impl Database {
     }
 
     /// Deletes a measurement; the history keeps it.
-    pub fn delete(&mut self, id: i64) -> Result<Measurement> {
+    pub(crate) fn delete(&mut self, id: i64) -> Result<Measurement> {
         let tx = self.conn.transaction()?;
         let old = get_measurement(&tx, id)?;
         tx.execute("DELETE FROM measurements WHERE id = ?1", [id])?;

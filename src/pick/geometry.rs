@@ -48,7 +48,7 @@ impl Orientation {
 
     /// The ray direction (ECEF, unit) of the measured image point `uv`: the corrected image vector
     /// `(−(x̄ + δx), −(ȳ + δy), c)` of bundle.md §2.1, rotated out of the camera frame.
-    pub fn ray(&self, io: &Interior, uv: Vector2<f64>) -> Vector3<f64> {
+    pub(crate) fn ray(&self, io: &Interior, uv: Vector2<f64>) -> Vector3<f64> {
         let v = &io.values;
         let (xb, yb) = (uv.x - v[1], uv.y - v[2]);
         let d = io.distortion(xb, yb);

@@ -121,7 +121,7 @@ fn six_numbers(
 /// Orientations of the photos of an `exposures.csv`. A row without a position or an attitude (a photo
 /// without a mark, say) has none. The row's `camera` column (else the first camera) gives the lever arm
 /// and boresight.
-pub fn read_exposures(
+pub(crate) fn read_exposures(
     path: &Path,
     cameras: &[CameraFile],
 ) -> Result<Vec<(Orientation, Vector3<f64>)>, InputError> {
@@ -167,7 +167,7 @@ pub fn read_exposures(
 /// Adjusted orientations of an adjustment's `orientations.csv` (bundle.md §8): the perspective centre
 /// `pc_x, pc_y, pc_z` and `R_M^c` as `omega_deg, phi_deg, kappa_deg`, in the mapping frame `frame`.
 /// In ECEF, `R_E^c = R_M^c R_E^M` with `R_E^M = R_CT^{l_o}` for a local level (bundle.md §1).
-pub fn read_orientations(
+pub(crate) fn read_orientations(
     path: &Path,
     frame: &MappingFrame,
 ) -> Result<Vec<Orientation>, InputError> {
@@ -204,7 +204,7 @@ pub fn read_orientations(
 }
 
 /// Object points (name, ECEF) of a `control.csv` or `points.csv` in the mapping frame `frame`.
-pub fn read_points(
+pub(crate) fn read_points(
     path: &Path,
     frame: &MappingFrame,
 ) -> Result<Vec<(String, Vector3<f64>)>, InputError> {
@@ -230,7 +230,7 @@ pub fn read_points(
 }
 
 /// Point roles (`control`, `check`) of a `control.csv`.
-pub fn read_roles(path: &Path) -> Result<Vec<(String, String)>, InputError> {
+pub(crate) fn read_roles(path: &Path) -> Result<Vec<(String, String)>, InputError> {
     let (header, rows) = table(path, &["point", "role"])?;
     Ok(rows
         .iter()

@@ -16,14 +16,14 @@ pub struct Row {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{source_name} line {line}: {message}")]
 pub struct CsvError {
-    pub source_name: String,
-    pub line: usize,
-    pub message: String,
+    pub(crate) source_name: String,
+    pub(crate) line: usize,
+    pub(crate) message: String,
 }
 
 /// A name usable as a CSV field without quoting: non-empty, no comma, quote, or line break, no
 /// surrounding blanks.
-pub fn valid_name(s: &str) -> bool {
+pub(crate) fn valid_name(s: &str) -> bool {
     !s.is_empty()
         && s.trim() == s
         && !s.contains([',', '"', '\n', '\r'])
@@ -110,7 +110,7 @@ fn row(f: &[String], with_sigma: bool) -> Result<Row, String> {
 /// Without any σ the file has four columns; otherwise five, and a row without its own σ gets
 /// `default_sigma_px` (the project's `observations.image.sigma_px`), so that every reader sees the
 /// weight the adjustment would have used.
-pub fn format(rows: &[Row], default_sigma_px: f64) -> String {
+pub(crate) fn format(rows: &[Row], default_sigma_px: f64) -> String {
     let any_sigma = rows.iter().any(|r| r.sigma_px.is_some());
     let mut w = crate::project::csv::writer(Vec::new());
     let header: &[&str] = if any_sigma {

@@ -4,7 +4,7 @@
 
 pub mod db;
 pub mod geometry;
-pub mod inputs;
+pub(crate) mod inputs;
 pub mod measurements_csv;
-pub mod project;
+pub(crate) mod project;
 pub mod server;

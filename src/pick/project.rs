@@ -23,32 +23,32 @@ pub enum ProjectError {
 /// What the picker uses of a camera file (bundle.md §2.3), read by `project::camera_file`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraFile {
-    pub id: String,
-    pub width: u32,
-    pub height: u32,
+    pub(crate) id: String,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
     pub interior: Interior,
     /// The antenna in the camera frame (m), `[lever_arm] xyz_m`.
-    pub lever_arm: [f64; 3],
+    pub(crate) lever_arm: [f64; 3],
     /// R_b^c as (ω, φ, κ) degrees, `[boresight] omega_phi_kappa_deg`.
-    pub boresight_deg: [f64; 3],
+    pub(crate) boresight_deg: [f64; 3],
 }
 
 /// The project as the picker sees it.
 #[derive(Debug, Clone)]
-pub struct Project {
-    pub file: PathBuf,
-    pub dir: PathBuf,
-    pub name: String,
+pub(crate) struct Project {
+    pub(crate) file: PathBuf,
+    pub(crate) dir: PathBuf,
+    pub(crate) name: String,
     /// `[postprocess] images`: a directory or a list file.
-    pub images: Option<PathBuf>,
-    pub measurements: Option<PathBuf>,
-    pub exposures: Option<PathBuf>,
-    pub control: Option<PathBuf>,
-    pub cameras: Vec<CameraFile>,
+    pub(crate) images: Option<PathBuf>,
+    pub(crate) measurements: Option<PathBuf>,
+    pub(crate) exposures: Option<PathBuf>,
+    pub(crate) control: Option<PathBuf>,
+    pub(crate) cameras: Vec<CameraFile>,
     /// `None` = local level at the mean antenna position (bundle.md §1), resolved once exposures are
     /// read.
-    pub frame: Option<MappingFrame>,
-    pub image_sigma_px: f64,
+    pub(crate) frame: Option<MappingFrame>,
+    pub(crate) image_sigma_px: f64,
 }
 
 fn invalid(path: &Path, message: impl Into<String>) -> ProjectError {
@@ -73,7 +73,7 @@ fn num(v: &toml::Value, path: &Path, key: &str) -> Result<f64, ProjectError> {
 
 /// Reads a camera file (bundle.md §2.3) through the one camera-file reader; the picker needs the
 /// image size.
-pub fn read_camera(path: &Path) -> Result<CameraFile, ProjectError> {
+pub(crate) fn read_camera(path: &Path) -> Result<CameraFile, ProjectError> {
     use crate::project::camera_file::{self, CameraFileError};
     let f = camera_file::CameraFile::read(path).map_err(|e| match e {
         CameraFileError::Read { error, .. } => ProjectError::Read {
@@ -98,7 +98,7 @@ pub fn read_camera(path: &Path) -> Result<CameraFile, ProjectError> {
 }
 
 impl Project {
-    pub fn load(file: &Path) -> Result<Project, ProjectError> {
+    pub(crate) fn load(file: &Path) -> Result<Project, ProjectError> {
         let text = read(file)?;
         let doc: toml::Value = toml::from_str(&text).map_err(|e| invalid(file, e.to_string()))?;
         let dir = file
@@ -185,7 +185,7 @@ impl Project {
     }
 
     /// The database beside the project file: `NAME.pick.sqlite` for `NAME.toml`.
-    pub fn database_path(&self) -> PathBuf {
+    pub(crate) fn database_path(&self) -> PathBuf {
         let stem = self
             .file
             .file_stem()
@@ -195,7 +195,7 @@ impl Project {
 
     /// The mapping frame, defaulting to the local level at `mean_antenna` (ECEF) when the project names
     /// no origin (bundle.md §1).
-    pub fn frame_or(&self, mean_antenna: Option<nalgebra::Vector3<f64>>) -> MappingFrame {
+    pub(crate) fn frame_or(&self, mean_antenna: Option<nalgebra::Vector3<f64>>) -> MappingFrame {
         if let Some(f) = &self.frame {
             return f.clone();
         }
@@ -206,7 +206,7 @@ impl Project {
 }
 
 /// Image files: the extensions the viewer decodes.
-pub const IMAGE_EXTENSIONS: [&str; 5] = ["jpg", "jpeg", "png", "tif", "tiff"];
+pub(crate) const IMAGE_EXTENSIONS: [&str; 5] = ["jpg", "jpeg", "png", "tif", "tiff"];
 
 fn is_image(p: &Path) -> bool {
     p.extension()
@@ -218,7 +218,7 @@ fn is_image(p: &Path) -> bool {
 /// name or path per line, in capture order, postprocess.md §1.3). A listed name without a file is
 /// looked for with each image extension, beside the list and in an `images/` folder beside it (where
 /// `packmap simulate --images` renders). Returns (photo id = stem, path); missing files are errors.
-pub fn image_files(source: &Path) -> Result<Vec<(String, PathBuf)>, ProjectError> {
+pub(crate) fn image_files(source: &Path) -> Result<Vec<(String, PathBuf)>, ProjectError> {
     let stem = |p: &Path| {
         p.file_stem()
             .map(|s| s.to_string_lossy().into_owned())

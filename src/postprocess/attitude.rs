@@ -14,7 +14,7 @@ use crate::record::session::{CompassSample, window};
 
 /// Where the averaging window sits relative to the exposure (`window`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Placement {
+pub(crate) enum Placement {
     Centred,
     Before,
     After,
@@ -22,7 +22,7 @@ pub enum Placement {
 
 /// `warmup_policy` (attitude.md §4.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum WarmupPolicy {
+pub(crate) enum WarmupPolicy {
     Flag,
     /// Adds 0.4° to σ_roll and 0.2° to σ_pitch in quadrature (the thesis' 20-minute drift, 6.1.2).
     Inflate,
@@ -38,33 +38,33 @@ pub enum Method {
 /// Accelerometer bias (mGal) and scale (ppm) per axis (attitude.md §4): f = (f_raw − b)/(1 + s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AccelCalibration {
-    pub bias_mgal: [f64; 3],
-    pub scale_ppm: [f64; 3],
+    pub(crate) bias_mgal: [f64; 3],
+    pub(crate) scale_ppm: [f64; 3],
 }
 
 /// Magnetometer hard/soft iron (attitude.md §5): v = A₁·(raw − b).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MagCalibration {
-    pub offset_nt: [f64; 3],
-    pub matrix: [[f64; 3]; 3],
+pub(crate) struct MagCalibration {
+    pub(crate) offset_nt: [f64; 3],
+    pub(crate) matrix: [[f64; 3]; 3],
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
-    pub method: Method,
-    pub window_s: f64,
-    pub placement: Placement,
-    pub min_samples: usize,
-    pub sigma_floor_deg: [f64; 3],
-    pub max_spread_deg: [f64; 3],
-    pub warmup_s: f64,
-    pub warmup_policy: WarmupPolicy,
-    pub sensor_latency_s: f64,
-    pub signs: DeviceSigns,
-    pub accel: Option<AccelCalibration>,
-    pub mag: Option<MagCalibration>,
+    pub(crate) method: Method,
+    pub(crate) window_s: f64,
+    pub(crate) placement: Placement,
+    pub(crate) min_samples: usize,
+    pub(crate) sigma_floor_deg: [f64; 3],
+    pub(crate) max_spread_deg: [f64; 3],
+    pub(crate) warmup_s: f64,
+    pub(crate) warmup_policy: WarmupPolicy,
+    pub(crate) sensor_latency_s: f64,
+    pub(crate) signs: DeviceSigns,
+    pub(crate) accel: Option<AccelCalibration>,
+    pub(crate) mag: Option<MagCalibration>,
     /// Standard gravity for converting raw g readings, m/s².
-    pub gravity_m_s2: f64,
+    pub(crate) gravity_m_s2: f64,
 }
 
 impl Default for Settings {
@@ -90,30 +90,30 @@ impl Default for Settings {
 
 /// The magnetic attitude of one exposure (declination not yet applied).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MagneticAttitude {
-    pub roll_deg: f64,
-    pub pitch_deg: f64,
+pub(crate) struct MagneticAttitude {
+    pub(crate) roll_deg: f64,
+    pub(crate) pitch_deg: f64,
     /// Magnetic azimuth A_m, [0, 360).
-    pub azimuth_deg: f64,
-    pub sigma_deg: [f64; 3],
+    pub(crate) azimuth_deg: f64,
+    pub(crate) sigma_deg: [f64; 3],
     /// Sample spreads (roll σ, pitch σ, circular σ).
-    pub spread_deg: [f64; 3],
+    pub(crate) spread_deg: [f64; 3],
     /// Correlations (roll·pitch, roll·azimuth, pitch·azimuth) of the samples; `None` below 3 samples.
-    pub correlation: Option<[f64; 3]>,
+    pub(crate) correlation: Option<[f64; 3]>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct AttitudeResult {
-    pub value: Option<MagneticAttitude>,
-    pub samples: usize,
+    pub(crate) value: Option<MagneticAttitude>,
+    pub(crate) samples: usize,
     /// `no_attitude`, `attitude_sparse`, `moving`, `warmup`, `temp_transient`, `pitch_high`.
-    pub flags: Vec<&'static str>,
+    pub(crate) flags: Vec<&'static str>,
 }
 
 /// Roll, pitch and magnetic azimuth of one record in the thesis convention (attitude.md §2.4), from the
 /// device angles or, for raw-mode records, from the corrected accelerometers and magnetometers (§3.1,
 /// §3.2).
-pub fn sample_angles(c: &CompassSample, s: &Settings) -> Option<(f64, f64, f64)> {
+pub(crate) fn sample_angles(c: &CompassSample, s: &Settings) -> Option<(f64, f64, f64)> {
     if let (Some(a), Some(m)) = (c.accel_g, c.mag_nt) {
         let mut f = [0.0; 3];
         for k in 0..3 {
@@ -181,7 +181,7 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
 
 /// Estimate the attitude at exposure time `t`. `compass` is GPS-sorted; `power_on` is the first compass
 /// byte of the session (t_power_on, attitude.md §4.4).
-pub fn estimate(
+pub(crate) fn estimate(
     compass: &[CompassSample],
     t: GpsTime,
     power_on: Option<GpsTime>,

@@ -82,7 +82,7 @@ pub fn run_with_adjustment(
     Ok(summary)
 }
 
-pub fn write_summary(dir: &Path, summary: &serde_json::Value) -> Result<(), ChainError> {
+pub(crate) fn write_summary(dir: &Path, summary: &serde_json::Value) -> Result<(), ChainError> {
     let path = dir.join("summary.json");
     // A JSON value always serialises.
     let text = serde_json::to_string_pretty(summary).unwrap_or_default();

@@ -29,7 +29,7 @@ pub enum PostError {
 }
 
 impl PostError {
-    pub fn at_line(path: &Path, line: u64, message: impl Into<String>) -> Self {
+    pub(crate) fn at_line(path: &Path, line: u64, message: impl Into<String>) -> Self {
         PostError::AtLine {
             path: path.display().to_string(),
             line,
@@ -37,21 +37,21 @@ impl PostError {
         }
     }
 
-    pub fn in_file(path: &Path, message: impl Into<String>) -> Self {
+    pub(crate) fn in_file(path: &Path, message: impl Into<String>) -> Self {
         PostError::InFile {
             path: path.display().to_string(),
             message: message.into(),
         }
     }
 
-    pub fn read(path: &Path, error: std::io::Error) -> Self {
+    pub(crate) fn read(path: &Path, error: std::io::Error) -> Self {
         PostError::Read {
             path: path.display().to_string(),
             error,
         }
     }
 
-    pub fn write(path: &Path, error: std::io::Error) -> Self {
+    pub(crate) fn write(path: &Path, error: std::io::Error) -> Self {
         PostError::Write {
             path: path.display().to_string(),
             error,
@@ -69,4 +69,4 @@ impl From<crate::record::session::SessionError> for PostError {
     }
 }
 
-pub type Result<T> = std::result::Result<T, PostError>;
+pub(crate) type Result<T> = std::result::Result<T, PostError>;

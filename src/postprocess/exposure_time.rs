@@ -4,11 +4,11 @@ use crate::geodesy::gpstime::{GpsTime, mark_event_time};
 use crate::record::CameraMark;
 
 /// NovAtel time status FINE (160): below it a mark gets flag `time_status` (§2 "Checks").
-pub const TIME_STATUS_FINE: u32 = 160;
+pub(crate) const TIME_STATUS_FINE: u32 = 160;
 
 /// `exposure_offset` (§1.5).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ExposureOffset {
+pub(crate) enum ExposureOffset {
     /// exposure_s/2 from the image's EXIF ExposureTime.
     Exif,
     /// The recorder's `exposure_gps_seconds`.
@@ -22,18 +22,22 @@ pub enum ExposureOffset {
 pub struct MarkEvent {
     pub number: u64,
     /// GPS event time: receiver seconds − clock offset.
-    pub t: GpsTime,
+    pub(crate) t: GpsTime,
     /// The recorder's mid-exposure time (`exposure_gps_seconds`).
-    pub recorded_exposure: Option<GpsTime>,
-    pub utc_offset_s: f64,
-    pub clock_valid: bool,
+    pub(crate) recorded_exposure: Option<GpsTime>,
+    pub(crate) utc_offset_s: f64,
+    pub(crate) clock_valid: bool,
     /// `clock_status`, `time_status`, `bounce`.
     pub flags: Vec<&'static str>,
 }
 
 /// The marks of one input (`mark_input`, e.g. MARK1), GPS-sorted, with the §2 checks and the bounce rule
 /// of §1.3 (a mark closer than `min_interval_s` to its predecessor).
-pub fn mark_events(marks: &[CameraMark], input: &str, min_interval_s: f64) -> Vec<MarkEvent> {
+pub(crate) fn mark_events(
+    marks: &[CameraMark],
+    input: &str,
+    min_interval_s: f64,
+) -> Vec<MarkEvent> {
     let mut out: Vec<MarkEvent> = Vec::new();
     for m in marks.iter().filter(|m| m.mark_input == input) {
         let t = match (m.time.gps_week, m.time.gps_seconds) {
@@ -77,7 +81,7 @@ pub fn mark_events(marks: &[CameraMark], input: &str, min_interval_s: f64) -> Ve
 
 /// Mid-exposure: t = t_mark + exposure_s/2 + camera_delay_s (§2), or the recorded exposure time plus the
 /// camera delay. `exif_exposure_s` is the image's ExposureTime when known.
-pub fn exposure_time(
+pub(crate) fn exposure_time(
     mark: &MarkEvent,
     offset: ExposureOffset,
     exif_exposure_s: Option<f64>,

@@ -11,44 +11,44 @@ use crate::project::exposures_columns::COLUMNS;
 /// The antenna position of a row.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RowPosition {
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    pub h_m: f64,
+    pub(crate) lat_deg: f64,
+    pub(crate) lon_deg: f64,
+    pub(crate) h_m: f64,
     /// σ north/east/up and the plain covariances ne, nu, eu; `None` = initial value only.
-    pub sigma: Option<([f64; 3], [f64; 3])>,
-    pub mapping: [f64; 3],
-    pub source: String,
-    pub quality: String,
+    pub(crate) sigma: Option<([f64; 3], [f64; 3])>,
+    pub(crate) mapping: [f64; 3],
+    pub(crate) source: String,
+    pub(crate) quality: String,
 }
 
 /// The attitude of a row.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RowAttitude {
-    pub roll_deg: f64,
-    pub pitch_deg: f64,
-    pub azimuth_deg: f64,
-    pub sigma_deg: Option<[f64; 3]>,
-    pub correlation: Option<[f64; 3]>,
+pub(crate) struct RowAttitude {
+    pub(crate) roll_deg: f64,
+    pub(crate) pitch_deg: f64,
+    pub(crate) azimuth_deg: f64,
+    pub(crate) sigma_deg: Option<[f64; 3]>,
+    pub(crate) correlation: Option<[f64; 3]>,
     /// `true` (declination applied) or `magnetic`.
-    pub azimuth_true: bool,
-    pub declination_deg: f64,
-    pub s_declination_deg: f64,
-    pub samples: usize,
-    pub omega_phi_kappa_deg: Option<[f64; 3]>,
+    pub(crate) azimuth_true: bool,
+    pub(crate) declination_deg: f64,
+    pub(crate) s_declination_deg: f64,
+    pub(crate) samples: usize,
+    pub(crate) omega_phi_kappa_deg: Option<[f64; 3]>,
 }
 
 /// One row of `exposures.csv`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExposureRow {
     pub photo: String,
-    pub image: String,
-    pub camera: String,
+    pub(crate) image: String,
+    pub(crate) camera: String,
     pub mark: Option<u64>,
     pub time: Option<GpsTime>,
     pub position: Option<RowPosition>,
     /// Samples even when the angles are blank (`no_attitude`).
-    pub attitude: Option<RowAttitude>,
-    pub att_samples: usize,
+    pub(crate) attitude: Option<RowAttitude>,
+    pub(crate) att_samples: usize,
     pub flags: Vec<&'static str>,
 }
 
@@ -62,7 +62,7 @@ fn fixed(v: f64, decimals: usize) -> String {
 }
 
 impl ExposureRow {
-    pub fn fields(&self) -> Vec<String> {
+    pub(crate) fn fields(&self) -> Vec<String> {
         let mut f: Vec<String> = Vec::with_capacity(COLUMNS.len());
         f.push(self.photo.clone());
         f.push(self.image.clone());
@@ -127,7 +127,7 @@ impl ExposureRow {
 }
 
 /// Write `exposures.csv`.
-pub fn write_exposures(path: &Path, rows: &[ExposureRow]) -> Result<()> {
+pub(crate) fn write_exposures(path: &Path, rows: &[ExposureRow]) -> Result<()> {
     let mut w = csv::Writer::from_path(path)
         .map_err(|e| PostError::in_file(path, format!("cannot write: {e}")))?;
     let io = |e: csv::Error| PostError::in_file(path, format!("cannot write: {e}"));

@@ -10,29 +10,29 @@ use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, days_from_civil};
 
 /// What an image's EXIF gives post-processing.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ExifInfo {
+pub(crate) struct ExifInfo {
     /// DateTimeOriginal (+ SubSecTimeOriginal), as seconds on a GPS-like scale: the civil time read as
     /// if it were GPS time, minus OffsetTimeOriginal when present. The camera clock offset absorbs the
     /// rest (time zone, leap seconds, clock error).
-    pub camera_time_s: Option<f64>,
-    pub has_subseconds: bool,
-    pub exposure_s: Option<f64>,
-    pub model: Option<String>,
-    pub focal_length_mm: Option<f64>,
+    pub(crate) camera_time_s: Option<f64>,
+    pub(crate) has_subseconds: bool,
+    pub(crate) exposure_s: Option<f64>,
+    pub(crate) model: Option<String>,
+    pub(crate) focal_length_mm: Option<f64>,
 }
 
 /// One image in capture order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Image {
-    pub photo: String,
-    pub file: PathBuf,
+    pub(crate) photo: String,
+    pub(crate) file: PathBuf,
     /// The list file and its line, when the images came from a list (for messages).
-    pub listed_at: Option<(PathBuf, u64)>,
+    pub(crate) listed_at: Option<(PathBuf, u64)>,
 }
 
 impl Image {
     /// Where to point a message about this image.
-    pub fn location(&self) -> String {
+    pub(crate) fn location(&self) -> String {
         match &self.listed_at {
             Some((list, line)) => format!("{}:{line} ({})", list.display(), self.file.display()),
             None => self.file.display().to_string(),
@@ -59,7 +59,7 @@ fn stem(path: &Path) -> String {
 }
 
 /// List the images of `images` (a directory or a list file).
-pub fn list_images(images: &Path) -> Result<Vec<Image>> {
+pub(crate) fn list_images(images: &Path) -> Result<Vec<Image>> {
     if images.is_dir() {
         let mut files: Vec<PathBuf> = std::fs::read_dir(images)
             .map_err(|e| PostError::read(images, e))?
@@ -117,7 +117,7 @@ fn rational(exif: &exif::Exif, tag: Tag) -> Option<f64> {
 }
 
 /// Read the EXIF fields of one image.
-pub fn read_exif(image: &Image) -> Result<ExifInfo> {
+pub(crate) fn read_exif(image: &Image) -> Result<ExifInfo> {
     let file = std::fs::File::open(&image.file).map_err(|e| PostError::InFile {
         path: image.location(),
         message: format!("cannot open the image: {e}"),

@@ -44,7 +44,7 @@ impl Default for Settings {
 
 impl Settings {
     /// m ≥ n + 1 and 1 ≤ before ≤ m − 1 (the point must be bracketed).
-    pub fn check(&self) -> Result<(), String> {
+    pub(crate) fn check(&self) -> Result<(), String> {
         if self.points < self.degree + 1 {
             return Err(format!(
                 "points = {} must be at least degree + 1 = {}",
@@ -77,18 +77,18 @@ pub struct Interpolated {
     /// ECEF covariance, m²; `None` when an epoch lacks σ or the value is a flagged fallback.
     pub cov: Option<Matrix3<f64>>,
     /// a₁/h, m/s.
-    pub velocity: Vector3<f64>,
-    pub sum_abs_w: f64,
+    pub(crate) velocity: Vector3<f64>,
+    pub(crate) sum_abs_w: f64,
     /// RMS of the fit residuals (3-D), m; 0 when m = n + 1.
-    pub fit_rms: f64,
+    pub(crate) fit_rms: f64,
     /// Mean 3-D epoch σ in the window, m (for the `poor_fit` test).
-    pub mean_sigma: Option<f64>,
-    pub first: GpsTime,
-    pub last: GpsTime,
+    pub(crate) mean_sigma: Option<f64>,
+    pub(crate) first: GpsTime,
+    pub(crate) last: GpsTime,
     /// The worst quality in the window.
-    pub worst_quality: Quality,
+    pub(crate) worst_quality: Quality,
     /// `float`, `dgps`, `single`, `poor_fit`, `moving` (§5.1).
-    pub flags: Vec<&'static str>,
+    pub(crate) flags: Vec<&'static str>,
 }
 
 /// Why there is no interpolated value (§3 "Refusal").
@@ -111,14 +111,14 @@ pub enum Refusal {
 
 impl Refusal {
     /// The flag of a `on_gap = "flag"` row.
-    pub fn flag(&self) -> &'static str {
+    pub(crate) fn flag(&self) -> &'static str {
         match self {
             Refusal::Gap { .. } => "gap",
             Refusal::Extrapolation { .. } => "extrapolated",
         }
     }
 
-    pub fn describe(&self, s: &Settings) -> String {
+    pub(crate) fn describe(&self, s: &Settings) -> String {
         match self {
             Refusal::Gap { from, to, gap_s } => format!(
                 "a gap of {gap_s:.3} s between the epochs at {from} and {to} (max_gap_s = {})",
@@ -144,7 +144,7 @@ impl Refusal {
 /// Polynomial weights for the value and the first derivative at τ = 0: the first two rows of
 /// (VᵀV)⁻¹Vᵀ, with V the Vandermonde matrix of τ (Lagrange weights when m = n + 1). `None` when the
 /// normal matrix is singular (repeated times).
-pub fn polynomial_weights(tau: &[f64], degree: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+pub(crate) fn polynomial_weights(tau: &[f64], degree: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     let m = tau.len();
     let n1 = degree + 1;
     if m < n1 {
@@ -179,7 +179,7 @@ fn median_interval(times: &[f64]) -> f64 {
 
 /// Fit the window `epochs[start..start + points]` at t, with no refusal checks (also the value of a
 /// flagged fallback). `None` when the window is short or its times repeat.
-pub fn fit_window(
+pub(crate) fn fit_window(
     epochs: &[Epoch],
     start: usize,
     t: GpsTime,
@@ -308,7 +308,7 @@ pub fn interpolate(epochs: &[Epoch], t: GpsTime, s: &Settings) -> Result<Interpo
 
 /// The value of a `on_gap = "flag"` row: the nearest full window, σ blank (an initial value only,
 /// bundle.md §3.4).
-pub fn fallback(epochs: &[Epoch], t: GpsTime, s: &Settings) -> Option<Interpolated> {
+pub(crate) fn fallback(epochs: &[Epoch], t: GpsTime, s: &Settings) -> Option<Interpolated> {
     if epochs.len() < s.points {
         return None;
     }

@@ -6,15 +6,15 @@ use crate::record::session::Session;
 
 /// GPS − UTC and where it came from (postprocess.md §1.1).
 #[derive(Debug, Clone, PartialEq)]
-pub struct LeapSeconds {
-    pub seconds: i64,
-    pub source: String,
-    pub warning: Option<String>,
+pub(crate) struct LeapSeconds {
+    pub(crate) seconds: i64,
+    pub(crate) source: String,
+    pub(crate) warning: Option<String>,
 }
 
 /// Leap seconds in order of preference: `/receiver/time` with UTC status VALID; a mark's
 /// `utc_offset_s`; the built-in table (13 s in 2001, 18 s since 2017) with a warning.
-pub fn leap_seconds(session: &Session) -> LeapSeconds {
+pub(crate) fn leap_seconds(session: &Session) -> LeapSeconds {
     if let Some(r) = session
         .receiver_times
         .iter()

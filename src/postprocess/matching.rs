@@ -6,19 +6,19 @@
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pairing {
     /// For each image (in capture order), the index of its mark, or `None` (`no_mark`).
-    pub mark_of_image: Vec<Option<usize>>,
+    pub(crate) mark_of_image: Vec<Option<usize>>,
     /// Marks without an image.
     pub extra_marks: Vec<usize>,
     /// camera − GPS, seconds (`exif` only).
     pub offset_s: Option<f64>,
     /// Per image, image time − offset − mark time, seconds (when both are known).
-    pub residual_s: Vec<Option<f64>>,
+    pub(crate) residual_s: Vec<Option<f64>>,
 }
 
 /// `match = "order"`: image i ↔ mark i. Checks equal counts and, where the images have times, that
 /// consecutive intervals agree within `tolerance_s`. The first violation names the index and the likely
 /// cause.
-pub fn by_order(
+pub(crate) fn by_order(
     image_names: &[String],
     image_times: &[Option<f64>],
     mark_numbers: &[u64],
@@ -69,7 +69,11 @@ pub fn by_order(
 
 /// The candidate offset (every image − mark difference) with the most differences within tolerance,
 /// refined later by the median of the matched differences (§1.3 `auto`).
-pub fn auto_offset(image_times: &[f64], mark_times: &[f64], tolerance_s: f64) -> Option<f64> {
+pub(crate) fn auto_offset(
+    image_times: &[f64],
+    mark_times: &[f64],
+    tolerance_s: f64,
+) -> Option<f64> {
     let mut d: Vec<f64> = image_times
         .iter()
         .flat_map(|i| mark_times.iter().map(move |m| i - m))
@@ -155,7 +159,7 @@ fn pair_at(
 }
 
 /// `match = "exif"`: one-to-one in time order, with `offset_s` (camera − GPS) given or found.
-pub fn by_time(
+pub(crate) fn by_time(
     image_names: &[String],
     image_times: &[f64],
     mark_times: &[f64],
@@ -208,7 +212,7 @@ pub fn by_time(
 }
 
 /// ±hh:mm:ss.s (§1.3 "Reported: the offset as ±hh:mm:ss.s").
-pub fn format_offset(seconds: f64) -> String {
+pub(crate) fn format_offset(seconds: f64) -> String {
     let sign = if seconds < 0.0 { '-' } else { '+' };
     let tenths = (seconds.abs() * 10.0).round() as u64;
     format!(

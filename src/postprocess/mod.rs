@@ -8,21 +8,21 @@
 //! and return values. [`pipeline`] ties them together for `packmap postprocess`, one
 //! [`photo_row`] per photo.
 
-pub mod attitude;
+pub(crate) mod attitude;
 pub mod chain;
-pub mod error;
+pub(crate) mod error;
 pub mod export;
-pub mod exposure_time;
-pub mod exposures;
-pub mod images;
+pub(crate) mod exposure_time;
+pub(crate) mod exposures;
+pub(crate) mod images;
 pub mod interpolate;
-pub mod leap;
-pub mod matching;
-pub mod orientation;
-pub mod photo_row;
+pub(crate) mod leap;
+pub(crate) mod matching;
+pub(crate) mod orientation;
+pub(crate) mod photo_row;
 pub mod pipeline;
-pub mod project;
-pub mod report;
+pub(crate) mod project;
+pub(crate) mod report;
 pub mod trajectory;
 
 pub use error::PostError;

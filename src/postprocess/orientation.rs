@@ -23,21 +23,21 @@ fn from_na(m: &Matrix3<f64>) -> Mat3 {
 
 /// Roll, pitch and true azimuth (declination applied) with σ, degrees.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrueAttitude {
-    pub roll_deg: f64,
-    pub pitch_deg: f64,
-    pub azimuth_deg: f64,
-    pub sigma_deg: [f64; 3],
+pub(crate) struct TrueAttitude {
+    pub(crate) roll_deg: f64,
+    pub(crate) pitch_deg: f64,
+    pub(crate) azimuth_deg: f64,
+    pub(crate) sigma_deg: [f64; 3],
 }
 
 /// The camera approximation of one exposure.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CameraApproximation {
-    pub opk: OmegaPhiKappa,
+pub(crate) struct CameraApproximation {
+    pub(crate) opk: OmegaPhiKappa,
     /// σ(ω, φ, κ) by eq. A.16, degrees: "linearised; not normal (thesis 3.3)". `None` at φ = ±90°.
-    pub opk_sigma_deg: Option<[f64; 3]>,
+    pub(crate) opk_sigma_deg: Option<[f64; 3]>,
     /// Perspective centre ≈ antenna − R_c^M a, in the mapping frame.
-    pub perspective_centre: Vector3<f64>,
+    pub(crate) perspective_centre: Vector3<f64>,
 }
 
 /// `R_M^c ≈ R_b^c R_ll^b(φ, θ, −A) R_M^ll` with ω, φ, κ by (3.30) on the principal branch.
@@ -45,7 +45,7 @@ pub struct CameraApproximation {
 /// `mapping_to_local_level` is R_M^ll: the ECEF → ENU rotation at the antenna for an ECEF mapping frame,
 /// or E_antenna·E_originᵀ for a local-level frame (≈ I near the origin). `antenna_m` is the antenna in
 /// the mapping frame, `lever_arm_m` the antenna in the camera frame.
-pub fn approximate_camera(
+pub(crate) fn approximate_camera(
     attitude: &TrueAttitude,
     boresight: &Mat3,
     mapping_to_local_level: &Matrix3<f64>,
@@ -85,7 +85,7 @@ pub fn approximate_camera(
 }
 
 /// R_b^c from the camera file's `boresight.omega_phi_kappa_deg` (bundle.md §2.3: R_z(κ)R_y(φ)R_x(ω)).
-pub fn boresight_matrix(omega_phi_kappa_deg: [f64; 3]) -> Mat3 {
+pub(crate) fn boresight_matrix(omega_phi_kappa_deg: [f64; 3]) -> Mat3 {
     packmap_drivers::attitude::rotation::mapping_to_camera(
         omega_phi_kappa_deg[0].to_radians(),
         omega_phi_kappa_deg[1].to_radians(),

@@ -22,10 +22,10 @@ use crate::record::session::Session;
 
 /// The interpolation of one exposure, for the report.
 #[derive(Debug, Clone, PartialEq)]
-pub struct InterpolationDetail {
-    pub photo: String,
-    pub value: Option<Interpolated>,
-    pub refusal: Option<String>,
+pub(crate) struct InterpolationDetail {
+    pub(crate) photo: String,
+    pub(crate) value: Option<Interpolated>,
+    pub(crate) refusal: Option<String>,
 }
 
 /// What every photo's row is computed from.

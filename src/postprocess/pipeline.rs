@@ -23,20 +23,20 @@ use crate::record::session::{ReadOptions, Session, expand_session_paths, read_se
 /// Everything a run produced, for the report and the summary.
 #[derive(Debug)]
 pub struct Run {
-    pub project: Project,
+    pub(crate) project: Project,
     pub session: Session,
-    pub leap: LeapSeconds,
+    pub(crate) leap: LeapSeconds,
     pub trajectory: Option<Trajectory>,
-    pub rejected_epochs: usize,
+    pub(crate) rejected_epochs: usize,
     pub marks: Vec<MarkEvent>,
-    pub images: Vec<Image>,
-    pub exif: Vec<Option<ExifInfo>>,
+    pub(crate) images: Vec<Image>,
+    pub(crate) exif: Vec<Option<ExifInfo>>,
     pub pairing: Pairing,
     pub rows: Vec<ExposureRow>,
-    pub interpolation: Vec<InterpolationDetail>,
+    pub(crate) interpolation: Vec<InterpolationDetail>,
     pub attitudes: Vec<Option<AttitudeResult>>,
-    pub declinations: Vec<Option<Declination>>,
-    pub warnings: Vec<String>,
+    pub(crate) declinations: Vec<Option<Declination>>,
+    pub(crate) warnings: Vec<String>,
 }
 
 fn load_trajectory(
@@ -290,7 +290,10 @@ fn fill_mapping(
 
 /// The processing itself, with no output files: read → trajectory → marks and photos → one row per
 /// photo → the mapping frame.
-pub fn process(project: Project, progress: &mut dyn FnMut(&str, usize, usize)) -> Result<Run> {
+pub(crate) fn process(
+    project: Project,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<Run> {
     let session = read_sessions(&project, progress)?;
     let leap = leap_seconds(&session);
     let mut warnings: Vec<String> = leap.warning.iter().cloned().collect();

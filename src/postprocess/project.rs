@@ -38,10 +38,10 @@ struct ProjectSection {
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct OriginLlh {
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    pub h_m: f64,
+pub(crate) struct OriginLlh {
+    pub(crate) lat_deg: f64,
+    pub(crate) lon_deg: f64,
+    pub(crate) h_m: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -335,14 +335,14 @@ struct MagSection {
 
 /// `match`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MatchMode {
+pub(crate) enum MatchMode {
     Order,
     /// With `camera_clock_offset_s` given (`Some`) or `auto` (`None`).
     Exif(Option<f64>),
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum TrajectorySource {
+pub(crate) enum TrajectorySource {
     Rtklib(PathBuf),
     Csv(PathBuf, Box<CsvMap>),
     Receiver(Vec<String>),
@@ -350,19 +350,19 @@ pub enum TrajectorySource {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OnGap {
+pub(crate) enum OnGap {
     Error,
     Flag,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum DeclinationSource {
+pub(crate) enum DeclinationSource {
     Wmm,
     Fixed { deg: f64, sigma_deg: f64 },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MappingFrame {
+pub(crate) enum MappingFrame {
     Ecef,
     /// ENU at the origin (`None`: the mean antenna position, bundle.md §8).
     LocalLevel(Option<OriginLlh>),
@@ -370,35 +370,35 @@ pub enum MappingFrame {
 
 /// The camera file values post-processing uses (bundle.md §2.3).
 #[derive(Debug, Clone, PartialEq)]
-pub struct CameraInfo {
-    pub id: String,
-    pub boresight_opk_deg: [f64; 3],
-    pub lever_arm_m: [f64; 3],
+pub(crate) struct CameraInfo {
+    pub(crate) id: String,
+    pub(crate) boresight_opk_deg: [f64; 3],
+    pub(crate) lever_arm_m: [f64; 3],
 }
 
 /// Everything post-processing needs from the project, validated, paths resolved.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Project {
-    pub path: PathBuf,
-    pub sessions: Vec<PathBuf>,
-    pub images: Option<PathBuf>,
-    pub mark_input: String,
-    pub match_mode: MatchMode,
-    pub match_tolerance_s: f64,
-    pub min_mark_interval_s: f64,
-    pub exposure_offset: ExposureOffset,
-    pub camera_delay_s: f64,
-    pub trajectory: TrajectorySource,
-    pub accept_quality: Vec<u32>,
-    pub interpolation: InterpolationSettings,
-    pub on_gap: OnGap,
-    pub interpolation_frame: String,
-    pub attitude: att::Settings,
-    pub declination: DeclinationSource,
-    pub frame: MappingFrame,
-    pub camera: CameraInfo,
+pub(crate) struct Project {
+    pub(crate) path: PathBuf,
+    pub(crate) sessions: Vec<PathBuf>,
+    pub(crate) images: Option<PathBuf>,
+    pub(crate) mark_input: String,
+    pub(crate) match_mode: MatchMode,
+    pub(crate) match_tolerance_s: f64,
+    pub(crate) min_mark_interval_s: f64,
+    pub(crate) exposure_offset: ExposureOffset,
+    pub(crate) camera_delay_s: f64,
+    pub(crate) trajectory: TrajectorySource,
+    pub(crate) accept_quality: Vec<u32>,
+    pub(crate) interpolation: InterpolationSettings,
+    pub(crate) on_gap: OnGap,
+    pub(crate) interpolation_frame: String,
+    pub(crate) attitude: att::Settings,
+    pub(crate) declination: DeclinationSource,
+    pub(crate) frame: MappingFrame,
+    pub(crate) camera: CameraInfo,
     /// The `[postprocess]` text as read, for the report's "effective configuration".
-    pub effective: String,
+    pub(crate) effective: String,
 }
 
 fn invalid(path: &Path, key: &str, message: impl std::fmt::Display) -> PostError {
@@ -450,7 +450,7 @@ fn read_camera(path: &Path) -> Result<CameraInfo> {
 }
 
 impl Project {
-    pub fn load(path: &Path) -> Result<Project> {
+    pub(crate) fn load(path: &Path) -> Result<Project> {
         let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
         Project::parse(&text, path)
     }

@@ -14,7 +14,7 @@ fn t_opt(t: Option<GpsTime>) -> String {
 }
 
 /// `summary.json` keys of this stage: exposures, marks, unmatched images and marks, flagged exposures.
-pub fn summary(run: &Run) -> serde_json::Value {
+pub(crate) fn summary(run: &Run) -> serde_json::Value {
     let mut by_flag: BTreeMap<&str, usize> = BTreeMap::new();
     for row in &run.rows {
         for f in &row.flags {
@@ -32,7 +32,7 @@ pub fn summary(run: &Run) -> serde_json::Value {
 }
 
 /// The text report.
-pub fn text(run: &Run) -> String {
+pub(crate) fn text(run: &Run) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,

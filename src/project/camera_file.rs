@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::bundle::camera::IO_NAMES;
 
 /// The nominal boresight P_b^c as (ω, φ, κ) degrees (bundle.md §1): camera "aligned" with the body.
-pub const NOMINAL_BORESIGHT_DEG: [f64; 3] = [-90.0, 0.0, 180.0];
+pub(crate) const NOMINAL_BORESIGHT_DEG: [f64; 3] = [-90.0, 0.0, 180.0];
 
 /// A camera file that cannot be used; the message names the file and the key.
 #[derive(Debug, thiserror::Error)]
@@ -51,23 +51,23 @@ pub struct CameraSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InteriorSection {
-    pub c: f64,
-    pub xo: f64,
-    pub yo: f64,
+    pub(crate) c: f64,
+    pub(crate) xo: f64,
+    pub(crate) yo: f64,
     #[serde(default)]
-    pub k1: f64,
+    pub(crate) k1: f64,
     #[serde(default)]
-    pub k2: f64,
+    pub(crate) k2: f64,
     #[serde(default)]
-    pub k3: f64,
+    pub(crate) k3: f64,
     #[serde(default)]
-    pub p1: f64,
+    pub(crate) p1: f64,
     #[serde(default)]
-    pub p2: f64,
+    pub(crate) p2: f64,
     #[serde(default)]
-    pub b1: f64,
+    pub(crate) b1: f64,
     #[serde(default)]
-    pub b2: f64,
+    pub(crate) b2: f64,
     #[serde(default, skip_serializing_if = "SigmaSection::is_empty")]
     pub sigma: SigmaSection,
 }
@@ -76,25 +76,25 @@ pub struct InteriorSection {
 #[serde(deny_unknown_fields)]
 pub struct SigmaSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub c: Option<f64>,
+    pub(crate) c: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub xo: Option<f64>,
+    pub(crate) xo: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub yo: Option<f64>,
+    pub(crate) yo: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub k1: Option<f64>,
+    pub(crate) k1: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub k2: Option<f64>,
+    pub(crate) k2: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub k3: Option<f64>,
+    pub(crate) k3: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub p1: Option<f64>,
+    pub(crate) p1: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub p2: Option<f64>,
+    pub(crate) p2: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub b1: Option<f64>,
+    pub(crate) b1: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub b2: Option<f64>,
+    pub(crate) b2: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -102,29 +102,29 @@ pub struct SigmaSection {
 pub struct EstimateSection {
     /// Interior parameters to estimate, by name (`IO_NAMES`).
     #[serde(default)]
-    pub interior: Vec<String>,
+    pub(crate) interior: Vec<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LeverArmSection {
     /// The antenna relative to the perspective centre, camera frame, m.
-    pub xyz_m: [f64; 3],
+    pub(crate) xyz_m: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sigma_m: Option<[f64; 3]>,
+    pub(crate) sigma_m: Option<[f64; 3]>,
     #[serde(default)]
-    pub estimate: bool,
+    pub(crate) estimate: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoresightSection {
     /// R_b^c = R_z(κ)R_y(φ)R_x(ω), degrees.
-    pub omega_phi_kappa_deg: [f64; 3],
+    pub(crate) omega_phi_kappa_deg: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sigma_deg: Option<[f64; 3]>,
+    pub(crate) sigma_deg: Option<[f64; 3]>,
     #[serde(default)]
-    pub estimate: bool,
+    pub(crate) estimate: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -152,7 +152,7 @@ impl SigmaSection {
         ]
     }
 
-    pub fn from_array(s: [Option<f64>; 10]) -> Self {
+    pub(crate) fn from_array(s: [Option<f64>; 10]) -> Self {
         SigmaSection {
             c: s[0],
             xo: s[1],
@@ -305,24 +305,24 @@ impl CameraFile {
     }
 
     /// `[estimate] interior` as flags in the order of [`IO_NAMES`] (names were checked on reading).
-    pub fn estimate_flags(&self) -> [bool; 10] {
+    pub(crate) fn estimate_flags(&self) -> [bool; 10] {
         std::array::from_fn(|k| self.estimate.interior.iter().any(|n| n == IO_NAMES[k]))
     }
 
     /// The lever arm, m (zero without `[lever_arm]`).
-    pub fn lever_arm_m(&self) -> [f64; 3] {
+    pub(crate) fn lever_arm_m(&self) -> [f64; 3] {
         self.lever_arm.as_ref().map_or([0.0; 3], |l| l.xyz_m)
     }
 
     /// The boresight (ω, φ, κ), deg ([`NOMINAL_BORESIGHT_DEG`] without `[boresight]`).
-    pub fn boresight_deg(&self) -> [f64; 3] {
+    pub(crate) fn boresight_deg(&self) -> [f64; 3] {
         self.boresight
             .as_ref()
             .map_or(NOMINAL_BORESIGHT_DEG, |b| b.omega_phi_kappa_deg)
     }
 
     /// The image size in px, for callers that need it; the error names the file.
-    pub fn image_size(&self, path: &Path) -> Result<(u32, u32), CameraFileError> {
+    pub(crate) fn image_size(&self, path: &Path) -> Result<(u32, u32), CameraFileError> {
         match (self.camera.width_px, self.camera.height_px) {
             (Some(w), Some(h)) => Ok((w, h)),
             _ => Err(invalid(
@@ -338,7 +338,7 @@ mod tests {
     use super::*;
 
     /// bundle.md §2.3's example file.
-    pub const DC260: &str = r#"
+    pub(crate) const DC260: &str = r#"
 [camera]
 id = "dc260"
 model = "Kodak DC260"

@@ -3,15 +3,15 @@
 
 /// One parsed table: header and rows, each row with its 1-based line number.
 #[derive(Debug, Clone)]
-pub struct Table {
-    pub header: Vec<String>,
-    pub rows: Vec<(usize, Vec<String>)>,
+pub(crate) struct Table {
+    pub(crate) header: Vec<String>,
+    pub(crate) rows: Vec<(usize, Vec<String>)>,
 }
 
 /// The reader every project CSV goes through (RFC 4180 by the `csv` crate: quoted fields may hold
 /// commas, quotes and line breaks; a UTF-8 BOM is dropped). `#` at the start of a line is a comment;
 /// blank lines are skipped; fields are trimmed.
-pub fn reader(text: &str) -> ::csv::Reader<&[u8]> {
+pub(crate) fn reader(text: &str) -> ::csv::Reader<&[u8]> {
     ::csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
@@ -22,7 +22,7 @@ pub fn reader(text: &str) -> ::csv::Reader<&[u8]> {
 
 /// The writer every project CSV is written with: quotes a field only when it must, including one
 /// that starts like a comment (`#`), so that the reader above gives back the same fields.
-pub fn writer<W: std::io::Write>(out: W) -> ::csv::Writer<W> {
+pub(crate) fn writer<W: std::io::Write>(out: W) -> ::csv::Writer<W> {
     ::csv::WriterBuilder::new()
         .comment(Some(b'#'))
         .from_writer(out)
@@ -30,7 +30,7 @@ pub fn writer<W: std::io::Write>(out: W) -> ::csv::Writer<W> {
 
 /// A whole CSV text: the header (column names joined by commas), then the rows, each field quoted
 /// only where it must be.
-pub fn to_text(header: &str, rows: impl IntoIterator<Item = Vec<String>>) -> String {
+pub(crate) fn to_text(header: &str, rows: impl IntoIterator<Item = Vec<String>>) -> String {
     let mut w = writer(Vec::new());
     // Writing to memory cannot fail.
     let _ = w.write_record(header.split(','));
@@ -65,13 +65,13 @@ fn line_of(text: &str, offset: u64) -> usize {
 
 /// A record that the `csv` crate cannot read, at its line.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RecordError {
-    pub line: usize,
-    pub message: String,
+pub(crate) struct RecordError {
+    pub(crate) line: usize,
+    pub(crate) message: String,
 }
 
 /// Every non-blank record of a CSV text with the line it starts on (header included).
-pub fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, RecordError> {
+pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, RecordError> {
     let mut out = Vec::new();
     for record in reader(text).records() {
         let record = record.map_err(|e| RecordError {
@@ -110,7 +110,7 @@ pub fn parse(text: &str) -> Result<Table, String> {
 
 impl Table {
     /// Check every header name is one of `known`; `required` must all be present.
-    pub fn check_columns(&self, known: &[&str], required: &[&str]) -> Result<(), String> {
+    pub(crate) fn check_columns(&self, known: &[&str], required: &[&str]) -> Result<(), String> {
         for h in &self.header {
             if !known.contains(&h.as_str()) {
                 return Err(format!(
@@ -127,13 +127,13 @@ impl Table {
         Ok(())
     }
 
-    pub fn col(&self, name: &str) -> Option<usize> {
+    pub(crate) fn col(&self, name: &str) -> Option<usize> {
         self.header.iter().position(|h| h == name)
     }
 }
 
 /// A field of a row: `Ok(None)` when blank or the column is absent.
-pub fn number(
+pub(crate) fn number(
     row: &(usize, Vec<String>),
     col: Option<usize>,
     name: &str,

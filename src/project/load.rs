@@ -47,19 +47,19 @@ fn invalid(path: &Path, message: impl Into<String>) -> LoadError {
 /// A loaded project ready to adjust.
 #[derive(Debug, Clone)]
 pub struct Loaded {
-    pub name: String,
+    pub(crate) name: String,
     pub net: Network,
     pub options: Options,
     pub min_intersection_angle_deg: f64,
-    pub frame_name: String,
-    pub warnings: Vec<String>,
+    pub(crate) frame_name: String,
+    pub(crate) warnings: Vec<String>,
     pub sources: Vec<Source>,
     /// Items that could not be initialised (§6), reported like the cascade.
     pub removals: Vec<Removal>,
     /// Input files with their FNV-1a 64 checksums (the report's "inputs with checksums").
-    pub inputs: Vec<(String, String)>,
+    pub(crate) inputs: Vec<(String, String)>,
     /// GPS time of week [s] per photo, from exposures.csv's `gps_tow_s` (the report's time axis).
-    pub exposure_times: HashMap<String, f64>,
+    pub(crate) exposure_times: HashMap<String, f64>,
 }
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
@@ -164,7 +164,7 @@ pub fn load(project_path: &Path) -> Result<Loaded, LoadError> {
 
 /// Load a project, optionally reading the exposures from `exposures` instead of `[inputs] exposures`
 /// (`packmap postprocess` adjusts the exposures.csv it has just written).
-pub fn load_with_exposures(
+pub(crate) fn load_with_exposures(
     project_path: &Path,
     exposures: Option<&Path>,
 ) -> Result<Loaded, LoadError> {

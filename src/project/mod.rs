@@ -6,12 +6,12 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod camera_file;
-pub mod csv;
+pub(crate) mod csv;
 pub mod exposures_columns;
 pub mod load;
-pub mod output;
+pub(crate) mod output;
 pub mod schema;
-pub mod terrestrial;
+pub(crate) mod terrestrial;
 
 use std::path::Path;
 

@@ -78,12 +78,12 @@ fn point_results(net: &Network, adj: &Adjustment, scale: f64) -> Vec<PointResult
 /// What the adjustment measured, said plainly (issue 12): direct georeferencing when no control point
 /// is observed, with the check points' RMSE predicted by their own σ beside the achieved one.
 pub(crate) struct Measured {
-    pub method: &'static str,
-    pub photos: usize,
-    pub control_points: usize,
-    pub check_points: usize,
+    pub(crate) method: &'static str,
+    pub(crate) photos: usize,
+    pub(crate) control_points: usize,
+    pub(crate) check_points: usize,
     /// √mean(σE² + σN²) and √mean(σU²) over the check points.
-    pub predicted_rmse_m: Option<(f64, f64)>,
+    pub(crate) predicted_rmse_m: Option<(f64, f64)>,
 }
 
 fn measured(net: &Network, points: &[PointResult]) -> Measured {
@@ -148,7 +148,7 @@ fn results(loaded: &Loaded, net: &Network, adj: &Adjustment) -> Results {
 }
 
 /// Write all outputs into `dir`; returns the summary JSON.
-pub fn write(
+pub(crate) fn write(
     dir: &Path,
     loaded: &Loaded,
     net: &Network,

@@ -8,18 +8,18 @@ use serde::Deserialize;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProjectFile {
-    pub project: ProjectSection,
-    pub inputs: Inputs,
+    pub(crate) project: ProjectSection,
+    pub(crate) inputs: Inputs,
     #[serde(default)]
-    pub observations: ObservationsSection,
+    pub(crate) observations: ObservationsSection,
     #[serde(default)]
-    pub cameras: BTreeMap<String, CameraOverride>,
+    pub(crate) cameras: BTreeMap<String, CameraOverride>,
     #[serde(default)]
-    pub datum: DatumSection,
+    pub(crate) datum: DatumSection,
     #[serde(default)]
-    pub solver: SolverSection,
+    pub(crate) solver: SolverSection,
     #[serde(default)]
-    pub quality: QualitySection,
+    pub(crate) quality: QualitySection,
     /// The post-processing stage's tables (postprocess.md); `adjust` does not read them.
     #[serde(default)]
     pub postprocess: Option<toml::Value>,
@@ -29,16 +29,16 @@ pub struct ProjectFile {
     pub attitude: Option<toml::Value>,
     /// `[rigs]` (relative orientations, bundle.md §3.5): read only to refuse it with a reason.
     #[serde(default)]
-    pub rigs: Option<toml::Value>,
+    pub(crate) rigs: Option<toml::Value>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ProjectSection {
-    pub name: String,
+pub(crate) struct ProjectSection {
+    pub(crate) name: String,
     #[serde(default = "default_frame")]
-    pub frame: String,
-    pub origin: Option<Origin>,
+    pub(crate) frame: String,
+    pub(crate) origin: Option<Origin>,
 }
 
 fn default_frame() -> String {
@@ -47,40 +47,40 @@ fn default_frame() -> String {
 
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Origin {
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    pub h_m: f64,
+pub(crate) struct Origin {
+    pub(crate) lat_deg: f64,
+    pub(crate) lon_deg: f64,
+    pub(crate) h_m: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Inputs {
-    pub exposures: String,
-    pub measurements: String,
-    pub control: Option<String>,
-    pub terrestrial: Option<String>,
-    pub cameras: Vec<String>,
+pub(crate) struct Inputs {
+    pub(crate) exposures: String,
+    pub(crate) measurements: String,
+    pub(crate) control: Option<String>,
+    pub(crate) terrestrial: Option<String>,
+    pub(crate) cameras: Vec<String>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ObservationsSection {
+pub(crate) struct ObservationsSection {
     #[serde(default)]
-    pub image: ImageSection,
+    pub(crate) image: ImageSection,
     #[serde(default)]
-    pub gps: GpsSection,
+    pub(crate) gps: GpsSection,
     #[serde(default)]
-    pub attitude: AttitudeSection,
+    pub(crate) attitude: AttitudeSection,
     #[serde(default)]
-    pub control: ControlSection,
+    pub(crate) control: ControlSection,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ImageSection {
+pub(crate) struct ImageSection {
     #[serde(default = "one")]
-    pub sigma_px: f64,
+    pub(crate) sigma_px: f64,
 }
 
 impl Default for ImageSection {
@@ -99,16 +99,16 @@ fn yes() -> bool {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GpsSection {
+pub(crate) struct GpsSection {
     #[serde(default = "yes", rename = "use")]
-    pub use_: bool,
+    pub(crate) use_: bool,
     #[serde(default = "one")]
-    pub sigma_scale: f64,
+    pub(crate) sigma_scale: f64,
     #[serde(default = "gps_floor")]
-    pub sigma_floor_m: [f64; 3],
+    pub(crate) sigma_floor_m: [f64; 3],
     /// Prior σ (E, N, U) [m] of the session's GNSS offset (bundle.md §3.2); absent: no offset.
     #[serde(default)]
-    pub offset_sigma_m: Option<[f64; 3]>,
+    pub(crate) offset_sigma_m: Option<[f64; 3]>,
 }
 
 fn gps_floor() -> [f64; 3] {
@@ -128,14 +128,14 @@ impl Default for GpsSection {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct AttitudeSection {
+pub(crate) struct AttitudeSection {
     /// `observations` | `initial_values` | `off` | `omega_phi_kappa`.
     #[serde(default = "observations", rename = "use")]
-    pub use_: String,
+    pub(crate) use_: String,
     #[serde(default = "one")]
-    pub sigma_scale: f64,
+    pub(crate) sigma_scale: f64,
     #[serde(default = "att_floor")]
-    pub sigma_floor_deg: [f64; 3],
+    pub(crate) sigma_floor_deg: [f64; 3],
 }
 
 fn observations() -> String {
@@ -158,9 +158,9 @@ impl Default for AttitudeSection {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ControlSection {
+pub(crate) struct ControlSection {
     #[serde(default = "yes", rename = "use")]
-    pub use_: bool,
+    pub(crate) use_: bool,
 }
 
 impl Default for ControlSection {
@@ -171,34 +171,34 @@ impl Default for ControlSection {
 
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CameraOverride {
+pub(crate) struct CameraOverride {
     #[serde(default)]
-    pub estimate: Option<EstimateOverride>,
+    pub(crate) estimate: Option<EstimateOverride>,
     #[serde(default)]
-    pub lever_arm: Option<FlagOverride>,
+    pub(crate) lever_arm: Option<FlagOverride>,
     #[serde(default)]
-    pub boresight: Option<FlagOverride>,
+    pub(crate) boresight: Option<FlagOverride>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct EstimateOverride {
-    pub interior: Option<Vec<String>>,
+pub(crate) struct EstimateOverride {
+    pub(crate) interior: Option<Vec<String>>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct FlagOverride {
-    pub estimate: Option<bool>,
+pub(crate) struct FlagOverride {
+    pub(crate) estimate: Option<bool>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct DatumSection {
+pub(crate) struct DatumSection {
     #[serde(default = "auto")]
-    pub kind: String,
+    pub(crate) kind: String,
     #[serde(default)]
-    pub inner: InnerSection,
+    pub(crate) inner: InnerSection,
 }
 
 fn auto() -> String {
@@ -216,11 +216,11 @@ impl Default for DatumSection {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct InnerSection {
+pub(crate) struct InnerSection {
     #[serde(default = "points")]
-    pub rows: String,
+    pub(crate) rows: String,
     #[serde(default = "auto")]
-    pub components: String,
+    pub(crate) components: String,
 }
 
 fn points() -> String {
@@ -238,13 +238,13 @@ impl Default for InnerSection {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SolverSection {
+pub(crate) struct SolverSection {
     #[serde(default = "lm")]
-    pub method: String,
+    pub(crate) method: String,
     #[serde(default = "auto")]
-    pub linear_solver: String,
+    pub(crate) linear_solver: String,
     #[serde(default = "fifty")]
-    pub max_iterations: usize,
+    pub(crate) max_iterations: usize,
 }
 
 fn lm() -> String {
@@ -267,25 +267,25 @@ impl Default for SolverSection {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct QualitySection {
+pub(crate) struct QualitySection {
     #[serde(default = "yes")]
-    pub snooping: bool,
+    pub(crate) snooping: bool,
     #[serde(default = "alpha0")]
-    pub alpha0: f64,
+    pub(crate) alpha0: f64,
     #[serde(default = "ten")]
-    pub max_rejections: usize,
+    pub(crate) max_rejections: usize,
     #[serde(default = "two")]
-    pub min_rays: usize,
+    pub(crate) min_rays: usize,
     #[serde(default = "three")]
-    pub min_points_per_photo: usize,
+    pub(crate) min_points_per_photo: usize,
     #[serde(default = "one")]
-    pub min_intersection_angle_deg: f64,
+    pub(crate) min_intersection_angle_deg: f64,
     #[serde(default = "alpha")]
-    pub global_test_alpha: f64,
+    pub(crate) global_test_alpha: f64,
     #[serde(default = "yes")]
-    pub scale_covariance: bool,
+    pub(crate) scale_covariance: bool,
     #[serde(default)]
-    pub drop_unknown_references: bool,
+    pub(crate) drop_unknown_references: bool,
 }
 
 fn alpha0() -> f64 {

@@ -10,7 +10,7 @@ use nalgebra::Matrix3;
 use super::csv::{Table, number};
 use crate::bundle::problem::{Station, TerrestrialKind, TerrestrialObservation};
 
-pub const COLUMNS: [&str; 8] = [
+pub(crate) const COLUMNS: [&str; 8] = [
     "kind",
     "station",
     "target",
@@ -38,7 +38,7 @@ const KINDS: [(&str, TerrestrialKind); 11] = [
 /// Read the observations; `file` names the file in `origin` ("terrestrial.csv:4"). Unknown references
 /// are errors, or warnings with the row dropped when `drop_unknown` (`quality.drop_unknown_references`).
 /// `R_ll^M` is left as the identity: it is set at the station's approximation after initialisation.
-pub fn read(
+pub(crate) fn read(
     table: &Table,
     file: &str,
     photos: &HashMap<String, usize>,

@@ -6,7 +6,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use crate::geodesy::gpstime::civil_from_days;
 
 /// Host receive time, Unix ns (`CLOCK_REALTIME`). A clock before 1970 reads as 0 rather than panic.
-pub fn now_unix_ns() -> u64 {
+pub(crate) fn now_unix_ns() -> u64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map(|d| d.as_nanos() as u64)
@@ -39,7 +39,7 @@ fn parts(unix_ns: u64) -> Parts {
 }
 
 /// `2025-12-25T18:30:00.123Z` (§2.6 `started_utc`).
-pub fn utc_text(unix_ns: u64) -> String {
+pub(crate) fn utc_text(unix_ns: u64) -> String {
     let p = parts(unix_ns);
     format!(
         "{:04}-{:02}-{:02}T{:02}:{:02}:{:02}.{:03}Z",
@@ -48,7 +48,7 @@ pub fn utc_text(unix_ns: u64) -> String {
 }
 
 /// `20251225T183000Z`: the session directory name (§2.4).
-pub fn session_name(unix_ns: u64) -> String {
+pub(crate) fn session_name(unix_ns: u64) -> String {
     let p = parts(unix_ns);
     format!(
         "{:04}{:02}{:02}T{:02}{:02}{:02}Z",

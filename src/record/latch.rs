@@ -10,27 +10,27 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The first error: its kind, raw OS code (ENOSPC, EDQUOT …) and text.
-pub type FirstError = (io::ErrorKind, Option<i32>, String);
+pub(crate) type FirstError = (io::ErrorKind, Option<i32>, String);
 
 /// Shared view of a latch, so the writer thread can ask whether (and why) it tripped after the
 /// `mcap::Writer` that owns the latch has reported an opaque error.
 #[derive(Debug, Clone, Default)]
-pub struct LatchState {
+pub(crate) struct LatchState {
     tripped: Arc<AtomicBool>,
     kind: Arc<std::sync::Mutex<Option<FirstError>>>,
 }
 
 impl LatchState {
-    pub fn tripped(&self) -> bool {
+    pub(crate) fn tripped(&self) -> bool {
         self.tripped.load(Ordering::Acquire)
     }
 
-    pub fn first_error(&self) -> Option<FirstError> {
+    pub(crate) fn first_error(&self) -> Option<FirstError> {
         self.kind.lock().ok().and_then(|k| k.clone())
     }
 
     /// True when the first error was "no space" or "quota exceeded" (§2.5).
-    pub fn disk_full(&self) -> bool {
+    pub(crate) fn disk_full(&self) -> bool {
         self.first_error().is_some_and(|(kind, code, _)| {
             kind == io::ErrorKind::StorageFull
                 || code == Some(nix::libc::ENOSPC)
@@ -56,7 +56,7 @@ pub struct FailLatch<W> {
 }
 
 impl<W> FailLatch<W> {
-    pub fn new(inner: W) -> Self {
+    pub(crate) fn new(inner: W) -> Self {
         FailLatch {
             inner,
             state: LatchState::default(),
@@ -68,7 +68,7 @@ impl<W> FailLatch<W> {
         self.inner
     }
 
-    pub fn state(&self) -> LatchState {
+    pub(crate) fn state(&self) -> LatchState {
         self.state.clone()
     }
 
@@ -114,14 +114,14 @@ impl<W: Seek> Seek for FailLatch<W> {
 }
 
 #[cfg(test)]
-pub mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A file stand-in that fails with ENOSPC once `limit` bytes have been written (`writer_enospc`).
-    pub struct FullAfter<W> {
-        pub inner: W,
-        pub limit: u64,
-        pub written: u64,
+    pub(crate) struct FullAfter<W> {
+        pub(crate) inner: W,
+        pub(crate) limit: u64,
+        pub(crate) written: u64,
     }
 
     impl<W: Write> Write for FullAfter<W> {

@@ -7,7 +7,7 @@ use super::sink::RawChannelInfo;
 use crate::config::Config;
 
 /// The raw channel's metadata of a configuration (recording.md §1.1).
-pub fn raw_channel_info(config: &Config) -> RawChannelInfo {
+pub(crate) fn raw_channel_info(config: &Config) -> RawChannelInfo {
     RawChannelInfo {
         port: config.serial.path.clone(),
         baud: config.serial.baud,
@@ -17,7 +17,7 @@ pub fn raw_channel_info(config: &Config) -> RawChannelInfo {
 }
 
 /// The `sensors` metadata record (recording.md §1.6).
-pub fn sensors_metadata(config: &Config) -> BTreeMap<String, String> {
+pub(crate) fn sensors_metadata(config: &Config) -> BTreeMap<String, String> {
     let s = &config.sensors;
     let json = |v: &[f64; 3]| serde_json::to_string(v).unwrap_or_default();
     BTreeMap::from([
@@ -57,7 +57,7 @@ pub fn sensors_metadata(config: &Config) -> BTreeMap<String, String> {
 }
 
 /// The `receiver` metadata record from a decoded VERSION (recording.md §1.6).
-pub fn receiver_metadata(v: &super::ReceiverVersion) -> BTreeMap<String, String> {
+pub(crate) fn receiver_metadata(v: &super::ReceiverVersion) -> BTreeMap<String, String> {
     let first = v.components.first();
     let get =
         |f: fn(&super::VersionComponent) -> &String| first.map(f).cloned().unwrap_or_default();

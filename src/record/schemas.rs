@@ -50,7 +50,7 @@ macro_rules! bestpos_required {
 }
 
 /// `foxglove.LocationFix` plus the §1.3 fields (`/gnss/fix`).
-pub const LOCATION_FIX: &str = concat!(
+pub(crate) const LOCATION_FIX: &str = concat!(
     r#"{"title":"foxglove.LocationFix","description":"A navigation satellite fix (BESTPOS, SOL_COMPUTED only); altitude ellipsoidal, covariance diagonal ENU","type":"object","properties":{"#,
     foxglove_time!("timestamp"),
     r#","frame_id":{"type":"string"},"latitude":{"type":"number"},"longitude":{"type":"number"},"altitude":{"type":"number"},"position_covariance":{"type":"array","items":{"type":"number"},"minItems":9,"maxItems":9},"position_covariance_type":{"type":"integer","enum":[0,1,2,3]},"#,
@@ -61,7 +61,7 @@ pub const LOCATION_FIX: &str = concat!(
 );
 
 /// `packmap.BestPos` (`/gnss/bestpos`).
-pub const BEST_POS: &str = concat!(
+pub(crate) const BEST_POS: &str = concat!(
     r#"{"title":"packmap.BestPos","description":"A BESTPOS log (OEM3: POSB), fields it lacks null","type":"object","properties":{"#,
     time_properties!(),
     ",",
@@ -76,7 +76,7 @@ pub const BEST_POS: &str = concat!(
 );
 
 /// `packmap.MarkPos` (`/gnss/markpos`).
-pub const MARK_POS: &str = concat!(
+pub(crate) const MARK_POS: &str = concat!(
     r#"{"title":"packmap.MarkPos","description":"A MARKxPOS log: the position extrapolated to the mark; header time is the mark time","type":"object","properties":{"#,
     time_properties!(),
     ",",
@@ -91,7 +91,7 @@ pub const MARK_POS: &str = concat!(
 );
 
 /// `packmap.CameraMark` (`/camera/mark`).
-pub const CAMERA_MARK: &str = concat!(
+pub(crate) const CAMERA_MARK: &str = concat!(
     r#"{"title":"packmap.CameraMark","description":"A MARKxTIME log; gps_* is the GPS event time (receiver seconds minus clock offset)","type":"object","properties":{"#,
     time_properties!(),
     ",",
@@ -102,7 +102,7 @@ pub const CAMERA_MARK: &str = concat!(
 );
 
 /// `packmap.AttitudeRecord` (`/attitude/record`).
-pub const ATTITUDE_RECORD: &str = concat!(
+pub(crate) const ATTITUDE_RECORD: &str = concat!(
     r#"{"title":"packmap.AttitudeRecord","description":"A compass record or fragment re-framed from pass-through bytes; gps_* is the first byte's receiver time","type":"object","properties":{"#,
     time_properties!(),
     r#","decoder":{"type":"string"},"source_port":{"type":"string"},"record_number":{"type":"integer"},"record_text":{"type":"string"},"valid":{"type":"boolean"},"status":{"type":"string"},"warning":{"type":"boolean"},"provisional":{"type":"boolean"},"azimuth_deg":{"type":["number","null"]},"pitch_deg":{"type":["number","null"]},"roll_deg":{"type":["number","null"]},"raw":{"type":"object","additionalProperties":true},"last_byte_gps_seconds":{"type":["number","null"]},"timing":{"type":"string","enum":["anchor","fitted","back_to_back","upper_bound","after_gap"]},"timing_uncertainty_s":{"type":["number","null"]},"chunks":{"type":"integer"},"first_chunk_offset":{"type":"integer"},"chunk_tags":{"type":"array","items":{"type":"object","properties":{"gps_week":{"type":["integer","null"]},"gps_seconds":{"type":["number","null"]},"chunk_bytes":{"type":"integer"},"record_bytes":{"type":"integer"}},"required":["gps_week","gps_seconds","chunk_bytes","record_bytes"],"additionalProperties":false}}},"required":["#,
@@ -111,7 +111,7 @@ pub const ATTITUDE_RECORD: &str = concat!(
 );
 
 /// `packmap.ReceiverTime` (`/receiver/time`).
-pub const RECEIVER_TIME: &str = concat!(
+pub(crate) const RECEIVER_TIME: &str = concat!(
     r#"{"title":"packmap.ReceiverTime","description":"A TIME log: receiver clock model and UTC","type":"object","properties":{"#,
     time_properties!(),
     ",",
@@ -122,7 +122,7 @@ pub const RECEIVER_TIME: &str = concat!(
 );
 
 /// `packmap.ReceiverStatus` (`/receiver/status`).
-pub const RECEIVER_STATUS: &str = concat!(
+pub(crate) const RECEIVER_STATUS: &str = concat!(
     r#"{"title":"packmap.ReceiverStatus","description":"An RXSTATUS log: error word and status groups","type":"object","properties":{"#,
     time_properties!(),
     ",",
@@ -133,7 +133,7 @@ pub const RECEIVER_STATUS: &str = concat!(
 );
 
 /// `packmap.ReceiverVersion` (`/receiver/version`).
-pub const RECEIVER_VERSION: &str = concat!(
+pub(crate) const RECEIVER_VERSION: &str = concat!(
     r#"{"title":"packmap.ReceiverVersion","description":"A VERSION log: one entry per component","type":"object","properties":{"#,
     time_properties!(),
     ",",
@@ -144,7 +144,7 @@ pub const RECEIVER_VERSION: &str = concat!(
 );
 
 /// `packmap.CommandResponse` (`/receiver/response`).
-pub const COMMAND_RESPONSE: &str = concat!(
+pub(crate) const COMMAND_RESPONSE: &str = concat!(
     r#"{"title":"packmap.CommandResponse","description":"One command attempt and the receiver's answer","type":"object","properties":{"#,
     time_properties!(),
     r#","phase":{"type":"string","enum":["baud_discovery","setup","reconnect","operator"]},"index":{"type":"integer"},"command":{"type":"string"},"attempt":{"type":"integer"},"sent_host_time_ns":{"type":"integer"},"outcome":{"type":"string","enum":["ok","error","timeout","late"]},"response":{"type":["string","null"]},"prompt":{"type":["string","null"]},"latency_ms":{"type":["number","null"]},"baud":{"type":"integer"}},"required":["#,
@@ -153,7 +153,7 @@ pub const COMMAND_RESPONSE: &str = concat!(
 );
 
 /// `foxglove.Log` plus the §1.3 fields (`/packmap/log`).
-pub const LOG: &str = concat!(
+pub(crate) const LOG: &str = concat!(
     r#"{"title":"foxglove.Log","description":"A daemon log message (levels 1 DEBUG to 5 FATAL)","type":"object","properties":{"#,
     foxglove_time!("timestamp"),
     r#","level":{"type":"integer","enum":[0,1,2,3,4,5]},"message":{"type":"string"},"name":{"type":"string"},"file":{"type":"string"},"line":{"type":"integer"},"#,
@@ -164,7 +164,7 @@ pub const LOG: &str = concat!(
 );
 
 /// `packmap.Stats` (`/packmap/stats`).
-pub const STATS: &str = concat!(
+pub(crate) const STATS: &str = concat!(
     r#"{"title":"packmap.Stats","description":"The daemon's counters, every stats interval","type":"object","properties":{"#,
     time_properties!(),
     r#","uptime_s":{"type":"number"},"segment":{"type":"string"},"link_up":{"type":"boolean"},"baud":{"type":"integer"},"reconnects":{"type":"integer"},"bytes_total":{"type":"integer"},"bytes_interval":{"type":"integer"},"frames_ok":{"type":"integer"},"crc_errors":{"type":"integer"},"unknown_bytes":{"type":"integer"},"responses":{"type":"integer"},"by_message":{"type":"object","additionalProperties":{"type":"integer"}},"marks":{"type":"integer"},"attitude_hz":{"type":"number"},"queue_bytes":{"type":"integer"},"queue_peak_bytes":{"type":"integer"},"decode_suspended":{"type":"boolean"},"undecoded_bytes":{"type":"integer"},"durable_lag_max_ms":{"type":"number"},"fsync_max_ms":{"type":"number"},"durability_overruns":{"type":"integer"},"disk_free_bytes":{"type":"integer"},"host_minus_gps_ms":{"type":["number","null"]},"cpu_s":{"type":"number"},"rss_bytes":{"type":"integer"}},"required":["#,

@@ -42,23 +42,23 @@ impl SessionError {
 type Result<T, E = SessionError> = std::result::Result<T, E>;
 
 /// One message of a segment, as the streaming reader yields it.
-pub struct SegmentMessage<'a> {
-    pub topic: &'a str,
-    pub channel_id: u16,
-    pub sequence: u32,
-    pub log_time: u64,
-    pub data: &'a [u8],
+pub(crate) struct SegmentMessage<'a> {
+    pub(crate) topic: &'a str,
+    pub(crate) channel_id: u16,
+    pub(crate) sequence: u32,
+    pub(crate) log_time: u64,
+    pub(crate) data: &'a [u8],
 }
 
 /// How reading one segment ended (postprocess.md §1.1 "Per segment the report gives …").
 #[derive(Debug, Clone, PartialEq)]
 pub struct SegmentReport {
-    pub path: PathBuf,
+    pub(crate) path: PathBuf,
     pub messages: u64,
     /// Why the reader stopped early: a truncated record, a bad chunk. `None` for a clean end.
     pub truncated: Option<String>,
-    pub first: Option<GpsTime>,
-    pub last: Option<GpsTime>,
+    pub(crate) first: Option<GpsTime>,
+    pub(crate) last: Option<GpsTime>,
 }
 
 /// The segments a session argument names: a segment file as is, a directory as all its `NNNN.mcap` and
@@ -104,7 +104,7 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
 /// Stream every message of one segment in file order. The end magic is not required, so finished and
 /// unfinished segments read alike; the first read error ends the segment and is returned as the
 /// truncation reason (the `packmap recover` rule: keep everything before the cut).
-pub fn for_each_message<E, F>(path: &Path, mut visit: F) -> Result<Option<String>, E>
+pub(crate) fn for_each_message<E, F>(path: &Path, mut visit: F) -> Result<Option<String>, E>
 where
     E: From<SessionError>,
     F: FnMut(SegmentMessage<'_>) -> Result<(), E>,
@@ -162,24 +162,24 @@ struct RawProjection {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CompassSample {
     /// First-byte time (recording.md §1.5), before `sensor_latency_s`.
-    pub t: GpsTime,
-    pub valid: bool,
-    pub warning: bool,
+    pub(crate) t: GpsTime,
+    pub(crate) valid: bool,
+    pub(crate) warning: bool,
     /// Device angles (attitude.md §2.4): magnetic azimuth, elevation, bank, degrees.
-    pub azimuth_deg: Option<f64>,
-    pub elevation_deg: Option<f64>,
-    pub bank_deg: Option<f64>,
+    pub(crate) azimuth_deg: Option<f64>,
+    pub(crate) elevation_deg: Option<f64>,
+    pub(crate) bank_deg: Option<f64>,
     /// Raw-mode accelerometers (g, device axes) and magnetometers (nT), attitude.md §2.1.
-    pub accel_g: Option<[f64; 3]>,
-    pub mag_nt: Option<[f64; 3]>,
-    pub temperature_c: Option<f64>,
+    pub(crate) accel_g: Option<[f64; 3]>,
+    pub(crate) mag_nt: Option<[f64; 3]>,
+    pub(crate) temperature_c: Option<f64>,
 }
 
 /// What to decode besides marks and compass records (the big topics are skipped when not needed).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ReadOptions {
-    pub bestpos: bool,
-    pub markpos: bool,
+    pub(crate) bestpos: bool,
+    pub(crate) markpos: bool,
 }
 
 /// A session as time series, each sorted by GPS time.
@@ -190,13 +190,13 @@ pub struct Session {
     pub compass: Vec<CompassSample>,
     /// The first compass record of the session, valid or not: t_power_on of the warm-up rule
     /// (attitude.md §4.4).
-    pub first_compass: Option<GpsTime>,
-    pub bestpos: Vec<BestPos>,
-    pub markpos: Vec<MarkPos>,
-    pub receiver_times: Vec<ReceiverTime>,
+    pub(crate) first_compass: Option<GpsTime>,
+    pub(crate) bestpos: Vec<BestPos>,
+    pub(crate) markpos: Vec<MarkPos>,
+    pub(crate) receiver_times: Vec<ReceiverTime>,
     pub duplicates: u64,
     /// Compass records without a receiver time (cannot be placed on the GPS time line).
-    pub untimed_compass: u64,
+    pub(crate) untimed_compass: u64,
 }
 
 fn parse_json<'a, T: Deserialize<'a>>(path: &Path, m: &SegmentMessage<'a>) -> Result<T> {
@@ -346,7 +346,7 @@ pub fn read_session(
 
 /// The half-open index range of the sorted times that lie in `[from, to]` (the indexed time-window read
 /// of the issue: a binary search on the GPS-sorted series).
-pub fn window<T>(
+pub(crate) fn window<T>(
     series: &[T],
     time: impl Fn(&T) -> GpsTime,
     from: GpsTime,

@@ -17,7 +17,7 @@ use crate::record::{self, TOPICS};
 use crate::record::latch::{FailLatch, LatchState};
 
 /// §2.2: the timed flush closes chunks long before they reach this.
-pub const CHUNK_SIZE: u64 = 1 << 20;
+pub(crate) const CHUNK_SIZE: u64 = 1 << 20;
 const BUFFER_SIZE: usize = 64 * 1024;
 
 /// Why a segment stopped accepting writes.
@@ -40,14 +40,14 @@ pub enum SinkError {
 /// Per-channel metadata of the raw channel (§1.1).
 #[derive(Debug, Clone, Default)]
 pub struct RawChannelInfo {
-    pub port: String,
-    pub baud: u32,
-    pub receiver_family: String,
-    pub receiver_port: String,
+    pub(crate) port: String,
+    pub(crate) baud: u32,
+    pub(crate) receiver_family: String,
+    pub(crate) receiver_port: String,
 }
 
 /// The `mcap` options of §2.2.
-pub fn write_options(zstd: bool) -> WriteOptions {
+pub(crate) fn write_options(zstd: bool) -> WriteOptions {
     let library = format!(
         "packmap {}; {}",
         env!("CARGO_PKG_VERSION"),
@@ -65,7 +65,7 @@ pub fn write_options(zstd: bool) -> WriteOptions {
 
 /// Register every schema and channel of the §1.1 table, in table order, so ids are fixed: schema 0
 /// (none) for raw, channel id = the table id.
-pub fn register_topics<W: Write + Seek>(
+pub(crate) fn register_topics<W: Write + Seek>(
     writer: &mut Writer<W>,
     raw: &RawChannelInfo,
 ) -> mcap::McapResult<()> {
@@ -103,9 +103,9 @@ pub struct McapSink<W: Write + Seek> {
     writer: Writer<BufWriter<FailLatch<W>>>,
     sync: Option<File>,
     latch: LatchState,
-    pub messages: u64,
-    pub raw_blocks: u64,
-    pub raw_bytes: u64,
+    pub(crate) messages: u64,
+    pub(crate) raw_blocks: u64,
+    pub(crate) raw_bytes: u64,
 }
 
 impl<W: Write + Seek> McapSink<W> {
@@ -138,7 +138,7 @@ impl<W: Write + Seek> McapSink<W> {
         })
     }
 
-    pub fn latch(&self) -> &LatchState {
+    pub(crate) fn latch(&self) -> &LatchState {
         &self.latch
     }
 
@@ -174,7 +174,7 @@ impl<W: Write + Seek> McapSink<W> {
         Ok(())
     }
 
-    pub fn write_metadata(
+    pub(crate) fn write_metadata(
         &mut self,
         name: &str,
         values: &BTreeMap<String, String>,

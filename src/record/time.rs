@@ -6,21 +6,21 @@ use serde::{Deserialize, Serialize};
 use crate::geodesy::gpstime::gps_to_unix_ns;
 
 /// `time_source` values (recording.md §1.3).
-pub const SOURCE_RECEIVER: &str = "receiver";
-pub const SOURCE_HOST: &str = "host";
+pub(crate) const SOURCE_RECEIVER: &str = "receiver";
+pub(crate) const SOURCE_HOST: &str = "host";
 /// `time_status` for a time without a status (short header, OEM3).
-pub const STATUS_UNREPORTED: &str = "UNREPORTED";
+pub(crate) const STATUS_UNREPORTED: &str = "UNREPORTED";
 /// `time_status` when there is no receiver time at all.
-pub const STATUS_NONE: &str = "NONE";
+pub(crate) const STATUS_NONE: &str = "NONE";
 
 /// The §1.3 fields, flattened into every JSON record (`T` in recording.md §1.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimeFields {
-    pub gps_week: Option<u32>,
+    pub(crate) gps_week: Option<u32>,
     pub gps_seconds: Option<f64>,
-    pub time_status: String,
-    pub time_status_code: Option<u32>,
-    pub host_time_ns: u64,
+    pub(crate) time_status: String,
+    pub(crate) time_status_code: Option<u32>,
+    pub(crate) host_time_ns: u64,
     pub time_source: String,
 }
 
@@ -60,7 +60,7 @@ impl TimeFields {
     }
 
     /// §1.3: valid means status code ≥ 100 (COARSE or better), or UNREPORTED with a week other than 0.
-    pub fn receiver_time_valid(&self) -> bool {
+    pub(crate) fn receiver_time_valid(&self) -> bool {
         let Some(week) = self.gps_week else {
             return false;
         };
@@ -74,7 +74,7 @@ impl TimeFields {
     }
 
     /// The MCAP `log_time`: receiver time when valid, else host time (§1.3).
-    pub fn log_time_ns(&self, leap_s: i64) -> u64 {
+    pub(crate) fn log_time_ns(&self, leap_s: i64) -> u64 {
         match (self.receiver_time_valid(), self.gps_week, self.gps_seconds) {
             (true, Some(week), Some(seconds)) => {
                 gps_to_unix_ns(week, seconds, leap_s).unwrap_or(self.host_time_ns)

@@ -42,14 +42,14 @@ const MIB: f64 = (1u64 << 20) as f64;
 /// How long shutdown waits for the writer to drain and finish (the 2 s budget, §3.3).
 const DRAIN_BUDGET: Duration = Duration::from_millis(1700);
 
-pub struct DaemonOptions {
-    pub config: Config,
-    pub config_text: String,
-    pub config_origin: String,
+pub(crate) struct DaemonOptions {
+    pub(crate) config: Config,
+    pub(crate) config_text: String,
+    pub(crate) config_origin: String,
 }
 
 /// Recover every `.part` under `STATE_DIR/sessions` (§2.4 "At start"); one report line each.
-pub fn recover_state_dir(state_dir: &Path) -> Vec<String> {
+pub(crate) fn recover_state_dir(state_dir: &Path) -> Vec<String> {
     let sessions = state_dir.join("sessions");
     let mut lines = Vec::new();
     if !sessions.is_dir() {
@@ -96,7 +96,7 @@ impl Signals {
 
 /// Why the daemon stopped with an error (exit status 1, cli.md `packmap log`).
 #[derive(Debug, thiserror::Error)]
-pub enum DaemonError {
+pub(crate) enum DaemonError {
     // The I/O error is part of the message and not a `#[source]`, so that `{:#}` at the CLI does not
     // print it twice.
     #[error("{what}: {error}")]
@@ -124,7 +124,7 @@ fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> DaemonError {
     move |error| DaemonError::Io { what, error }
 }
 
-pub fn run(options: DaemonOptions) -> Result<(), DaemonError> {
+pub(crate) fn run(options: DaemonOptions) -> Result<(), DaemonError> {
     let config = options.config;
     let state_dir = config.resolved_state_dir();
     std::fs::create_dir_all(&state_dir).map_err(io(format!(

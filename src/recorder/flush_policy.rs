@@ -11,12 +11,12 @@
 use std::time::{Duration, Instant};
 
 /// The fsync budget taken off the interval (§2.3).
-pub const FSYNC_BUDGET: Duration = Duration::from_millis(200);
+pub(crate) const FSYNC_BUDGET: Duration = Duration::from_millis(200);
 /// Minimum spacing of mark-triggered flushes (§2.3).
-pub const MARK_SPACING: Duration = Duration::from_millis(100);
+pub(crate) const MARK_SPACING: Duration = Duration::from_millis(100);
 
 #[derive(Debug, Clone)]
-pub struct FlushPolicy {
+pub(crate) struct FlushPolicy {
     max_age: Duration,
     interval: Duration,
     oldest_unflushed: Option<Instant>,
@@ -25,7 +25,7 @@ pub struct FlushPolicy {
 }
 
 impl FlushPolicy {
-    pub fn new(flush_interval: Duration) -> Self {
+    pub(crate) fn new(flush_interval: Duration) -> Self {
         FlushPolicy {
             max_age: flush_interval.saturating_sub(FSYNC_BUDGET),
             interval: flush_interval,
@@ -36,7 +36,7 @@ impl FlushPolicy {
     }
 
     /// An item queued at `queued_at` has been written (not yet flushed).
-    pub fn written(&mut self, queued_at: Instant, flush_after: bool) {
+    pub(crate) fn written(&mut self, queued_at: Instant, flush_after: bool) {
         self.oldest_unflushed = Some(match self.oldest_unflushed {
             Some(t) => t.min(queued_at),
             None => queued_at,
@@ -45,7 +45,7 @@ impl FlushPolicy {
     }
 
     /// The instant the next flush is due, or `None` when nothing is unflushed.
-    pub fn deadline(&self) -> Option<Instant> {
+    pub(crate) fn deadline(&self) -> Option<Instant> {
         let oldest = self.oldest_unflushed?;
         let by_age = oldest + self.max_age;
         if !self.mark_pending {
@@ -58,13 +58,13 @@ impl FlushPolicy {
         Some(by_age.min(by_mark))
     }
 
-    pub fn due(&self, now: Instant) -> bool {
+    pub(crate) fn due(&self, now: Instant) -> bool {
         self.deadline().is_some_and(|d| d <= now)
     }
 
     /// A flush finished at `now`. Returns the age of the oldest item it made durable, and whether
     /// that exceeded the interval (an overrun, counted in `stats.durability_overruns`).
-    pub fn flushed(&mut self, now: Instant) -> Option<(Duration, bool)> {
+    pub(crate) fn flushed(&mut self, now: Instant) -> Option<(Duration, bool)> {
         let oldest = self.oldest_unflushed.take();
         self.mark_pending = false;
         self.last_flush = Some(now);
@@ -75,7 +75,7 @@ impl FlushPolicy {
     }
 
     /// Nothing unflushed (used after an abandoned segment: its items are gone from the file).
-    pub fn reset(&mut self) {
+    pub(crate) fn reset(&mut self) {
         self.oldest_unflushed = None;
         self.mark_pending = false;
     }

@@ -6,13 +6,13 @@ use std::io::{self, Write};
 use std::path::Path;
 
 /// fsync a directory, so a create or rename inside it survives power loss (§2.4).
-pub fn sync_dir(dir: &Path) -> io::Result<()> {
+pub(crate) fn sync_dir(dir: &Path) -> io::Result<()> {
     File::open(dir)?.sync_all()
 }
 
 /// Replace `path` atomically: write a temporary sibling, fsync it, rename, fsync the directory
 /// (§2.6). A reader sees the old or the new content, never a torn file.
-pub fn replace_file(path: &Path, content: &[u8]) -> io::Result<()> {
+pub(crate) fn replace_file(path: &Path, content: &[u8]) -> io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let name = path
         .file_name()
@@ -34,7 +34,7 @@ pub fn replace_file(path: &Path, content: &[u8]) -> io::Result<()> {
 
 /// Replace `path` by rename without fsync: for `status.json`, rewritten every second, where a lost
 /// update after power loss costs nothing and an fsync per second would wear an SD card.
-pub fn replace_file_quick(path: &Path, content: &[u8]) -> io::Result<()> {
+pub(crate) fn replace_file_quick(path: &Path, content: &[u8]) -> io::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let name = path
         .file_name()
@@ -46,13 +46,13 @@ pub fn replace_file_quick(path: &Path, content: &[u8]) -> io::Result<()> {
 }
 
 /// Bytes available to an unprivileged writer on the file system holding `path` (§2.5 `statvfs`).
-pub fn free_bytes(path: &Path) -> io::Result<u64> {
+pub(crate) fn free_bytes(path: &Path) -> io::Result<u64> {
     let stat = nix::sys::statvfs::statvfs(path).map_err(io::Error::from)?;
     Ok(stat.blocks_available() as u64 * stat.fragment_size() as u64)
 }
 
 /// The host's name, for `session.json` and the `session` metadata (§1.6).
-pub fn hostname() -> String {
+pub(crate) fn hostname() -> String {
     fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|s| s.trim().to_string())
         .unwrap_or_default()

@@ -19,7 +19,7 @@ use crate::record::clock::now_unix_ns;
 
 /// What the decode path found in a block that matters to the handshake.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Reply {
+pub(crate) enum Reply {
     /// A command response: `ok`, and the text as shown to people (`<OK`, `<ERROR:…`).
     Response { ok: bool, text: String },
     /// A port prompt (`[COM1]`, `Com1>`).
@@ -29,7 +29,7 @@ pub enum Reply {
 }
 
 /// Where the handshake hands every block it reads, and every exchange it makes.
-pub trait LinkSink {
+pub(crate) trait LinkSink {
     /// Record and decode one `read()`; return the replies found, in order.
     fn block(&mut self, bytes: &[u8], host_ns: u64) -> Vec<Reply>;
     /// Record one command attempt (`/receiver/response`, §1.5).
@@ -37,7 +37,7 @@ pub trait LinkSink {
 }
 
 #[derive(Debug, thiserror::Error)]
-pub enum SetupError {
+pub(crate) enum SetupError {
     #[error("receiver rejected \"{command}\": {response} (command {index} of {total})")]
     Rejected {
         command: String,
@@ -63,20 +63,20 @@ pub enum SetupError {
 
 /// The context of one handshake run.
 #[derive(Debug, Clone)]
-pub struct Context {
+pub(crate) struct Context {
     /// `baud_discovery|setup|reconnect|operator` (§1.5).
-    pub phase: &'static str,
-    pub family: Family,
-    pub baud: u32,
-    pub path: String,
-    pub retries: u32,
+    pub(crate) phase: &'static str,
+    pub(crate) family: Family,
+    pub(crate) baud: u32,
+    pub(crate) path: String,
+    pub(crate) retries: u32,
 }
 
 /// A rejection that §4.4 says to warn about: recorded, logged, shown by `packmap status`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Warning {
-    pub command: String,
-    pub response: String,
+pub(crate) struct Warning {
+    pub(crate) command: String,
+    pub(crate) response: String,
 }
 
 enum Answer {
@@ -88,7 +88,7 @@ enum Answer {
     Timeout,
 }
 
-pub struct Handshake<'a, P, S> {
+pub(crate) struct Handshake<'a, P, S> {
     port: &'a mut P,
     sink: &'a mut S,
     ctx: Context,
@@ -96,7 +96,7 @@ pub struct Handshake<'a, P, S> {
     /// Replies read but not yet consumed (a block may hold a response and the prompt after it).
     pending: std::collections::VecDeque<Reply>,
     /// Called whenever a step makes progress (the watchdog's "a set-up step did", §3.3).
-    pub progress: Option<Box<dyn FnMut() + 'a>>,
+    pub(crate) progress: Option<Box<dyn FnMut() + 'a>>,
 }
 
 impl<'a, P, S> Handshake<'a, P, S>
@@ -104,7 +104,7 @@ where
     P: AsyncRead + AsyncWrite + Unpin,
     S: LinkSink,
 {
-    pub fn new(port: &'a mut P, sink: &'a mut S, ctx: Context, read_buffer: usize) -> Self {
+    pub(crate) fn new(port: &'a mut P, sink: &'a mut S, ctx: Context, read_buffer: usize) -> Self {
         Handshake {
             port,
             sink,
@@ -280,7 +280,7 @@ where
     }
 
     /// §3.2 step 5: the opening `\r\n` (recorded, not judged), then every step in order.
-    pub async fn run(&mut self, steps: &[Step]) -> Result<Vec<Warning>, SetupError> {
+    pub(crate) async fn run(&mut self, steps: &[Step]) -> Result<Vec<Warning>, SetupError> {
         let sent_ns = now_unix_ns();
         self.write_line("").await?;
         let settle = Instant::now() + Duration::from_millis(200);
@@ -364,7 +364,11 @@ where
     /// Baud discovery probe (§3.2 step 4): listen `listen` for a CRC-valid frame, a response or a
     /// prompt; if there is none, ask (`\r\n` + `LOG <port> VERSIONA ONCE`, OEM3 `\r\n` only) and
     /// listen 1 s more. True when the receiver showed itself.
-    pub async fn probe(&mut self, listen: Duration, port_name: &str) -> Result<bool, SetupError> {
+    pub(crate) async fn probe(
+        &mut self,
+        listen: Duration,
+        port_name: &str,
+    ) -> Result<bool, SetupError> {
         self.pending.clear();
         let deadline = Instant::now() + listen;
         while self.read_some(deadline).await? {
@@ -398,7 +402,7 @@ where
 
     /// Send a line without waiting for its answer (the baud switch, whose answer comes at the old
     /// rate and is ignored, §3.2 step 4).
-    pub async fn send_unanswered(&mut self, line: &str) -> Result<(), SetupError> {
+    pub(crate) async fn send_unanswered(&mut self, line: &str) -> Result<(), SetupError> {
         let sent_ns = now_unix_ns();
         self.write_line(line).await?;
         self.record(0, line, 1, sent_ns, "timeout", None);

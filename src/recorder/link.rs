@@ -20,7 +20,7 @@ use crate::record::clock::now_unix_ns;
 const PROBE_LISTEN: Duration = Duration::from_millis(1200);
 
 #[derive(Debug, thiserror::Error)]
-pub enum ConnectError {
+pub(crate) enum ConnectError {
     #[error(transparent)]
     Open(#[from] OpenError),
     #[error(transparent)]
@@ -42,14 +42,14 @@ pub enum ConnectError {
     },
 }
 
-pub struct Connected {
-    pub port: SerialStream,
-    pub baud: u32,
-    pub warnings: Vec<Warning>,
+pub(crate) struct Connected {
+    pub(crate) port: SerialStream,
+    pub(crate) baud: u32,
+    pub(crate) warnings: Vec<Warning>,
 }
 
 /// The rate change command at the found rate (§3.2 step 4).
-pub fn switch_command(family: Family, port: &str, baud: u32) -> String {
+pub(crate) fn switch_command(family: Family, port: &str, baud: u32) -> String {
     match family {
         Family::Oem7 | Family::Oem6 => format!("SERIALCONFIG {port} {baud} N 8 1 N OFF"),
         Family::Oem4 => format!("COM {port} {baud} N 8 1 N OFF ON"),
@@ -158,7 +158,7 @@ async fn discover(
 
 /// Open, discover (when configured) and set up. `progress` is stamped (Unix ms) at every step, for
 /// the watchdog.
-pub async fn connect(
+pub(crate) async fn connect(
     config: &Config,
     steps: &[Step],
     pipeline: &mut Pipeline,

@@ -9,52 +9,52 @@ use crate::record::Record;
 
 /// The last BESTPOS (cli.md `last_fix`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct LastFix {
+pub(crate) struct LastFix {
     #[serde(rename = "type")]
-    pub position_type: String,
-    pub sats: Option<u32>,
-    pub solution_status: String,
-    pub latitude_deg: f64,
-    pub longitude_deg: f64,
-    pub height_msl_m: f64,
-    pub gps_week: Option<u32>,
-    pub gps_seconds: Option<f64>,
-    pub host_time_ns: u64,
+    pub(crate) position_type: String,
+    pub(crate) sats: Option<u32>,
+    pub(crate) solution_status: String,
+    pub(crate) latitude_deg: f64,
+    pub(crate) longitude_deg: f64,
+    pub(crate) height_msl_m: f64,
+    pub(crate) gps_week: Option<u32>,
+    pub(crate) gps_seconds: Option<f64>,
+    pub(crate) host_time_ns: u64,
 }
 
 impl LastFix {
     /// A usable fix: SOL_COMPUTED with a position type other than NONE.
-    pub fn is_fix(&self) -> bool {
+    pub(crate) fn is_fix(&self) -> bool {
         self.solution_status == "SOL_COMPUTED" && self.position_type != "NONE"
     }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct LastMark {
-    pub mark_input: String,
-    pub mark_number: u64,
-    pub gps_week: Option<u32>,
-    pub gps_seconds: Option<f64>,
-    pub host_time_ns: u64,
+pub(crate) struct LastMark {
+    pub(crate) mark_input: String,
+    pub(crate) mark_number: u64,
+    pub(crate) gps_week: Option<u32>,
+    pub(crate) gps_seconds: Option<f64>,
+    pub(crate) host_time_ns: u64,
     /// The fix at the time was usable (a mark without a fix is warned about).
-    pub with_fix: bool,
+    pub(crate) with_fix: bool,
 }
 
 /// Compass records within this window give the rate.
 const RATE_WINDOW_NS: u64 = 5_000_000_000;
 
 #[derive(Debug, Default)]
-pub struct Live {
-    pub bytes_total: u64,
-    pub marks: u64,
-    pub marks_without_fix: u64,
-    pub last_mark: Option<LastMark>,
-    pub last_fix: Option<LastFix>,
-    pub fixes: u64,
-    pub attitude_records: u64,
-    pub responses: u64,
-    pub model: Option<String>,
-    pub last_bytes_ns: u64,
+pub(crate) struct Live {
+    pub(crate) bytes_total: u64,
+    pub(crate) marks: u64,
+    pub(crate) marks_without_fix: u64,
+    pub(crate) last_mark: Option<LastMark>,
+    pub(crate) last_fix: Option<LastFix>,
+    pub(crate) fixes: u64,
+    pub(crate) attitude_records: u64,
+    pub(crate) responses: u64,
+    pub(crate) model: Option<String>,
+    pub(crate) last_bytes_ns: u64,
     attitude_times: VecDeque<u64>,
     host_minus_gps: VecDeque<f64>,
 }
@@ -63,14 +63,14 @@ pub struct Live {
 const HOST_MINUS_GPS_SAMPLES: usize = 60;
 
 impl Live {
-    pub fn bytes(&mut self, n: usize, host_ns: u64) {
+    pub(crate) fn bytes(&mut self, n: usize, host_ns: u64) {
         self.bytes_total += n as u64;
         if n > 0 {
             self.last_bytes_ns = host_ns;
         }
     }
 
-    pub fn observe(&mut self, record: &Record) {
+    pub(crate) fn observe(&mut self, record: &Record) {
         match record {
             Record::BestPos(b) => {
                 self.last_fix = Some(LastFix {
@@ -124,14 +124,14 @@ impl Live {
     }
 
     /// Host time minus the TIME log's receiver time, ms (a wrong host clock shows here, §1.3).
-    pub fn host_minus_gps(&mut self, ms: f64) {
+    pub(crate) fn host_minus_gps(&mut self, ms: f64) {
         if self.host_minus_gps.len() == HOST_MINUS_GPS_SAMPLES {
             self.host_minus_gps.pop_front();
         }
         self.host_minus_gps.push_back(ms);
     }
 
-    pub fn host_minus_gps_median(&self) -> Option<f64> {
+    pub(crate) fn host_minus_gps_median(&self) -> Option<f64> {
         let mut v: Vec<f64> = self.host_minus_gps.iter().copied().collect();
         if v.is_empty() {
             return None;
@@ -141,7 +141,7 @@ impl Live {
     }
 
     /// Valid compass records per second over the last 5 s, as of `now_ns`.
-    pub fn attitude_hz(&mut self, now_ns: u64) -> f64 {
+    pub(crate) fn attitude_hz(&mut self, now_ns: u64) -> f64 {
         while self
             .attitude_times
             .front()

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 
 use nix::fcntl::{Flock, FlockArg};
 
-pub const LOCK_FILE: &str = "packmap.lock";
+pub(crate) const LOCK_FILE: &str = "packmap.lock";
 
 #[derive(Debug, thiserror::Error)]
-pub enum LockError {
+pub(crate) enum LockError {
     #[error("{path}: busy: another packmap log (pid {pid}) is recording into this state directory")]
     Busy { path: PathBuf, pid: String },
     #[error("{path}: {what}: {source}")]
@@ -23,12 +23,12 @@ pub enum LockError {
     },
 }
 
-pub struct StateLock {
+pub(crate) struct StateLock {
     _lock: Flock<File>,
 }
 
 impl StateLock {
-    pub fn acquire(state_dir: &Path) -> Result<StateLock, LockError> {
+    pub(crate) fn acquire(state_dir: &Path) -> Result<StateLock, LockError> {
         let path = state_dir.join(LOCK_FILE);
         let io_err = |what: &'static str| {
             let path = path.clone();

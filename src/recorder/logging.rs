@@ -22,10 +22,10 @@ const JOURNAL_SOCKET: &str = "/run/systemd/journal/socket";
 
 /// Where `/packmap/log` records go once a session exists (before that, only journald/stderr).
 #[derive(Clone, Default)]
-pub struct McapLogTarget(Arc<OnceLock<QueueSender>>);
+pub(crate) struct McapLogTarget(Arc<OnceLock<QueueSender>>);
 
 impl McapLogTarget {
-    pub fn attach(&self, queue: QueueSender) {
+    pub(crate) fn attach(&self, queue: QueueSender) {
         let _ = self.0.set(queue);
     }
 }
@@ -115,7 +115,7 @@ fn parse_level(text: &str) -> Level {
 }
 
 /// Install the global subscriber. `RUST_LOG` wins over `daemon.log_level`.
-pub fn init(log_level: &str, mcap_log_level: &str) -> McapLogTarget {
+pub(crate) fn init(log_level: &str, mcap_log_level: &str) -> McapLogTarget {
     let target = McapLogTarget::default();
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(log_level));
     let mcap = McapLayer {

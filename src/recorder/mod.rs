@@ -5,25 +5,25 @@
 //! `handshake`); the MCAP writer is synchronous on its own thread behind a byte-bounded queue
 //! (`queue`, `writer`, `sink`, `segment`).
 
-pub mod daemon;
-pub mod flush_policy;
-pub mod fsutil;
-pub mod handshake;
-pub mod link;
-pub mod live;
-pub mod lock;
-pub mod logging;
-pub mod notify;
-pub mod pipeline;
-pub mod procstat;
+pub(crate) mod daemon;
+pub(crate) mod flush_policy;
+pub(crate) mod fsutil;
+pub(crate) mod handshake;
+pub(crate) mod link;
+pub(crate) mod live;
+pub(crate) mod lock;
+pub(crate) mod logging;
+pub(crate) mod notify;
+pub(crate) mod pipeline;
+pub(crate) mod procstat;
 pub mod queue;
-pub mod recover;
-pub mod salvage;
-pub mod segment;
+pub(crate) mod recover;
+pub(crate) mod salvage;
+pub(crate) mod segment;
 pub mod serial;
-pub mod session;
-pub mod session_handle;
-pub mod setup_plan;
-pub mod status;
-pub mod status_file;
-pub mod writer;
+pub(crate) mod session;
+pub(crate) mod session_handle;
+pub(crate) mod setup_plan;
+pub(crate) mod status;
+pub(crate) mod status_file;
+pub(crate) mod writer;

@@ -8,7 +8,7 @@ use std::time::Duration;
 use sd_notify::NotifyState;
 
 #[derive(Debug, Clone)]
-pub struct Notifier {
+pub(crate) struct Notifier {
     enabled: bool,
     watchdog: Option<Duration>,
     last_status: String,
@@ -26,7 +26,7 @@ fn watchdog_period() -> Option<Duration> {
 }
 
 impl Notifier {
-    pub fn from_env(watchdog_wanted: bool) -> Notifier {
+    pub(crate) fn from_env(watchdog_wanted: bool) -> Notifier {
         let enabled = std::env::var_os("NOTIFY_SOCKET").is_some();
         Notifier {
             enabled,
@@ -40,7 +40,7 @@ impl Notifier {
     }
 
     /// The watchdog period (`WatchdogSec=`), when systemd asked for pings.
-    pub fn watchdog(&self) -> Option<Duration> {
+    pub(crate) fn watchdog(&self) -> Option<Duration> {
         self.watchdog
     }
 
@@ -52,30 +52,30 @@ impl Notifier {
         }
     }
 
-    pub fn ready(&self) {
+    pub(crate) fn ready(&self) {
         self.send(&[NotifyState::Ready]);
     }
 
-    pub fn stopping(&self) {
+    pub(crate) fn stopping(&self) {
         self.send(&[NotifyState::Stopping]);
     }
 
     /// `STATUS=…`, sent when it changes (and by the caller on each status interval).
-    pub fn status(&mut self, text: &str, force: bool) {
+    pub(crate) fn status(&mut self, text: &str, force: bool) {
         if force || text != self.last_status {
             self.send(&[NotifyState::Status(text)]);
             self.last_status = text.to_string();
         }
     }
 
-    pub fn ping(&self) {
+    pub(crate) fn ping(&self) {
         self.send(&[NotifyState::Watchdog]);
     }
 }
 
 /// The §3.3 rule: ping only while the writer looped, and bytes (or a reopen attempt or a set-up
 /// step) arrived, within half the period.
-pub fn watchdog_healthy(
+pub(crate) fn watchdog_healthy(
     period: Duration,
     now_ms: u64,
     writer_heartbeat_ms: u64,

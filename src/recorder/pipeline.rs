@@ -21,7 +21,7 @@ use super::session::DecodeGap;
 use super::session_handle::SessionHandle;
 
 /// The handshake's view of one decoded item.
-pub fn reply_of(item: &Decoded<'_>) -> Option<Reply> {
+pub(crate) fn reply_of(item: &Decoded<'_>) -> Option<Reply> {
     match item {
         Decoded::Response(response) => {
             let decoded = decode_response(response).ok()?;
@@ -44,27 +44,27 @@ pub fn reply_of(item: &Decoded<'_>) -> Option<Reply> {
 }
 
 #[derive(Debug, Clone, Copy)]
-pub struct Limits {
-    pub soft_bytes: usize,
-    pub hard_bytes: usize,
+pub(crate) struct Limits {
+    pub(crate) soft_bytes: usize,
+    pub(crate) hard_bytes: usize,
 }
 
-pub struct Pipeline {
+pub(crate) struct Pipeline {
     queue: QueueSender,
     stream: RecordStream,
     records: Vec<Record>,
     limits: Limits,
     session: Option<SessionHandle>,
-    pub live: Live,
-    pub decode_suspended: bool,
-    pub undecoded_bytes: u64,
+    pub(crate) live: Live,
+    pub(crate) decode_suspended: bool,
+    pub(crate) undecoded_bytes: u64,
     version_seen: bool,
     /// Set when the hard limit is reached or the writer is gone: the daemon exits 1.
-    pub fatal: Option<String>,
+    pub(crate) fatal: Option<String>,
 }
 
 impl Pipeline {
-    pub fn new(
+    pub(crate) fn new(
         queue: QueueSender,
         records_config: RecordsConfig,
         limits: Limits,
@@ -85,11 +85,11 @@ impl Pipeline {
         })
     }
 
-    pub fn queue(&self) -> &QueueSender {
+    pub(crate) fn queue(&self) -> &QueueSender {
         &self.queue
     }
 
-    pub fn summary(&self) -> crate::decode::Summary {
+    pub(crate) fn summary(&self) -> crate::decode::Summary {
         self.stream.summary()
     }
 
@@ -100,7 +100,7 @@ impl Pipeline {
     }
 
     /// Queue one record (the daemon's own: responses, logs, stats, or decoded ones).
-    pub fn record(&mut self, record: Record) {
+    pub(crate) fn record(&mut self, record: Record) {
         self.live.observe(&record);
         if let Record::ReceiverVersion(v) = &record {
             if !self.version_seen {
@@ -175,7 +175,7 @@ impl Pipeline {
     }
 
     /// A link loss or baud change: a zero-length raw message, then a framer reset (§1.2, §3.3).
-    pub fn link_lost(&mut self, host_ns: u64) {
+    pub(crate) fn link_lost(&mut self, host_ns: u64) {
         self.block(&[], host_ns);
     }
 }
@@ -219,7 +219,7 @@ impl LinkSink for Pipeline {
 impl Pipeline {
     /// End of recording: a candidate still pending is decided, and records the compass
     /// re-assembly holds back are released, as `replay` does at the end of its input.
-    pub fn finish(&mut self, host_ns: u64) {
+    pub(crate) fn finish(&mut self, host_ns: u64) {
         self.stream.finish(host_ns, &mut self.records);
         let mut out = std::mem::take(&mut self.records);
         for record in out.drain(..) {

@@ -2,7 +2,7 @@
 //! load benchmark (`benches/daemon_load.sh` reads the same `/proc` fields from outside).
 
 /// User + system CPU seconds of this process (`/proc/self/stat` fields 14 and 15).
-pub fn cpu_seconds() -> f64 {
+pub(crate) fn cpu_seconds() -> f64 {
     let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
         return 0.0;
     };
@@ -23,7 +23,7 @@ pub fn cpu_seconds() -> f64 {
 }
 
 /// Resident set size in bytes (`VmRSS` of `/proc/self/status`).
-pub fn rss_bytes() -> u64 {
+pub(crate) fn rss_bytes() -> u64 {
     let Ok(status) = std::fs::read_to_string("/proc/self/status") else {
         return 0;
     };

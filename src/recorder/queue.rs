@@ -14,14 +14,14 @@ use std::time::Instant;
 use bytes::Bytes;
 
 /// Per-item overhead counted against the limits (§2.1).
-pub const ITEM_OVERHEAD: usize = 64;
+pub(crate) const ITEM_OVERHEAD: usize = 64;
 
 /// What the writer reports when it has drained the queue and closed the segment.
 #[derive(Debug, Clone, Default)]
 pub struct ShutdownReport {
     pub messages: u64,
     pub finished_file: Option<String>,
-    pub error: Option<String>,
+    pub(crate) error: Option<String>,
 }
 
 #[derive(Debug)]
@@ -66,9 +66,9 @@ impl Item {
 
 /// An item with the instant it was queued, from which the writer measures its age (§2.3).
 #[derive(Debug)]
-pub struct Queued {
-    pub item: Item,
-    pub queued_at: Instant,
+pub(crate) struct Queued {
+    pub(crate) item: Item,
+    pub(crate) queued_at: Instant,
     cost: usize,
 }
 
@@ -79,12 +79,12 @@ struct Counter {
 }
 
 #[derive(Debug, Clone)]
-pub struct QueueSender {
+pub(crate) struct QueueSender {
     tx: mpsc::Sender<Queued>,
     counter: Arc<Counter>,
 }
 
-pub struct QueueReceiver {
+pub(crate) struct QueueReceiver {
     rx: mpsc::Receiver<Queued>,
     counter: Arc<Counter>,
 }
@@ -92,9 +92,9 @@ pub struct QueueReceiver {
 /// The writer thread is gone: its items can no longer be recorded.
 #[derive(Debug, thiserror::Error)]
 #[error("the mcap-writer thread has stopped; nothing more can be recorded")]
-pub struct WriterGone;
+pub(crate) struct WriterGone;
 
-pub fn queue() -> (QueueSender, QueueReceiver) {
+pub(crate) fn queue() -> (QueueSender, QueueReceiver) {
     let (tx, rx) = mpsc::channel();
     let counter = Arc::new(Counter::default());
     (
@@ -108,7 +108,7 @@ pub fn queue() -> (QueueSender, QueueReceiver) {
 
 impl QueueSender {
     /// Queue an item; never blocks.
-    pub fn send(&self, item: Item) -> Result<(), WriterGone> {
+    pub(crate) fn send(&self, item: Item) -> Result<(), WriterGone> {
         let cost = item.cost();
         let now = self.counter.bytes.fetch_add(cost, Ordering::AcqRel) + cost;
         self.counter.peak.fetch_max(now, Ordering::AcqRel);
@@ -125,17 +125,17 @@ impl QueueSender {
     }
 
     /// Bytes queued and not yet written (payload + 64 per item).
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         self.counter.bytes.load(Ordering::Acquire)
     }
 
-    pub fn peak_bytes(&self) -> usize {
+    pub(crate) fn peak_bytes(&self) -> usize {
         self.counter.peak.load(Ordering::Acquire)
     }
 }
 
 impl QueueReceiver {
-    pub fn recv_timeout(
+    pub(crate) fn recv_timeout(
         &self,
         timeout: std::time::Duration,
     ) -> Result<Queued, mpsc::RecvTimeoutError> {
@@ -143,7 +143,7 @@ impl QueueReceiver {
     }
 
     /// The writer has written (or deliberately kept) an item: release its bytes.
-    pub fn release(&self, queued: &Queued) {
+    pub(crate) fn release(&self, queued: &Queued) {
         self.counter.bytes.fetch_sub(queued.cost, Ordering::AcqRel);
     }
 }

@@ -16,11 +16,11 @@ use super::fsutil::sync_dir;
 use super::salvage::{Salvage, SalvageError, salvage};
 use crate::record::sink::write_options;
 
-pub const PART_SUFFIX: &str = ".mcap.part";
+pub(crate) const PART_SUFFIX: &str = ".mcap.part";
 const RECOVERING_SUFFIX: &str = ".mcap.recovering";
 
 #[derive(Debug, thiserror::Error)]
-pub enum RecoverError {
+pub(crate) enum RecoverError {
     #[error("{path}: {what}: {source}")]
     Io {
         path: PathBuf,
@@ -39,7 +39,7 @@ pub enum RecoverError {
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Outcome {
+pub(crate) enum Outcome {
     Recovered {
         part: PathBuf,
         finished: PathBuf,
@@ -60,7 +60,7 @@ fn file_name(path: &Path) -> String {
 impl Outcome {
     /// The report line of §2.4:
     /// `0003.mcap.part → 0003.mcap: 125500 messages kept (raw 31337 blocks, 2913402 bytes), 1 unfinished chunk discarded`.
-    pub fn line(&self) -> String {
+    pub(crate) fn line(&self) -> String {
         match self {
             Outcome::Recovered {
                 part,
@@ -108,7 +108,7 @@ impl Outcome {
 }
 
 /// `0003.mcap.part` → `0003.mcap`.
-pub fn finished_name(part: &Path) -> Option<PathBuf> {
+pub(crate) fn finished_name(part: &Path) -> Option<PathBuf> {
     let name = part.file_name()?.to_str()?;
     let stem = name.strip_suffix(PART_SUFFIX)?;
     Some(part.with_file_name(format!("{stem}.mcap")))
@@ -138,7 +138,7 @@ fn is_complete_mcap(path: &Path) -> bool {
 /// Recover one `.part` file and record it in its session's `session.json` (§2.4): what both
 /// `packmap recover` and the daemon's start-up do. The second value is the `session.json` failure, if
 /// any: the segment itself is recovered either way.
-pub fn recover_segment(part: &Path) -> Result<(Outcome, Option<String>), RecoverError> {
+pub(crate) fn recover_segment(part: &Path) -> Result<(Outcome, Option<String>), RecoverError> {
     let outcome = recover_part(part)?;
     let mut session_error = None;
     if let Outcome::Recovered {
@@ -154,7 +154,7 @@ pub fn recover_segment(part: &Path) -> Result<(Outcome, Option<String>), Recover
 }
 
 /// Recover one `.part` file.
-pub fn recover_part(part: &Path) -> Result<Outcome, RecoverError> {
+pub(crate) fn recover_part(part: &Path) -> Result<Outcome, RecoverError> {
     let io_err = |what: &'static str| {
         move |source| RecoverError::Io {
             path: part.to_path_buf(),
@@ -235,7 +235,7 @@ pub fn recover_part(part: &Path) -> Result<Outcome, RecoverError> {
 }
 
 /// Every `.mcap.part` under `path` (a file, or a directory searched recursively), sorted.
-pub fn find_parts(path: &Path) -> io::Result<Vec<PathBuf>> {
+pub(crate) fn find_parts(path: &Path) -> io::Result<Vec<PathBuf>> {
     let mut found = Vec::new();
     if path.is_dir() {
         let mut stack = vec![path.to_path_buf()];

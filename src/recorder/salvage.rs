@@ -19,22 +19,22 @@ use crate::record::RAW;
 const RECORD_HEADER: u64 = 9;
 
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct Salvage {
-    pub messages: u64,
-    pub raw_blocks: u64,
-    pub raw_bytes: u64,
+pub(crate) struct Salvage {
+    pub(crate) messages: u64,
+    pub(crate) raw_blocks: u64,
+    pub(crate) raw_bytes: u64,
     /// Chunks left open by the kill (placeholder length, or cut short): their content is lost.
-    pub unfinished_chunks: u64,
+    pub(crate) unfinished_chunks: u64,
     /// Chunks whose CRC or compression failed: skipped.
-    pub bad_chunks: u64,
+    pub(crate) bad_chunks: u64,
     /// A non-chunk record was cut short at the end.
-    pub truncated_records: u64,
+    pub(crate) truncated_records: u64,
     /// The file ended with a footer (it was finished after all).
-    pub complete: bool,
+    pub(crate) complete: bool,
 }
 
 #[derive(Debug, thiserror::Error)]
-pub enum SalvageError {
+pub(crate) enum SalvageError {
     #[error("not an MCAP file (no magic at the start)")]
     NotMcap,
     #[error("read failed: {0}")]
@@ -44,7 +44,7 @@ pub enum SalvageError {
 }
 
 /// Copy everything readable from `input` (of `len` bytes) into `out`.
-pub fn salvage<R: Read, W: Write + Seek>(
+pub(crate) fn salvage<R: Read, W: Write + Seek>(
     mut input: R,
     len: u64,
     out: &mut Writer<W>,

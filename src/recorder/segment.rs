@@ -16,7 +16,7 @@ use super::fsutil::sync_dir;
 use crate::record::sink::{McapSink, RawChannelInfo, SinkError};
 
 #[derive(Debug, thiserror::Error)]
-pub enum SegmentError {
+pub(crate) enum SegmentError {
     #[error("{path}: {what}: {source}")]
     Io {
         path: PathBuf,
@@ -28,25 +28,25 @@ pub enum SegmentError {
     Sink(#[from] SinkError),
 }
 
-pub fn part_name(number: u32) -> String {
+pub(crate) fn part_name(number: u32) -> String {
     format!("{number:04}.mcap.part")
 }
 
-pub fn finished_name(number: u32) -> String {
+pub(crate) fn finished_name(number: u32) -> String {
     format!("{number:04}.mcap")
 }
 
-pub struct Segment {
-    pub number: u32,
-    pub part_path: PathBuf,
-    pub sink: McapSink<File>,
-    pub opened: Instant,
+pub(crate) struct Segment {
+    pub(crate) number: u32,
+    pub(crate) part_path: PathBuf,
+    pub(crate) sink: McapSink<File>,
+    pub(crate) opened: Instant,
     /// Held for the segment's life; released when the segment is closed or abandoned.
     _lock: Flock<File>,
 }
 
 impl Segment {
-    pub fn open(
+    pub(crate) fn open(
         dir: &Path,
         number: u32,
         zstd: bool,
@@ -87,12 +87,12 @@ impl Segment {
         })
     }
 
-    pub fn part_file_name(&self) -> String {
+    pub(crate) fn part_file_name(&self) -> String {
         part_name(self.number)
     }
 
     /// Finish, `sync_all`, rename, fsync the directory. Returns the finished path.
-    pub fn close(self) -> Result<PathBuf, SegmentError> {
+    pub(crate) fn close(self) -> Result<PathBuf, SegmentError> {
         let dir = self
             .part_path
             .parent()

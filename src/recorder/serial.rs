@@ -30,7 +30,7 @@ impl OpenError {
 
 /// Processes other than this one that have `path` open (best effort: needs permission to read
 /// their `/proc/PID/fd`).
-pub fn holders(path: &Path) -> Vec<String> {
+pub(crate) fn holders(path: &Path) -> Vec<String> {
     let Ok(target) = std::fs::canonicalize(path) else {
         return Vec::new();
     };
@@ -89,7 +89,7 @@ fn restate_standard_speed(port: &SerialStream, baud: u32) -> nix::Result<()> {
     termios::tcsetattr(fd, SetArg::TCSANOW, &t)
 }
 
-pub fn open(path: &str, baud: u32) -> Result<SerialStream, OpenError> {
+pub(crate) fn open(path: &str, baud: u32) -> Result<SerialStream, OpenError> {
     let result = tokio_serial::new(path, baud)
         .data_bits(DataBits::Eight)
         .parity(Parity::None)
@@ -140,7 +140,7 @@ pub struct Backoff {
 }
 
 impl Backoff {
-    pub fn new(min: Duration, max: Duration) -> Self {
+    pub(crate) fn new(min: Duration, max: Duration) -> Self {
         Backoff {
             min,
             max,
@@ -148,7 +148,7 @@ impl Backoff {
         }
     }
 
-    pub fn next_delay(&mut self) -> Duration {
+    pub(crate) fn next_delay(&mut self) -> Duration {
         let d = self.next;
         self.next = (self.next * 2).min(self.max);
         d

@@ -12,11 +12,11 @@ use serde::{Deserialize, Serialize};
 use super::fsutil::{replace_file, sync_dir};
 use crate::record::clock;
 
-pub const SESSION_FILE: &str = "session.json";
+pub(crate) const SESSION_FILE: &str = "session.json";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum State {
+pub(crate) enum State {
     Starting,
     Configuring,
     Recording,
@@ -28,7 +28,7 @@ pub enum State {
 }
 
 impl State {
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             State::Starting => "starting",
             State::Configuring => "configuring",
@@ -43,70 +43,70 @@ impl State {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SerialInfo {
-    pub path: String,
-    pub baud: u32,
+pub(crate) struct SerialInfo {
+    pub(crate) path: String,
+    pub(crate) baud: u32,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ReceiverInfo {
-    pub family: String,
-    pub port: String,
-    pub model: Option<String>,
+pub(crate) struct ReceiverInfo {
+    pub(crate) family: String,
+    pub(crate) port: String,
+    pub(crate) model: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SegmentEntry {
-    pub file: String,
+pub(crate) struct SegmentEntry {
+    pub(crate) file: String,
     /// `recording|finished|abandoned|recovered`.
-    pub state: String,
-    pub messages: u64,
-    pub raw_bytes: u64,
-    pub recovered_messages: Option<u64>,
+    pub(crate) state: String,
+    pub(crate) messages: u64,
+    pub(crate) raw_bytes: u64,
+    pub(crate) recovered_messages: Option<u64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Gap {
-    pub host_start_ns: u64,
-    pub host_end_ns: Option<u64>,
-    pub reason: String,
+pub(crate) struct Gap {
+    pub(crate) host_start_ns: u64,
+    pub(crate) host_end_ns: Option<u64>,
+    pub(crate) reason: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DecodeGap {
-    pub host_start_ns: u64,
-    pub host_end_ns: Option<u64>,
-    pub undecoded_bytes: u64,
+pub(crate) struct DecodeGap {
+    pub(crate) host_start_ns: u64,
+    pub(crate) host_end_ns: Option<u64>,
+    pub(crate) undecoded_bytes: u64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SessionFile {
-    pub session: String,
-    pub packmap_version: String,
-    pub hostname: String,
-    pub pid: u32,
-    pub state: State,
-    pub started_utc: String,
-    pub stopped_utc: Option<String>,
-    pub config_sha256: String,
-    pub serial: SerialInfo,
-    pub receiver: ReceiverInfo,
-    pub segments: Vec<SegmentEntry>,
-    pub gaps: Vec<Gap>,
-    pub decode_gaps: Vec<DecodeGap>,
-    pub marks: u64,
-    pub host_minus_gps_ms: Option<f64>,
-    pub errors: Vec<String>,
+pub(crate) struct SessionFile {
+    pub(crate) session: String,
+    pub(crate) packmap_version: String,
+    pub(crate) hostname: String,
+    pub(crate) pid: u32,
+    pub(crate) state: State,
+    pub(crate) started_utc: String,
+    pub(crate) stopped_utc: Option<String>,
+    pub(crate) config_sha256: String,
+    pub(crate) serial: SerialInfo,
+    pub(crate) receiver: ReceiverInfo,
+    pub(crate) segments: Vec<SegmentEntry>,
+    pub(crate) gaps: Vec<Gap>,
+    pub(crate) decode_gaps: Vec<DecodeGap>,
+    pub(crate) marks: u64,
+    pub(crate) host_minus_gps_ms: Option<f64>,
+    pub(crate) errors: Vec<String>,
 }
 
 impl SessionFile {
-    pub fn write(&self, dir: &Path) -> io::Result<()> {
+    pub(crate) fn write(&self, dir: &Path) -> io::Result<()> {
         let mut text = serde_json::to_vec_pretty(self).map_err(io::Error::other)?;
         text.push(b'\n');
         replace_file(&dir.join(SESSION_FILE), &text)
     }
 
-    pub fn read(dir: &Path) -> io::Result<SessionFile> {
+    pub(crate) fn read(dir: &Path) -> io::Result<SessionFile> {
         let text = fs::read(dir.join(SESSION_FILE))?;
         serde_json::from_slice(&text).map_err(|e| {
             io::Error::new(
@@ -116,7 +116,7 @@ impl SessionFile {
         })
     }
 
-    pub fn segment_mut(&mut self, file: &str) -> &mut SegmentEntry {
+    pub(crate) fn segment_mut(&mut self, file: &str) -> &mut SegmentEntry {
         if let Some(i) = self.segments.iter().position(|s| s.file == file) {
             return &mut self.segments[i];
         }
@@ -134,7 +134,7 @@ impl SessionFile {
 
 /// `STATE_DIR/sessions/YYYYMMDDTHHMMSSZ/`, with `-2`, `-3`… on a clash (§2.4). Created with
 /// `create_dir` (not `_all`) on the last component so two daemons can never share one.
-pub fn create_session_dir(state_dir: &Path, unix_ns: u64) -> io::Result<(String, PathBuf)> {
+pub(crate) fn create_session_dir(state_dir: &Path, unix_ns: u64) -> io::Result<(String, PathBuf)> {
     let sessions = state_dir.join("sessions");
     fs::create_dir_all(&sessions)?;
     let base = clock::session_name(unix_ns);
@@ -158,7 +158,7 @@ pub fn create_session_dir(state_dir: &Path, unix_ns: u64) -> io::Result<(String,
 }
 
 /// Whether a process with this pid is alive (signal 0).
-pub fn pid_alive(pid: u32) -> bool {
+pub(crate) fn pid_alive(pid: u32) -> bool {
     let Ok(pid) = i32::try_from(pid) else {
         return false;
     };
@@ -172,7 +172,7 @@ pub fn pid_alive(pid: u32) -> bool {
 
 /// After recovering segments of a dead daemon's session: it becomes `recovered` (§2.4, §2.6), and
 /// each recovered segment records how many messages were kept.
-pub fn mark_recovered(dir: &Path, file: &str, messages: u64) -> io::Result<()> {
+pub(crate) fn mark_recovered(dir: &Path, file: &str, messages: u64) -> io::Result<()> {
     let mut session = match SessionFile::read(dir) {
         Ok(s) => s,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),

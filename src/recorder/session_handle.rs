@@ -8,33 +8,36 @@ use std::sync::{Arc, Mutex};
 use super::session::SessionFile;
 
 #[derive(Clone)]
-pub struct SessionHandle {
+pub(crate) struct SessionHandle {
     dir: PathBuf,
     inner: Arc<Mutex<SessionFile>>,
 }
 
 impl SessionHandle {
-    pub fn new(dir: &Path, file: SessionFile) -> Self {
+    pub(crate) fn new(dir: &Path, file: SessionFile) -> Self {
         SessionHandle {
             dir: dir.to_path_buf(),
             inner: Arc::new(Mutex::new(file)),
         }
     }
 
-    pub fn dir(&self) -> &Path {
+    pub(crate) fn dir(&self) -> &Path {
         &self.dir
     }
 
     /// Change the session and write it out. A failed write is returned (and the change kept in
     /// memory, so the next successful write carries it).
-    pub fn update<T>(&self, change: impl FnOnce(&mut SessionFile) -> T) -> std::io::Result<T> {
+    pub(crate) fn update<T>(
+        &self,
+        change: impl FnOnce(&mut SessionFile) -> T,
+    ) -> std::io::Result<T> {
         let mut guard = self.inner.lock().unwrap_or_else(|p| p.into_inner());
         let out = change(&mut guard);
         guard.write(&self.dir)?;
         Ok(out)
     }
 
-    pub fn snapshot(&self) -> SessionFile {
+    pub(crate) fn snapshot(&self) -> SessionFile {
         self.inner.lock().unwrap_or_else(|p| p.into_inner()).clone()
     }
 }

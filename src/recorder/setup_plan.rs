@@ -18,7 +18,7 @@ use crate::config::{Compass, CompassDecoder, Config, Family, LogRequest, Trigger
 
 /// What an `<ERROR` on the primary command leads to (novatel.md §4.4 last column).
 #[derive(Debug, Clone, PartialEq)]
-pub enum OnError {
+pub(crate) enum OnError {
     /// Stop start-up (exit 1, session `failed`).
     Fail,
     /// Record, log a warning, show in status, continue.
@@ -28,15 +28,15 @@ pub enum OnError {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Step {
+pub(crate) struct Step {
     /// The abbreviated ASCII line, without CR LF.
-    pub command: String,
-    pub on_error: OnError,
-    pub timeout: Duration,
+    pub(crate) command: String,
+    pub(crate) on_error: OnError,
+    pub(crate) timeout: Duration,
 }
 
 #[derive(Debug, thiserror::Error)]
-pub enum PlanError {
+pub(crate) enum PlanError {
     #[error("{key}: {value:?} cannot be encoded as a receiver command: {why}")]
     Encode {
         key: &'static str,
@@ -150,7 +150,7 @@ fn compass_bytes(decoder: CompassDecoder, text: &str) -> Vec<u8> {
     bytes
 }
 
-pub fn plan(config: &Config) -> Result<Vec<Step>, PlanError> {
+pub(crate) fn plan(config: &Config) -> Result<Vec<Step>, PlanError> {
     match config.receiver.family {
         Family::Oem3 => plan_oem3(config),
         _ => plan_oem4_plus(config),

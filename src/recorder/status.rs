@@ -26,19 +26,19 @@ const FIX_STALE_NS: u64 = 5_000_000_000;
 /// Receiver silence without systemd's watchdog (§3.3: WatchdogSec/2, else 10 s).
 const DEFAULT_SILENCE: Duration = Duration::from_secs(10);
 
-pub struct StatusInputs<'a> {
-    pub pipeline: &'a mut Pipeline,
-    pub writer: &'a WriterShared,
-    pub session: &'a SessionHandle,
+pub(crate) struct StatusInputs<'a> {
+    pub(crate) pipeline: &'a mut Pipeline,
+    pub(crate) writer: &'a WriterShared,
+    pub(crate) session: &'a SessionHandle,
 }
 
-pub struct Operator {
-    pub state: String,
-    pub link_up: bool,
-    pub baud: u32,
-    pub reconnects: u64,
-    pub setup_warnings: Vec<String>,
-    pub ready_at: Option<Instant>,
+pub(crate) struct Operator {
+    pub(crate) state: String,
+    pub(crate) link_up: bool,
+    pub(crate) baud: u32,
+    pub(crate) reconnects: u64,
+    pub(crate) setup_warnings: Vec<String>,
+    pub(crate) ready_at: Option<Instant>,
     session: String,
     session_dir: String,
     family: String,
@@ -56,7 +56,7 @@ pub struct Operator {
 }
 
 impl Operator {
-    pub fn new(config: &Config, session: &str, dir: &Path) -> Operator {
+    pub(crate) fn new(config: &Config, session: &str, dir: &Path) -> Operator {
         Operator {
             state: "starting".into(),
             link_up: false,
@@ -81,7 +81,7 @@ impl Operator {
         }
     }
 
-    pub fn stats_due(&self) -> bool {
+    pub(crate) fn stats_due(&self) -> bool {
         self.last_stats.elapsed() >= self.stats_interval
     }
 
@@ -90,7 +90,7 @@ impl Operator {
     }
 
     /// Raise a warning when its condition begins; note when it ends.
-    pub fn check_warnings(&mut self, inputs: StatusInputs<'_>, watchdog: Option<Duration>) {
+    pub(crate) fn check_warnings(&mut self, inputs: StatusInputs<'_>, watchdog: Option<Duration>) {
         let now = now_unix_ns();
         let live = &mut inputs.pipeline.live;
         let settled = self.ready_at.is_some_and(|t| t.elapsed() >= WARN_GRACE) && self.recording();
@@ -182,7 +182,7 @@ impl Operator {
         }
     }
 
-    pub fn status_file(&mut self, inputs: StatusInputs<'_>) -> StatusFile {
+    pub(crate) fn status_file(&mut self, inputs: StatusInputs<'_>) -> StatusFile {
         let now = now_unix_ns();
         let writer = inputs.writer.status();
         let summary = inputs.pipeline.summary();
@@ -238,7 +238,7 @@ impl Operator {
     }
 
     /// `/packmap/stats` (§1.5).
-    pub fn stats(&mut self, inputs: StatusInputs<'_>) -> Stats {
+    pub(crate) fn stats(&mut self, inputs: StatusInputs<'_>) -> Stats {
         let now = now_unix_ns();
         let writer = inputs.writer.status();
         let summary = inputs.pipeline.summary();
@@ -279,7 +279,7 @@ impl Operator {
     }
 
     /// `STATUS=recording 0003.mcap: NARROW_INT 14 sats, 212 marks, compass 29.8 Hz` (§3.3).
-    pub fn status_line(&self, pipeline: &mut Pipeline, writer: &WriterShared) -> String {
+    pub(crate) fn status_line(&self, pipeline: &mut Pipeline, writer: &WriterShared) -> String {
         let w = writer.status();
         if w.disk_full {
             return format!(

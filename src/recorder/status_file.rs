@@ -10,81 +10,81 @@ use super::fsutil::replace_file_quick;
 use super::live::{LastFix, LastMark};
 use super::session::{SessionFile, pid_alive};
 
-pub const STATUS_FILE: &str = "status.json";
+pub(crate) const STATUS_FILE: &str = "status.json";
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReceiverStatus {
-    pub family: String,
-    pub port: String,
-    pub model: Option<String>,
+    pub(crate) family: String,
+    pub(crate) port: String,
+    pub(crate) model: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SerialStatus {
-    pub path: String,
-    pub baud: u32,
-    pub link_up: bool,
+pub(crate) struct SerialStatus {
+    pub(crate) path: String,
+    pub(crate) baud: u32,
+    pub(crate) link_up: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct QueueStatus {
-    pub bytes: u64,
-    pub decode_suspended: bool,
+pub(crate) struct QueueStatus {
+    pub(crate) bytes: u64,
+    pub(crate) decode_suspended: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DiskStatus {
-    pub free_bytes: u64,
+pub(crate) struct DiskStatus {
+    pub(crate) free_bytes: u64,
 }
 
 /// How far behind the disk is (recording.md §2.3): arrival → flushed and fsynced.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DurabilityStatus {
-    pub durable_lag_max_ms: f64,
-    pub fsync_max_ms: f64,
-    pub overruns: u64,
+pub(crate) struct DurabilityStatus {
+    pub(crate) durable_lag_max_ms: f64,
+    pub(crate) fsync_max_ms: f64,
+    pub(crate) overruns: u64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StatusFile {
+pub(crate) struct StatusFile {
     /// `starting|configuring|recording|reconnecting|silent|disk_full|stopped|failed`; `packmap
     /// status` shows a dead pid as `stopped`, or `killed` if this said `recording`.
-    pub state: String,
-    pub pid: u32,
-    pub session: Option<String>,
-    pub session_dir: Option<String>,
+    pub(crate) state: String,
+    pub(crate) pid: u32,
+    pub(crate) session: Option<String>,
+    pub(crate) session_dir: Option<String>,
     /// The segment being written.
-    pub file: Option<String>,
-    pub bytes: u64,
-    pub crc_errors: u64,
-    pub frames: u64,
-    pub marks: u64,
-    pub marks_without_fix: u64,
-    pub last_mark: Option<LastMark>,
-    pub last_fix: Option<LastFix>,
-    pub attitude_hz: f64,
-    pub attitude_records: u64,
-    pub receiver: ReceiverStatus,
-    pub serial: SerialStatus,
-    pub queue: QueueStatus,
-    pub disk: DiskStatus,
-    pub durability: DurabilityStatus,
-    pub gaps: u64,
-    pub reconnects: u64,
-    pub warnings: Vec<String>,
-    pub errors: Vec<String>,
-    pub updated_utc: String,
-    pub updated_unix_ns: u64,
+    pub(crate) file: Option<String>,
+    pub(crate) bytes: u64,
+    pub(crate) crc_errors: u64,
+    pub(crate) frames: u64,
+    pub(crate) marks: u64,
+    pub(crate) marks_without_fix: u64,
+    pub(crate) last_mark: Option<LastMark>,
+    pub(crate) last_fix: Option<LastFix>,
+    pub(crate) attitude_hz: f64,
+    pub(crate) attitude_records: u64,
+    pub(crate) receiver: ReceiverStatus,
+    pub(crate) serial: SerialStatus,
+    pub(crate) queue: QueueStatus,
+    pub(crate) disk: DiskStatus,
+    pub(crate) durability: DurabilityStatus,
+    pub(crate) gaps: u64,
+    pub(crate) reconnects: u64,
+    pub(crate) warnings: Vec<String>,
+    pub(crate) errors: Vec<String>,
+    pub(crate) updated_utc: String,
+    pub(crate) updated_unix_ns: u64,
 }
 
 impl StatusFile {
-    pub fn write(&self, state_dir: &Path) -> io::Result<()> {
+    pub(crate) fn write(&self, state_dir: &Path) -> io::Result<()> {
         let mut text = serde_json::to_vec_pretty(self).map_err(io::Error::other)?;
         text.push(b'\n');
         replace_file_quick(&state_dir.join(STATUS_FILE), &text)
     }
 
-    pub fn read(state_dir: &Path) -> io::Result<StatusFile> {
+    pub(crate) fn read(state_dir: &Path) -> io::Result<StatusFile> {
         let path = state_dir.join(STATUS_FILE);
         let text = std::fs::read(&path)?;
         serde_json::from_slice(&text).map_err(|e| {
@@ -97,7 +97,7 @@ impl StatusFile {
 
     /// The state as `packmap status` shows it: a dead daemon's `recording` is `killed`, any other
     /// live state of a dead daemon is `stopped` (§3.4).
-    pub fn shown_state(&self) -> String {
+    pub(crate) fn shown_state(&self) -> String {
         let live = !matches!(self.state.as_str(), "stopped" | "failed" | "killed");
         if live && !pid_alive(self.pid) {
             if self.state == "recording" {
@@ -112,7 +112,7 @@ impl StatusFile {
 }
 
 /// The newest session directory under `STATE_DIR/sessions` (names sort by time).
-pub fn last_session_dir(state_dir: &Path) -> Option<PathBuf> {
+pub(crate) fn last_session_dir(state_dir: &Path) -> Option<PathBuf> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(state_dir.join("sessions"))
         .ok()?
         .flatten()
@@ -124,7 +124,7 @@ pub fn last_session_dir(state_dir: &Path) -> Option<PathBuf> {
 }
 
 /// `packmap status` without a status file: the last session's `session.json`.
-pub fn from_session(session: &SessionFile, dir: &Path) -> StatusFile {
+pub(crate) fn from_session(session: &SessionFile, dir: &Path) -> StatusFile {
     let file = session.segments.last().map(|s| s.file.clone());
     StatusFile {
         state: session.state.as_str().into(),
@@ -174,7 +174,7 @@ pub fn from_session(session: &SessionFile, dir: &Path) -> StatusFile {
 }
 
 /// The human form of `packmap status`.
-pub fn render(status: &StatusFile, shown_state: &str) -> String {
+pub(crate) fn render(status: &StatusFile, shown_state: &str) -> String {
     let mut out = String::new();
     let mut line = |k: &str, v: String| out.push_str(&format!("{k:<10} {v}\n"));
     line("state", format!("{shown_state} (pid {})", status.pid));

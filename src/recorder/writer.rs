@@ -32,45 +32,45 @@ const IDLE_WAKE: Duration = Duration::from_millis(500);
 const MIB: u64 = 1 << 20;
 
 #[derive(Debug, Clone)]
-pub struct WriterConfig {
-    pub zstd: bool,
-    pub flush_interval: Duration,
-    pub rotate_size_bytes: u64,
-    pub rotate_duration: Duration,
-    pub min_free_bytes: u64,
-    pub raw: RawChannelInfo,
+pub(crate) struct WriterConfig {
+    pub(crate) zstd: bool,
+    pub(crate) flush_interval: Duration,
+    pub(crate) rotate_size_bytes: u64,
+    pub(crate) rotate_duration: Duration,
+    pub(crate) min_free_bytes: u64,
+    pub(crate) raw: RawChannelInfo,
     /// `session` metadata; its `segment` key is set per segment (§1.6).
-    pub session_metadata: BTreeMap<String, String>,
-    pub sensors_metadata: BTreeMap<String, String>,
+    pub(crate) session_metadata: BTreeMap<String, String>,
+    pub(crate) sensors_metadata: BTreeMap<String, String>,
     /// How often free space is checked besides at segment open (§2.5: every stats interval).
-    pub disk_check_interval: Duration,
+    pub(crate) disk_check_interval: Duration,
 }
 
 /// What the writer shows the rest of the daemon (status, stats, watchdog).
 #[derive(Debug, Clone, Default)]
-pub struct WriterStatus {
-    pub segment: Option<String>,
-    pub messages: u64,
-    pub disk_full: bool,
-    pub holding_bytes: u64,
-    pub durable_lag_max_ms: f64,
-    pub fsync_max_ms: f64,
-    pub durability_overruns: u64,
-    pub disk_free_bytes: u64,
-    pub last_error: Option<String>,
+pub(crate) struct WriterStatus {
+    pub(crate) segment: Option<String>,
+    pub(crate) messages: u64,
+    pub(crate) disk_full: bool,
+    pub(crate) holding_bytes: u64,
+    pub(crate) durable_lag_max_ms: f64,
+    pub(crate) fsync_max_ms: f64,
+    pub(crate) durability_overruns: u64,
+    pub(crate) disk_free_bytes: u64,
+    pub(crate) last_error: Option<String>,
     /// Unix ns of the last successful flush.
-    pub last_flush_ns: u64,
+    pub(crate) last_flush_ns: u64,
 }
 
 #[derive(Debug, Default)]
-pub struct WriterShared {
+pub(crate) struct WriterShared {
     /// Unix ms of the writer's last loop (watchdog, §3.3).
-    pub heartbeat_ms: AtomicU64,
-    pub status: Mutex<WriterStatus>,
+    pub(crate) heartbeat_ms: AtomicU64,
+    pub(crate) status: Mutex<WriterStatus>,
 }
 
 impl WriterShared {
-    pub fn status(&self) -> WriterStatus {
+    pub(crate) fn status(&self) -> WriterStatus {
         self.status
             .lock()
             .unwrap_or_else(|p| p.into_inner())
@@ -97,13 +97,13 @@ enum Pending {
     },
 }
 
-pub struct WriterThread {
+pub(crate) struct WriterThread {
     handle: thread::JoinHandle<()>,
-    pub shared: Arc<WriterShared>,
+    pub(crate) shared: Arc<WriterShared>,
 }
 
 impl WriterThread {
-    pub fn spawn(
+    pub(crate) fn spawn(
         config: WriterConfig,
         session: SessionHandle,
         rx: QueueReceiver,
@@ -116,7 +116,7 @@ impl WriterThread {
         Ok(WriterThread { handle, shared })
     }
 
-    pub fn join(self) {
+    pub(crate) fn join(self) {
         let _ = self.handle.join();
     }
 }

@@ -9,13 +9,13 @@ use super::{RecordBuilder, RecordsConfig};
 use packmap_drivers::attitude::config::PortConfigError;
 
 /// A decoder and a record builder, fed together.
-pub struct RecordStream {
+pub(crate) struct RecordStream {
     decoder: Decoder,
     builder: RecordBuilder,
 }
 
 impl RecordStream {
-    pub fn new(config: RecordsConfig) -> Result<RecordStream, PortConfigError> {
+    pub(crate) fn new(config: RecordsConfig) -> Result<RecordStream, PortConfigError> {
         Ok(RecordStream {
             decoder: Decoder::new(),
             builder: RecordBuilder::new(config)?,
@@ -25,7 +25,7 @@ impl RecordStream {
     /// Push one block read at `host_ns`; the records it completes are appended to `records`. An
     /// empty block means the link was lost: the framer flushes and the builder ends what it holds
     /// open (recording.md §2.3).
-    pub fn push(&mut self, bytes: &[u8], host_ns: u64, records: &mut Vec<Record>) {
+    pub(crate) fn push(&mut self, bytes: &[u8], host_ns: u64, records: &mut Vec<Record>) {
         let _ = self.push_with(bytes, host_ns, records, |_, _| {
             Ok::<(), std::convert::Infallible>(())
         });
@@ -33,7 +33,7 @@ impl RecordStream {
 
     /// [`push`](Self::push), with `on_item` called after each decoded item with the records it
     /// produced so far (for callers that also show the items, or answer receiver replies).
-    pub fn push_with<E>(
+    pub(crate) fn push_with<E>(
         &mut self,
         bytes: &[u8],
         host_ns: u64,
@@ -49,14 +49,14 @@ impl RecordStream {
     }
 
     /// End of input: the framer's tail is decoded and the records the builder holds back released.
-    pub fn finish(&mut self, host_ns: u64, records: &mut Vec<Record>) {
+    pub(crate) fn finish(&mut self, host_ns: u64, records: &mut Vec<Record>) {
         let _ = self.finish_with(host_ns, records, |_, _| {
             Ok::<(), std::convert::Infallible>(())
         });
     }
 
     /// [`finish`](Self::finish) with the per-item call of [`push_with`](Self::push_with).
-    pub fn finish_with<E>(
+    pub(crate) fn finish_with<E>(
         &mut self,
         host_ns: u64,
         records: &mut Vec<Record>,
@@ -86,16 +86,16 @@ impl RecordStream {
 
     /// A fresh framer, for bytes that follow a gap this one did not see; the builder's state (mark
     /// numbers, leap seconds) carries on.
-    pub fn restart_decoder(&mut self) {
+    pub(crate) fn restart_decoder(&mut self) {
         self.decoder = Decoder::new();
     }
 
     /// The decode counts so far.
-    pub fn summary(&self) -> Summary {
+    pub(crate) fn summary(&self) -> Summary {
         self.decoder.summary()
     }
 
-    pub fn builder(&self) -> &RecordBuilder {
+    pub(crate) fn builder(&self) -> &RecordBuilder {
         &self.builder
     }
 }

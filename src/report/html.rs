@@ -13,7 +13,7 @@ th{background:#f4f4f4}td.l,th.l{text-align:left}.small{display:inline-block;marg
 .cap{font-size:.85em;color:#555}.bad{color:#b00;font-weight:bold}.good{color:#070}";
 
 /// The page's closing tags; [`super::append_section`] inserts before them.
-pub const END: &str = "</body></html>\n";
+pub(crate) const END: &str = "</body></html>\n";
 
 /// √χ²₂(0.95): the 95 % confidence ellipse in two dimensions.
 const K95: f64 = 2.447_746_830_680_816;
@@ -276,7 +276,7 @@ fn attitude_plot(d: &ReportData) -> Option<String> {
 }
 
 /// A `<details>` section holding a text report verbatim (the tables of report.txt).
-pub fn text_section(title: &str, text: &str) -> String {
+pub(crate) fn text_section(title: &str, text: &str) -> String {
     format!(
         "<h2>{}</h2>\n<details><summary>show</summary><pre>{}</pre></details>\n",
         esc(title),
@@ -285,7 +285,7 @@ pub fn text_section(title: &str, text: &str) -> String {
 }
 
 /// The whole page; `text` is the adjustment's report.txt, appended in full.
-pub fn page(d: &ReportData, text: Option<&str>) -> String {
+pub(crate) fn page(d: &ReportData, text: Option<&str>) -> String {
     let mut h = String::new();
     let _ = write!(
         h,

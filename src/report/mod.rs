@@ -3,8 +3,8 @@
 //! with error ellipses, the image residual vectors of every photo, the check-point errors, and the
 //! compass-minus-adjusted attitude differences over time.
 
-pub mod html;
-pub mod quality_plots;
+pub(crate) mod html;
+pub(crate) mod quality_plots;
 pub mod svg;
 
 use std::collections::HashMap;
@@ -21,76 +21,76 @@ use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad};
 
 /// One adjusted point, in a local east-north-up frame centred on the network.
 #[derive(Debug, Clone)]
-pub struct PlanPoint {
-    pub id: String,
-    pub role: Role,
-    pub enu: Vector3<f64>,
+pub(crate) struct PlanPoint {
+    pub(crate) id: String,
+    pub(crate) role: Role,
+    pub(crate) enu: Vector3<f64>,
     /// East-north covariance [m²] (a posteriori when the project scales by σ0²).
-    pub cov_en: Matrix2<f64>,
+    pub(crate) cov_en: Matrix2<f64>,
     /// Adjusted − known [m] (E, N, U) for check points.
-    pub check: Option<Vector3<f64>>,
+    pub(crate) check: Option<Vector3<f64>>,
 }
 
 /// One image measurement and its residual [px].
 #[derive(Debug, Clone)]
-pub struct ImageResidual {
-    pub point: String,
-    pub uv: (f64, f64),
-    pub v: (f64, f64),
+pub(crate) struct ImageResidual {
+    pub(crate) point: String,
+    pub(crate) uv: (f64, f64),
+    pub(crate) v: (f64, f64),
 }
 
 /// One photo: perspective centre, residuals, attitude difference.
 #[derive(Debug, Clone)]
-pub struct PhotoResult {
-    pub id: String,
-    pub enu: Vector3<f64>,
-    pub residuals: Vec<ImageResidual>,
+pub(crate) struct PhotoResult {
+    pub(crate) id: String,
+    pub(crate) enu: Vector3<f64>,
+    pub(crate) residuals: Vec<ImageResidual>,
     /// GPS time of week [s] from the exposures file, when the project has one.
-    pub time_s: Option<f64>,
+    pub(crate) time_s: Option<f64>,
     /// Compass − adjusted (roll, pitch, azimuth) [deg].
-    pub attitude_diff_deg: Option<Vector3<f64>>,
+    pub(crate) attitude_diff_deg: Option<Vector3<f64>>,
 }
 
 /// A camera's interior orientation and the largest radius in its images [px].
 #[derive(Debug, Clone)]
-pub struct CameraDistortion {
-    pub id: String,
-    pub interior: crate::bundle::camera::Interior,
-    pub r_max_px: f64,
+pub(crate) struct CameraDistortion {
+    pub(crate) id: String,
+    pub(crate) interior: crate::bundle::camera::Interior,
+    pub(crate) r_max_px: f64,
 }
 
 /// Everything the page shows, gathered from the adjustment.
 #[derive(Debug, Clone)]
-pub struct ReportData {
-    pub name: String,
-    pub summary: serde_json::Value,
-    pub points: Vec<PlanPoint>,
-    pub photos: Vec<PhotoResult>,
+pub(crate) struct ReportData {
+    pub(crate) name: String,
+    pub(crate) summary: serde_json::Value,
+    pub(crate) points: Vec<PlanPoint>,
+    pub(crate) photos: Vec<PhotoResult>,
     /// Image format [px]: from the principal point (twice x_o, y_o) and the measurements.
-    pub image_size: (f64, f64),
+    pub(crate) image_size: (f64, f64),
     /// Baarda's w of every image, GPS, attitude and terrestrial component (§7.3).
-    pub standardised: Vec<f64>,
-    pub cameras: Vec<CameraDistortion>,
-    pub warnings: Vec<String>,
+    pub(crate) standardised: Vec<f64>,
+    pub(crate) cameras: Vec<CameraDistortion>,
+    pub(crate) warnings: Vec<String>,
 }
 
 /// What the project hands the report besides the network and the adjustment: the report renders
 /// these and reads no file.
 #[derive(Debug, Clone, Copy)]
-pub struct ReportInputs<'a> {
-    pub name: &'a str,
+pub(crate) struct ReportInputs<'a> {
+    pub(crate) name: &'a str,
     /// GPS time of week [s] per photo (the attitude plot's time axis).
-    pub exposure_times: &'a HashMap<String, f64>,
+    pub(crate) exposure_times: &'a HashMap<String, f64>,
     /// Cofactors scaled by σ0² (the project's `scale_covariance`).
-    pub scale_covariance: bool,
+    pub(crate) scale_covariance: bool,
     /// `report.txt` as written, carried in full on the page.
-    pub report_text: &'a str,
+    pub(crate) report_text: &'a str,
     /// The loader's warnings (the adjustment's own follow them).
-    pub warnings: &'a [String],
+    pub(crate) warnings: &'a [String],
 }
 
 /// Collect the report's data. `scale` is the factor applied to the cofactors (σ0² or 1).
-pub fn gather(
+pub(crate) fn gather(
     inputs: &ReportInputs,
     net: &Network,
     adj: &Adjustment,
@@ -227,7 +227,7 @@ pub fn gather(
 }
 
 /// Write `report.html` into `dir`.
-pub fn write_html(
+pub(crate) fn write_html(
     dir: &Path,
     inputs: &ReportInputs,
     net: &Network,
@@ -249,7 +249,7 @@ pub fn write_html(
 
 /// Insert a text report (e.g. post-processing's sections, postprocess.md §5.2) as a section of an
 /// existing report.html, before its closing tags.
-pub fn append_section(html_path: &Path, title: &str, text: &str) -> std::io::Result<()> {
+pub(crate) fn append_section(html_path: &Path, title: &str, text: &str) -> std::io::Result<()> {
     let page = std::fs::read_to_string(html_path)?;
     let section = html::text_section(title, text);
     let out = match page.rfind(html::END) {

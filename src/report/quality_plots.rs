@@ -12,7 +12,7 @@ const BIN: f64 = 0.5;
 const LIMIT: f64 = 4.0;
 
 /// Bin counts over [−LIMIT, LIMIT], the outer bins holding everything beyond.
-pub fn histogram(w: &[f64]) -> Vec<usize> {
+pub(crate) fn histogram(w: &[f64]) -> Vec<usize> {
     let n = (2.0 * LIMIT / BIN) as usize;
     let mut bins = vec![0usize; n];
     for &x in w.iter().filter(|x| x.is_finite()) {
@@ -24,7 +24,7 @@ pub fn histogram(w: &[f64]) -> Vec<usize> {
 
 /// Standardised residuals with the N(0, 1) density scaled to the count (§7.3: w ~ N(0, 1) when the
 /// model and the weights are right).
-pub fn w_histogram(d: &ReportData) -> Option<String> {
+pub(crate) fn w_histogram(d: &ReportData) -> Option<String> {
     if d.standardised.is_empty() {
         return None;
     }
@@ -63,7 +63,7 @@ pub fn w_histogram(d: &ReportData) -> Option<String> {
 }
 
 /// One curve per camera, from the principal point to the farthest image corner.
-pub fn distortion_plot(d: &ReportData) -> Option<String> {
+pub(crate) fn distortion_plot(d: &ReportData) -> Option<String> {
     let curves: Vec<(&str, Vec<(f64, f64)>)> = d
         .cameras
         .iter()

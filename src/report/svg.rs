@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 /// Escape text for XML content and attribute values.
-pub fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -13,7 +13,7 @@ pub fn esc(s: &str) -> String {
 }
 
 /// "Nice" tick positions (1, 2, 5 × 10ⁿ) covering `[lo, hi]`.
-pub fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
+pub(crate) fn ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     if !lo.is_finite() || !hi.is_finite() || hi <= lo {
         return vec![lo];
     }
@@ -45,20 +45,20 @@ fn label(v: f64, step: f64) -> String {
 
 /// One plot: a data window mapped onto a pixel area inside an `<svg>` of `width × height`.
 pub struct Plot {
-    pub width: f64,
-    pub height: f64,
+    pub(crate) width: f64,
+    pub(crate) height: f64,
     margin: (f64, f64, f64, f64), // left, right, top, bottom
     x: (f64, f64),
     y: (f64, f64),
     body: String,
     /// False for categorical x axes (one slot per check point), where numbers would mislead.
-    pub x_ticks: bool,
+    pub(crate) x_ticks: bool,
 }
 
 impl Plot {
     /// `x`, `y`: data ranges. With `equal`, the ranges are widened so one unit has the same length
     /// on both axes (plan views must not distort the geometry).
-    pub fn new(width: f64, height: f64, x: (f64, f64), y: (f64, f64), equal: bool) -> Plot {
+    pub(crate) fn new(width: f64, height: f64, x: (f64, f64), y: (f64, f64), equal: bool) -> Plot {
         let margin = (62.0, 16.0, 14.0, 42.0);
         let pad = |(a, b): (f64, f64)| {
             let d = if b > a { b - a } else { a.abs().max(1.0) };
@@ -84,19 +84,19 @@ impl Plot {
         }
     }
 
-    pub fn px(&self, x: f64) -> f64 {
+    pub(crate) fn px(&self, x: f64) -> f64 {
         self.margin.0
             + (x - self.x.0) / (self.x.1 - self.x.0) * (self.width - self.margin.0 - self.margin.1)
     }
 
-    pub fn py(&self, y: f64) -> f64 {
+    pub(crate) fn py(&self, y: f64) -> f64 {
         self.height
             - self.margin.3
             - (y - self.y.0) / (self.y.1 - self.y.0) * (self.height - self.margin.2 - self.margin.3)
     }
 
     /// Pixels per data unit along x.
-    pub fn scale_x(&self) -> f64 {
+    pub(crate) fn scale_x(&self) -> f64 {
         (self.width - self.margin.0 - self.margin.1) / (self.x.1 - self.x.0)
     }
 
@@ -105,7 +105,7 @@ impl Plot {
         self.body.push('\n');
     }
 
-    pub fn circle(&mut self, x: f64, y: f64, r: f64, style: &str, title: &str) {
+    pub(crate) fn circle(&mut self, x: f64, y: f64, r: f64, style: &str, title: &str) {
         let _ = writeln!(
             self.body,
             r#"<circle cx="{:.2}" cy="{:.2}" r="{r}" style="{style}"><title>{}</title></circle>"#,
@@ -115,7 +115,7 @@ impl Plot {
         );
     }
 
-    pub fn square(&mut self, x: f64, y: f64, r: f64, style: &str, title: &str) {
+    pub(crate) fn square(&mut self, x: f64, y: f64, r: f64, style: &str, title: &str) {
         let _ = writeln!(
             self.body,
             r#"<rect x="{:.2}" y="{:.2}" width="{}" height="{}" style="{style}"><title>{}</title></rect>"#,
@@ -127,7 +127,7 @@ impl Plot {
         );
     }
 
-    pub fn triangle(&mut self, x: f64, y: f64, r: f64, style: &str, title: &str) {
+    pub(crate) fn triangle(&mut self, x: f64, y: f64, r: f64, style: &str, title: &str) {
         let (cx, cy) = (self.px(x), self.py(y));
         let _ = writeln!(
             self.body,
@@ -142,7 +142,7 @@ impl Plot {
         );
     }
 
-    pub fn text(&mut self, x: f64, y: f64, dx: f64, dy: f64, s: &str, style: &str) {
+    pub(crate) fn text(&mut self, x: f64, y: f64, dx: f64, dy: f64, s: &str, style: &str) {
         let _ = writeln!(
             self.body,
             r#"<text x="{:.2}" y="{:.2}" style="{style}">{}</text>"#,
@@ -154,7 +154,7 @@ impl Plot {
 
     /// An ellipse centred at (x, y) in data units, semi-axes `a`, `b` in pixels, the `a` axis at
     /// `angle` (radians, counter-clockwise from +x in data space).
-    pub fn ellipse_px(&mut self, x: f64, y: f64, a: f64, b: f64, angle: f64, style: &str) {
+    pub(crate) fn ellipse_px(&mut self, x: f64, y: f64, a: f64, b: f64, angle: f64, style: &str) {
         let _ = writeln!(
             self.body,
             r#"<ellipse cx="{0:.2}" cy="{1:.2}" rx="{2:.2}" ry="{3:.2}" transform="rotate({4:.3} {0:.2} {1:.2})" style="{5}"/>"#,
@@ -169,7 +169,7 @@ impl Plot {
     }
 
     /// An arrow from (x, y) by (dx, dy) pixels on screen.
-    pub fn arrow_px(&mut self, x: f64, y: f64, dx: f64, dy: f64, style: &str) {
+    pub(crate) fn arrow_px(&mut self, x: f64, y: f64, dx: f64, dy: f64, style: &str) {
         let (x0, y0) = (self.px(x), self.py(y));
         let _ = writeln!(
             self.body,
@@ -179,7 +179,7 @@ impl Plot {
         );
     }
 
-    pub fn line(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, style: &str) {
+    pub(crate) fn line(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, style: &str) {
         let _ = writeln!(
             self.body,
             r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" style="{style}"/>"#,
@@ -190,7 +190,7 @@ impl Plot {
         );
     }
 
-    pub fn polyline(&mut self, pts: &[(f64, f64)], style: &str) {
+    pub(crate) fn polyline(&mut self, pts: &[(f64, f64)], style: &str) {
         let p: Vec<String> = pts
             .iter()
             .map(|(x, y)| format!("{:.2},{:.2}", self.px(*x), self.py(*y)))
@@ -203,7 +203,7 @@ impl Plot {
     }
 
     /// A rectangle between data corners.
-    pub fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, style: &str, title: &str) {
+    pub(crate) fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, style: &str, title: &str) {
         let (a, b) = (self.px(x0.min(x1)), self.py(y0.max(y1)));
         let (c, d) = (self.px(x0.max(x1)), self.py(y0.min(y1)));
         let _ = writeln!(
@@ -216,7 +216,7 @@ impl Plot {
     }
 
     /// The finished `<svg>` with axes, grid, tick labels and axis titles.
-    pub fn finish(self, xlabel: &str, ylabel: &str, aria: &str) -> String {
+    pub(crate) fn finish(self, xlabel: &str, ylabel: &str, aria: &str) -> String {
         let mut s = String::new();
         let _ = writeln!(
             s,

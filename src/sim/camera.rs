@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::project::camera_file::InteriorSection as Camera;
 
 /// Distortion correction (δx, δy) of (2.21) at the centred coordinates (x̄, ȳ).
-pub fn distortion(cam: &Camera, xb: f64, yb: f64) -> (f64, f64) {
+pub(crate) fn distortion(cam: &Camera, xb: f64, yb: f64) -> (f64, f64) {
     let r2 = xb * xb + yb * yb;
     let radial = r2 * (cam.k1 + r2 * (cam.k2 + r2 * cam.k3));
     let dx = xb * radial
@@ -22,7 +22,7 @@ pub fn distortion(cam: &Camera, xb: f64, yb: f64) -> (f64, f64) {
 /// Where the point `x` (ECEF) appears in the image of a camera with rotation `r_ec` (ECEF → camera),
 /// antenna `antenna` (ECEF) and lever arm `lever` (camera frame): `q = R(X − p) + a` (2.22). `None`
 /// when the point is behind the camera or the iteration does not converge.
-pub fn project(
+pub(crate) fn project(
     cam: &Camera,
     r_ec: &Matrix3<f64>,
     antenna: &Vector3<f64>,

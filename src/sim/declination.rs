@@ -8,7 +8,7 @@ use crate::geodesy::declination::wmm;
 use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
 
 /// (D, σ_D) in degrees, east positive, at the GPS time `t`.
-pub fn declination(s: &Scenario, t: GpsSeconds) -> Result<(f64, f64), String> {
+pub(crate) fn declination(s: &Scenario, t: GpsSeconds) -> Result<(f64, f64), String> {
     if s.declination.source == "fixed" {
         return Ok((s.declination.deg, 0.0));
     }

@@ -9,14 +9,14 @@ use super::survey::{Survey, week_seconds};
 use crate::bundle::rotation::to_opk;
 
 /// Names of the files, relative to the output directory.
-pub const STREAM: &str = "stream.gps";
-pub const TRAJECTORY: &str = "trajectory.pos";
-pub const MEASUREMENTS: &str = "measurements.csv";
-pub const CONTROL: &str = "control.csv";
-pub const PROJECT: &str = "project.toml";
-pub const SESSION: &str = "session.mcap";
-pub const TRUTH: &str = "truth.json";
-pub const CAMERA: &str = "camera.toml";
+pub(crate) const STREAM: &str = "stream.gps";
+pub(crate) const TRAJECTORY: &str = "trajectory.pos";
+pub(crate) const MEASUREMENTS: &str = "measurements.csv";
+pub(crate) const CONTROL: &str = "control.csv";
+pub(crate) const PROJECT: &str = "project.toml";
+pub(crate) const SESSION: &str = "session.mcap";
+pub(crate) const TRUTH: &str = "truth.json";
+pub(crate) const CAMERA: &str = "camera.toml";
 
 #[derive(Serialize)]
 struct TruthExposure {
@@ -97,7 +97,7 @@ fn arr(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
 }
 
 /// `truth.json` (cli.md): exposures, points, the number of compass records, the errors used.
-pub fn truth_json(v: &Survey) -> String {
+pub(crate) fn truth_json(v: &Survey) -> String {
     let s = &v.scenario;
     let exposures = v
         .exposures
@@ -179,7 +179,7 @@ pub fn truth_json(v: &Survey) -> String {
 }
 
 /// `measurements.csv`: `photo,point,x_px,y_px,sigma_px` (bundle.md §8).
-pub fn measurements_csv(v: &Survey) -> String {
+pub(crate) fn measurements_csv(v: &Survey) -> String {
     let rows = v.measurements.iter().map(|m| {
         vec![
             m.photo.clone(),
@@ -194,7 +194,7 @@ pub fn measurements_csv(v: &Survey) -> String {
 
 /// `control.csv`: `point,role,x,y,z,sx,sy,sz` in the mapping frame (local level at the site origin).
 /// The coordinates are the truth: control is surveyed to a few mm (the σ column).
-pub fn control_csv(v: &Survey) -> String {
+pub(crate) fn control_csv(v: &Survey) -> String {
     let rows = v.points.iter().map(|p| {
         let [sx, sy, sz] = p.sigma_m;
         vec![
@@ -213,7 +213,7 @@ pub fn control_csv(v: &Survey) -> String {
 
 /// `trajectory.pos` in the RTKLIB llh form with `week tow` time (recording.md §6.2, postprocess.md
 /// §1.2): the GNSS post-processing result this simulator stands in for.
-pub fn trajectory_pos(v: &Survey) -> String {
+pub(crate) fn trajectory_pos(v: &Survey) -> String {
     let s = &v.scenario;
     let mut out = String::new();
     let first = v.gnss.first().map_or(v.start, |g| g.time);
@@ -265,7 +265,7 @@ pub fn trajectory_pos(v: &Survey) -> String {
 
 /// The camera file (bundle.md §2.3) with the scenario's interior orientation, lever arm and boresight,
 /// written by the one camera-file writer.
-pub fn camera_toml(v: &Survey) -> String {
+pub(crate) fn camera_toml(v: &Survey) -> String {
     use crate::project::camera_file::{
         BoresightSection, CameraFile, CameraSection, EstimateSection, LeverArmSection,
     };
@@ -301,7 +301,7 @@ pub fn camera_toml(v: &Survey) -> String {
 /// `project.toml` (bundle.md §8, postprocess.md §1.5): the session, the trajectory, the measurements,
 /// control and camera of this simulation. Images do not exist: `images.txt` lists the photo names in
 /// capture order, matched to marks by order.
-pub fn project_toml(v: &Survey) -> String {
+pub(crate) fn project_toml(v: &Survey) -> String {
     let s = &v.scenario;
     let mut out = String::new();
     let _ = writeln!(
@@ -367,7 +367,7 @@ fn gnss_offset_key(s: &crate::sim::scenario::Scenario) -> String {
 }
 
 /// `images.txt`: the photos in capture order (postprocess.md §1.3 "a list file").
-pub fn images_txt(v: &Survey) -> String {
+pub(crate) fn images_txt(v: &Survey) -> String {
     v.exposures
         .iter()
         .map(|e| format!("{}\n", e.photo))

@@ -2,15 +2,15 @@
 //! receiver byte stream, and a fake receiver on a pseudo-terminal (recording.md §5).
 
 pub mod camera;
-pub mod declination;
-pub mod files;
+pub(crate) mod declination;
+pub(crate) mod files;
 pub mod output;
-pub mod passcom;
-pub mod ranges;
+pub(crate) mod passcom;
+pub(crate) mod ranges;
 pub mod receiver;
 pub mod render;
 pub mod rng;
 pub mod scenario;
-pub mod serve;
+pub(crate) mod serve;
 pub mod six_position;
 pub mod survey;

@@ -57,8 +57,8 @@ pub fn config_for(s: &Scenario) -> Config {
 /// What `simulate` wrote.
 pub struct Simulated {
     pub survey: Survey,
-    pub stream_bytes: usize,
-    pub replay: ReplaySummary,
+    pub(crate) stream_bytes: usize,
+    pub(crate) replay: ReplaySummary,
 }
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), SimulateError> {

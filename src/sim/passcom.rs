@@ -9,26 +9,26 @@ use super::survey::{GpsSeconds, Survey};
 
 /// One byte of the compass line and when its stop bit ended (its receive time, attitude.md §1.2).
 #[derive(Debug, Clone, Copy)]
-pub struct LineByte {
-    pub byte: u8,
-    pub time: GpsSeconds,
+pub(crate) struct LineByte {
+    pub(crate) byte: u8,
+    pub(crate) time: GpsSeconds,
 }
 
 /// A closed pass-through chunk and its time tag (the close time, to the receiver's ms).
 #[derive(Debug, Clone)]
 pub struct Chunk {
-    pub tag: GpsSeconds,
-    pub data: Vec<u8>,
+    pub(crate) tag: GpsSeconds,
+    pub(crate) data: Vec<u8>,
 }
 
 /// Seconds per character at `baud` for 8N1 (10 bits).
-pub fn char_time(baud: u32) -> f64 {
+pub(crate) fn char_time(baud: u32) -> f64 {
     10.0 / f64::from(baud.max(1))
 }
 
 /// Every compass byte in order. Record j's first byte is received at the sample time; the rest follow
 /// back to back, one character time apart.
-pub fn compass_line(v: &Survey) -> Vec<LineByte> {
+pub(crate) fn compass_line(v: &Survey) -> Vec<LineByte> {
     let c = &v.scenario.compass;
     let tau = char_time(c.baud);
     let mut out = Vec::with_capacity(v.compass.len() * 16);
@@ -52,12 +52,12 @@ pub fn compass_line(v: &Survey) -> Vec<LineByte> {
 
 /// Rounds a time up to the next millisecond: the receiver tags a chunk after it closes, and header
 /// times have ms resolution (novatel.md §1.2).
-pub fn ceil_ms(t: GpsSeconds) -> GpsSeconds {
+pub(crate) fn ceil_ms(t: GpsSeconds) -> GpsSeconds {
     (t * 1000.0 - 1e-6).ceil() / 1000.0
 }
 
 /// The receiver's chunking of the line.
-pub fn chunks(line: &[LineByte], max_bytes: usize, timeout_s: f64) -> Vec<Chunk> {
+pub(crate) fn chunks(line: &[LineByte], max_bytes: usize, timeout_s: f64) -> Vec<Chunk> {
     let mut out = Vec::new();
     let mut data: Vec<u8> = Vec::new();
     let mut opened = 0.0;

@@ -20,15 +20,15 @@ const STATUS_L2: u32 = 0x1130_9C0B;
 
 /// One tracked satellite: range at the start and its rate.
 #[derive(Debug, Clone, Copy)]
-pub struct Satellite {
-    pub prn: u8,
-    pub range0_m: f64,
-    pub rate_m_s: f64,
-    pub cn0_dbhz: f64,
+pub(crate) struct Satellite {
+    pub(crate) prn: u8,
+    pub(crate) range0_m: f64,
+    pub(crate) rate_m_s: f64,
+    pub(crate) cn0_dbhz: f64,
 }
 
 /// `n` satellites with distinct PRNs, seeded.
-pub fn satellites(seed: u64, n: u8) -> Vec<Satellite> {
+pub(crate) fn satellites(seed: u64, n: u8) -> Vec<Satellite> {
     let mut r = Rng::new(seed, rng::STREAM_RANGES);
     let mut prns: Vec<u8> = (1..=32).collect();
     // Fisher–Yates with the seeded generator, so the PRN set depends on the seed only.
@@ -85,7 +85,7 @@ fn record(
 }
 
 /// L1 and L2 records of every satellite, `dt` seconds after tracking began.
-pub fn rangecmp(sats: &[Satellite], dt: f64) -> RangeCmp {
+pub(crate) fn rangecmp(sats: &[Satellite], dt: f64) -> RangeCmp {
     let lock = dt.max(0.0) + 100.0;
     let mut records = Vec::with_capacity(sats.len() * 2);
     for (i, s) in sats.iter().enumerate() {

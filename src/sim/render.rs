@@ -321,7 +321,7 @@ pub fn photo(
 
 /// `images/targets.csv`: the exact image positions of the rendered target centres,
 /// `photo,point,x_px,y_px` (bundle.md §8's columns, without σ: this is the truth).
-pub fn targets_csv(rows: &[(String, String, f64, f64)]) -> String {
+pub(crate) fn targets_csv(rows: &[(String, String, f64, f64)]) -> String {
     let mut out = String::from("photo,point,x_px,y_px\n");
     for (photo, point, u, v) in rows {
         let _ = writeln!(out, "{photo},{point},{u:.4},{v:.4}");
@@ -331,7 +331,7 @@ pub fn targets_csv(rows: &[(String, String, f64, f64)]) -> String {
 
 /// Renders every photo of the survey into `dir` as `PHOTO.png`, plus `targets.csv`. Returns the
 /// number of photos.
-pub fn write_photos(
+pub(crate) fn write_photos(
     survey: &Survey,
     dir: &std::path::Path,
     diameter_m: f64,
@@ -364,7 +364,7 @@ pub fn write_photos(
 }
 
 #[derive(Debug, thiserror::Error)]
-pub enum RenderError {
+pub(crate) enum RenderError {
     #[error("{path}: cannot write: {source}")]
     Write {
         path: std::path::PathBuf,

@@ -32,7 +32,7 @@ impl Rng {
         }
     }
 
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         let result = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
         let t = self.s[1] << 17;
         self.s[2] ^= self.s[0];
@@ -50,7 +50,7 @@ impl Rng {
     }
 
     /// Standard normal (Box–Muller, both values used).
-    pub fn normal(&mut self) -> f64 {
+    pub(crate) fn normal(&mut self) -> f64 {
         if let Some(z) = self.spare_normal.take() {
             return z;
         }
@@ -66,13 +66,13 @@ impl Rng {
 }
 
 /// Stream ids, one per noise source.
-pub const STREAM_GNSS: u64 = 1;
-pub const STREAM_COMPASS: u64 = 2;
-pub const STREAM_IMAGE: u64 = 3;
-pub const STREAM_RANGES: u64 = 4;
-pub const STREAM_CORRUPT: u64 = 5;
-pub const STREAM_COMPASS_DRIFT: u64 = 6;
-pub const STREAM_GNSS_OFFSET: u64 = 7;
+pub(crate) const STREAM_GNSS: u64 = 1;
+pub(crate) const STREAM_COMPASS: u64 = 2;
+pub(crate) const STREAM_IMAGE: u64 = 3;
+pub(crate) const STREAM_RANGES: u64 = 4;
+pub(crate) const STREAM_CORRUPT: u64 = 5;
+pub(crate) const STREAM_COMPASS_DRIFT: u64 = 6;
+pub(crate) const STREAM_GNSS_OFFSET: u64 = 7;
 
 #[cfg(test)]
 mod tests {

@@ -32,27 +32,27 @@ pub enum ScenarioError {
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     pub scenario: Meta,
-    pub site: Site,
-    pub time: TimeSpec,
+    pub(crate) site: Site,
+    pub(crate) time: TimeSpec,
     pub camera: Camera,
     pub sensors: Sensors,
-    pub gnss: GnssNoise,
+    pub(crate) gnss: GnssNoise,
     pub compass: Compass,
-    pub declination: Declination,
-    pub image: ImageNoise,
-    pub mark: Mark,
-    pub receiver: Receiver,
-    pub walk: Walk,
+    pub(crate) declination: Declination,
+    pub(crate) image: ImageNoise,
+    pub(crate) mark: Mark,
+    pub(crate) receiver: Receiver,
+    pub(crate) walk: Walk,
     #[serde(rename = "points")]
-    pub points: Vec<Point>,
+    pub(crate) points: Vec<Point>,
     #[serde(rename = "stations")]
-    pub stations: Vec<Station>,
+    pub(crate) stations: Vec<Station>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Meta {
-    pub name: String,
+    pub(crate) name: String,
     #[serde(default)]
     pub description: String,
     /// Seeds every random draw: same seed, same bytes.
@@ -63,28 +63,28 @@ pub struct Meta {
 /// are given.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Site {
-    pub lat_deg: f64,
-    pub lon_deg: f64,
+pub(crate) struct Site {
+    pub(crate) lat_deg: f64,
+    pub(crate) lon_deg: f64,
     /// Ellipsoidal height of the origin, m.
-    pub h_m: f64,
+    pub(crate) h_m: f64,
     /// Geoid undulation reported in BESTPOS (height above MSL = ellipsoidal − undulation).
-    pub undulation_m: f64,
+    pub(crate) undulation_m: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TimeSpec {
+pub(crate) struct TimeSpec {
     /// GPS week and seconds of the first byte of the stream.
-    pub gps_week: u32,
-    pub gps_seconds: f64,
+    pub(crate) gps_week: u32,
+    pub(crate) gps_seconds: f64,
     /// GPS − UTC (18 s since 2017); the receiver reports utc_offset = −leap (novatel.md §1.8).
-    pub leap_seconds: i64,
+    pub(crate) leap_seconds: i64,
     /// Seconds with time status UNKNOWN (week 0), then COARSE, before FINESTEERING (recording.md §5).
-    pub unknown_s: f64,
-    pub coarse_s: f64,
+    pub(crate) unknown_s: f64,
+    pub(crate) coarse_s: f64,
     /// Seconds of logging after the last exposure.
-    pub tail_s: f64,
+    pub(crate) tail_s: f64,
 }
 
 /// The camera: bundle.md §2 model, pixel units. The scenario's `[camera]` table holds the camera
@@ -92,11 +92,11 @@ pub struct TimeSpec {
 /// file's own schema (`project::camera_file`), so the two share fields, defaults and checks.
 #[derive(Debug, Clone)]
 pub struct Camera {
-    pub id: String,
-    pub model: String,
+    pub(crate) id: String,
+    pub(crate) model: String,
     pub width_px: u32,
     pub height_px: u32,
-    pub pixel_size_um: f64,
+    pub(crate) pixel_size_um: f64,
     pub interior: InteriorSection,
 }
 
@@ -134,57 +134,57 @@ impl<'de> Deserialize<'de> for Camera {
 pub struct Sensors {
     /// Antenna relative to the perspective centre, camera frame, m (bundle.md §2.3).
     pub lever_arm_m: [f64; 3],
-    pub lever_arm_sigma_m: [f64; 3],
+    pub(crate) lever_arm_sigma_m: [f64; 3],
     /// R_b^c as (ω, φ, κ), deg; (−90, 0, 180) = P_b^c, "aligned".
     pub boresight_deg: [f64; 3],
-    pub boresight_sigma_deg: [f64; 3],
+    pub(crate) boresight_sigma_deg: [f64; 3],
     /// Optional: the camera knocked on its mount after the boresight calibration (thesis §6.2.3,
     /// Tables 6.14/6.15: a 9° azimuth offset), as a rotation vector about the body axes, deg. The truth
     /// is `R_b^c·exp([knock]×)`; the camera file keeps the calibrated `boresight_deg` (default none).
     #[serde(default)]
-    pub boresight_knock_deg: [f64; 3],
-    pub antenna_type: String,
+    pub(crate) boresight_knock_deg: [f64; 3],
+    pub(crate) antenna_type: String,
 }
 
 /// GNSS errors: per axis σ plus a constant bias, E N U (the thesis observed 5–10 cm).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct GnssNoise {
-    pub sigma_m: [f64; 3],
-    pub bias_m: [f64; 3],
+pub(crate) struct GnssNoise {
+    pub(crate) sigma_m: [f64; 3],
+    pub(crate) bias_m: [f64; 3],
     /// Optional: σ (E, N, U) of a random offset drawn once per seed and added to `bias_m`, the GNSS
     /// error that survives a session (multipath, antenna phase centre; thesis Tables 6.10–6.12 means of
     /// 2–7 cm). The simulated project then estimates a session offset with this prior σ (default none).
     #[serde(default)]
-    pub bias_sigma_m: [f64; 3],
-    pub position_type: String,
-    pub sats_tracked: u8,
-    pub sats_in_solution: u8,
+    pub(crate) bias_sigma_m: [f64; 3],
+    pub(crate) position_type: String,
+    pub(crate) sats_tracked: u8,
+    pub(crate) sats_in_solution: u8,
     /// Trajectory file rate, Hz (the receiver logs BESTPOS at `receiver.bestpos_period_s`).
-    pub trajectory_rate_hz: f64,
+    pub(crate) trajectory_rate_hz: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Compass {
-    pub rate_hz: f64,
+    pub(crate) rate_hz: f64,
     /// σ roll, pitch, azimuth of each record's own (white) noise, deg.
-    pub sigma_deg: [f64; 3],
+    pub(crate) sigma_deg: [f64; 3],
     /// σ roll, pitch, azimuth of a slowly varying error, deg (optional, default none): a first-order
     /// Gauss–Markov process with correlation time `drift_time_s`. A 1 s average at an exposure keeps
     /// it whole while it averages the white noise away — the thesis' compass-minus-adjusted
     /// differences (Tables 6.13–6.15: ~0.5° roll and pitch, ~1° azimuth) are of this kind
     /// (magnetic disturbances, the walker's accelerations), not sample noise.
     #[serde(default)]
-    pub drift_sigma_deg: [f64; 3],
+    pub(crate) drift_sigma_deg: [f64; 3],
     /// Correlation time of the drift, s (optional, default 3).
     #[serde(default = "default_drift_time_s")]
-    pub drift_time_s: f64,
-    pub port: String,
-    pub baud: u32,
+    pub(crate) drift_time_s: f64,
+    pub(crate) port: String,
+    pub(crate) baud: u32,
     pub counts_per_rev: u32,
     /// Phase of the first record after the stream start, s (makes records straddle chunks).
-    pub start_offset_s: f64,
+    pub(crate) start_offset_s: f64,
 }
 
 fn default_drift_time_s() -> f64 {
@@ -193,25 +193,25 @@ fn default_drift_time_s() -> f64 {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Declination {
+pub(crate) struct Declination {
     /// `wmm`: World Magnetic Model at the site and date (attitude.md §6); `fixed`: `deg`.
-    pub source: String,
+    pub(crate) source: String,
     #[serde(default)]
-    pub deg: f64,
+    pub(crate) deg: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ImageNoise {
-    pub sigma_px: f64,
+pub(crate) struct ImageNoise {
+    pub(crate) sigma_px: f64,
     /// Optional: the σ that measurements.csv and the project state, when it differs from the noise
     /// added (a zero-noise scenario still needs weights; default `sigma_px`).
     #[serde(default)]
-    pub stated_sigma_px: Option<f64>,
+    pub(crate) stated_sigma_px: Option<f64>,
     /// Points within this many px of the border are not measured.
-    pub border_px: f64,
+    pub(crate) border_px: f64,
     #[serde(default)]
-    pub blunders: Vec<Blunder>,
+    pub(crate) blunders: Vec<Blunder>,
 }
 
 fn invalid(origin: &str, field: &str, message: String) -> ScenarioError {
@@ -224,101 +224,101 @@ fn invalid(origin: &str, field: &str, message: String) -> ScenarioError {
 
 impl ImageNoise {
     /// The σ the measurement files state.
-    pub fn stated_sigma(&self) -> f64 {
+    pub(crate) fn stated_sigma(&self) -> f64 {
         self.stated_sigma_px.unwrap_or(self.sigma_px)
     }
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Blunder {
-    pub photo: String,
-    pub point: String,
-    pub dx_px: f64,
-    pub dy_px: f64,
+pub(crate) struct Blunder {
+    pub(crate) photo: String,
+    pub(crate) point: String,
+    pub(crate) dx_px: f64,
+    pub(crate) dy_px: f64,
 }
 
 /// Mark timing (attitude.md §7): the flash edge triggers the mark; the exposure centre follows it.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Mark {
-    pub input: String,
+pub(crate) struct Mark {
+    pub(crate) input: String,
     /// From the flash edge to mid-exposure, ms (recorded as `mark.exposure_offset_ms`).
-    pub exposure_offset_ms: f64,
+    pub(crate) exposure_offset_ms: f64,
     /// The receiver clock offset reported in MARKTIME (positive = receiver ahead), s.
-    pub clock_offset_s: f64,
-    pub clock_offset_sigma_s: f64,
+    pub(crate) clock_offset_s: f64,
+    pub(crate) clock_offset_sigma_s: f64,
 }
 
 /// How the simulated receiver behaves (novatel.md §3, §4).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Receiver {
+pub(crate) struct Receiver {
     /// `oem7` (MARK1TIME) or `oem6`/`oem4` (MARKTIME).
-    pub family: String,
-    pub port: String,
-    pub baud: u32,
-    pub model: String,
-    pub psn: String,
-    pub hw_version: String,
-    pub sw_version: String,
-    pub boot_version: String,
-    pub compile_date: String,
-    pub compile_time: String,
+    pub(crate) family: String,
+    pub(crate) port: String,
+    pub(crate) baud: u32,
+    pub(crate) model: String,
+    pub(crate) psn: String,
+    pub(crate) hw_version: String,
+    pub(crate) sw_version: String,
+    pub(crate) boot_version: String,
+    pub(crate) compile_date: String,
+    pub(crate) compile_time: String,
     /// Header "receiver software build" (novatel.md §1.2).
-    pub sw_build: u16,
+    pub(crate) sw_build: u16,
     /// Idle time percentage put in headers.
-    pub idle_time_pct: f64,
+    pub(crate) idle_time_pct: f64,
     /// PASSCOM chunking: at most this many bytes, or after `passcom_timeout_s`, or on CR LF.
-    pub passcom_max_bytes: usize,
-    pub passcom_timeout_s: f64,
+    pub(crate) passcom_max_bytes: usize,
+    pub(crate) passcom_timeout_s: f64,
     /// Satellites tracked, each giving an L1 and an L2 record in RANGECMP (0: frames without records).
-    pub rangecmp_satellites: u8,
+    pub(crate) rangecmp_satellites: u8,
     /// The commands written into `stream.gps` before the logs (each answered `<OK`), as the daemon's
     /// set-up would have them (novatel.md §4.4).
-    pub setup_commands: Vec<String>,
+    pub(crate) setup_commands: Vec<String>,
     /// Log names (without format suffix) the receiver refuses with `<ERROR:Invalid Message ID`.
     #[serde(default)]
-    pub unknown_logs: Vec<String>,
+    pub(crate) unknown_logs: Vec<String>,
     /// Commands containing any of these texts are answered `<ERROR:` (a misbehaviour for tests, like
     /// `--fault error-on=PAT`).
     #[serde(default)]
-    pub reject_commands: Vec<String>,
+    pub(crate) reject_commands: Vec<String>,
 }
 
 /// The walk between stations.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Walk {
-    pub speed_m_s: f64,
+pub(crate) struct Walk {
+    pub(crate) speed_m_s: f64,
     /// Standing time at each station; the exposure is taken in its middle.
-    pub dwell_s: f64,
+    pub(crate) dwell_s: f64,
     /// Standing time before the first station's dwell begins.
-    pub lead_in_s: f64,
+    pub(crate) lead_in_s: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Point {
-    pub name: String,
+pub(crate) struct Point {
+    pub(crate) name: String,
     /// `control` or `check`.
     pub role: String,
     /// East, north, up in the local-level frame at the site origin, m.
-    pub enu_m: [f64; 3],
+    pub(crate) enu_m: [f64; 3],
     /// σ written into control.csv, m.
-    pub sigma_m: [f64; 3],
+    pub(crate) sigma_m: [f64; 3],
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Station {
-    pub photo: String,
+pub(crate) struct Station {
+    pub(crate) photo: String,
     /// Perspective centre, local level at the site origin, m.
-    pub enu_m: [f64; 3],
+    pub(crate) enu_m: [f64; 3],
     /// Body (compass) attitude: roll, pitch, true azimuth, deg (attitude.md §2.4).
-    pub roll_deg: f64,
-    pub pitch_deg: f64,
-    pub azimuth_deg: f64,
+    pub(crate) roll_deg: f64,
+    pub(crate) pitch_deg: f64,
+    pub(crate) azimuth_deg: f64,
 }
 
 impl Scenario {

@@ -22,7 +22,7 @@ use super::scenario::Scenario;
 use super::survey::{GpsSeconds, Survey};
 
 #[derive(Debug, thiserror::Error)]
-pub enum ServeError {
+pub(crate) enum ServeError {
     #[error(
         "--fault {0:?}: expected error-on=PAT, silent, drop-after=S, reappear-after=S, pause=S+D, stall-after=S or corrupt=RATE"
     )]
@@ -45,21 +45,21 @@ pub enum ServeError {
 
 /// Misbehaviour for tests (`--fault`, repeatable).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Faults {
+pub(crate) struct Faults {
     /// Commands containing these are answered `<ERROR:`.
-    pub error_on: Vec<String>,
+    pub(crate) error_on: Vec<String>,
     /// Never answer and never send.
-    pub silent: bool,
+    pub(crate) silent: bool,
     /// Close the pseudo-terminal after S seconds (the client reads end of file).
-    pub drop_after: Option<f64>,
+    pub(crate) drop_after: Option<f64>,
     /// Open a new pseudo-terminal (and re-point the link) after S seconds.
-    pub reappear_after: Option<f64>,
+    pub(crate) reappear_after: Option<f64>,
     /// Hold all output from S for D seconds, then send it.
-    pub pauses: Vec<(f64, f64)>,
+    pub(crate) pauses: Vec<(f64, f64)>,
     /// Stop answering and sending after S seconds, the line staying open.
-    pub stall_after: Option<f64>,
+    pub(crate) stall_after: Option<f64>,
     /// Probability that a sent byte is corrupted (bits flipped); the tee keeps what was sent.
-    pub corrupt: f64,
+    pub(crate) corrupt: f64,
 }
 
 impl Faults {
@@ -101,19 +101,19 @@ impl Faults {
 }
 
 #[derive(Debug, Clone)]
-pub struct ServeOptions {
-    pub link: Option<PathBuf>,
-    pub speed: f64,
-    pub tee: Option<PathBuf>,
+pub(crate) struct ServeOptions {
+    pub(crate) link: Option<PathBuf>,
+    pub(crate) speed: f64,
+    pub(crate) tee: Option<PathBuf>,
     /// NDJSON `{"offset":…,"mono_ns":…}` per write: where in the tee each write began and when
     /// (CLOCK_MONOTONIC), for loss-bound tests (recording.md §2.3).
-    pub tee_times: Option<PathBuf>,
+    pub(crate) tee_times: Option<PathBuf>,
     /// Send this byte file (a capture) instead of the scenario's logs, paced at the line rate.
-    pub stream: Option<Vec<u8>>,
+    pub(crate) stream: Option<Vec<u8>>,
     /// The receiver's line rate; a client whose termios speed differs gets noise, and its commands
     /// are ignored (recording.md §5 "Baud check"). Default: the scenario's `receiver.baud`.
-    pub baud: Option<u32>,
-    pub faults: Faults,
+    pub(crate) baud: Option<u32>,
+    pub(crate) faults: Faults,
 }
 
 /// One open pseudo-terminal: our master end, and a slave fd kept open so that a client closing its
@@ -166,7 +166,7 @@ fn open_pty(link: Option<&Path>, baud: u32) -> Result<Pty, ServeError> {
 }
 
 /// Serves until killed (SIGINT/SIGTERM remove the link).
-pub fn serve(scenario: &Scenario, options: &ServeOptions) -> Result<(), ServeError> {
+pub(crate) fn serve(scenario: &Scenario, options: &ServeOptions) -> Result<(), ServeError> {
     let survey = Survey::generate(scenario)
         .map_err(|e| ServeError::Survey(format!("{}: {e}", scenario.scenario.name)))?;
     let runtime = tokio::runtime::Builder::new_current_thread()

@@ -156,7 +156,7 @@ impl SixPositionScenario {
     }
 
     /// The gravity the sensor feels.
-    pub fn gravity(&self) -> f64 {
+    pub(crate) fn gravity(&self) -> f64 {
         self.gravity_m_s2
             .unwrap_or_else(|| normal_gravity(self.latitude_deg, self.height_m))
     }
@@ -216,9 +216,9 @@ fn position_axis(name: &str) -> Option<(usize, f64)> {
 pub struct RawSample {
     pub t: f64,
     /// Accelerometer readings with all errors, m/s².
-    pub accel_m_s2: [f64; 3],
-    pub mag_nt: [f64; 3],
-    pub temperature_c: f64,
+    pub(crate) accel_m_s2: [f64; 3],
+    pub(crate) mag_nt: [f64; 3],
+    pub(crate) temperature_c: f64,
 }
 
 /// The truth of one static period.
@@ -227,7 +227,7 @@ pub struct TruthPeriod {
     pub position: String,
     pub t_start: f64,
     pub t_end: f64,
-    pub tilt_deg: f64,
+    pub(crate) tilt_deg: f64,
     /// True specific force in the sensor axes, m/s².
     pub specific_force: [f64; 3],
 }

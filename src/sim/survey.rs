@@ -12,9 +12,9 @@ use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodeti
 
 /// The simulator's clock: seconds since the GPS epoch as f64 (~0.2 µs resolution at current epochs,
 /// finer than any simulated error). Recorded data use the exact `geodesy::gpstime::GpsTime`.
-pub type GpsSeconds = f64;
+pub(crate) type GpsSeconds = f64;
 
-pub fn gps_time(week: u32, seconds: f64) -> GpsSeconds {
+pub(crate) fn gps_time(week: u32, seconds: f64) -> GpsSeconds {
     f64::from(week) * 604_800.0 + seconds
 }
 
@@ -46,42 +46,42 @@ pub struct Pose {
 pub struct Exposure {
     pub photo: String,
     /// 1-based mark number on the mark input.
-    pub mark: u64,
+    pub(crate) mark: u64,
     /// Flash edge (the MARKxTIME event), GPS time.
-    pub mark_time: GpsSeconds,
+    pub(crate) mark_time: GpsSeconds,
     /// Mid-exposure: mark + exposure offset.
-    pub exposure_time: GpsSeconds,
+    pub(crate) exposure_time: GpsSeconds,
     pub pose: Pose,
 }
 
 #[derive(Debug, Clone)]
 pub struct PointTruth {
     pub name: String,
-    pub role: String,
+    pub(crate) role: String,
     pub ecef: Vector3<f64>,
-    pub enu: Vector3<f64>,
-    pub sigma_m: [f64; 3],
+    pub(crate) enu: Vector3<f64>,
+    pub(crate) sigma_m: [f64; 3],
 }
 
 #[derive(Debug, Clone)]
 pub struct Measurement {
-    pub photo: String,
-    pub point: String,
-    pub u_px: f64,
-    pub v_px: f64,
-    pub sigma_px: f64,
+    pub(crate) photo: String,
+    pub(crate) point: String,
+    pub(crate) u_px: f64,
+    pub(crate) v_px: f64,
+    pub(crate) sigma_px: f64,
     pub blunder: bool,
 }
 
 /// A noisy antenna position, as the GNSS solution reports it.
 #[derive(Debug, Clone, Copy)]
 pub struct GnssSample {
-    pub time: GpsSeconds,
+    pub(crate) time: GpsSeconds,
     pub truth_ecef: Vector3<f64>,
-    pub measured: Geodetic,
+    pub(crate) measured: Geodetic,
     pub measured_ecef: Vector3<f64>,
     /// Reported σ east, north, up.
-    pub sigma_enu: [f64; 3],
+    pub(crate) sigma_enu: [f64; 3],
 }
 
 /// One compass measurement: the record's first byte goes on the wire at `time`.
@@ -98,26 +98,26 @@ pub struct CompassSample {
 #[derive(Debug, Clone)]
 pub struct Survey {
     pub scenario: Scenario,
-    pub frame: LocalLevel,
-    pub start: GpsSeconds,
+    pub(crate) frame: LocalLevel,
+    pub(crate) start: GpsSeconds,
     /// Receiver time becomes COARSE, then FINESTEERING.
-    pub coarse_from: GpsSeconds,
-    pub fine_from: GpsSeconds,
-    pub end: GpsSeconds,
-    pub declination_deg: f64,
-    pub declination_sigma_deg: f64,
+    pub(crate) coarse_from: GpsSeconds,
+    pub(crate) fine_from: GpsSeconds,
+    pub(crate) end: GpsSeconds,
+    pub(crate) declination_deg: f64,
+    pub(crate) declination_sigma_deg: f64,
     /// The true `R_b^c`: the calibrated boresight with the scenario's knock applied.
-    pub boresight: Matrix3<f64>,
-    pub lever_arm: Vector3<f64>,
+    pub(crate) boresight: Matrix3<f64>,
+    pub(crate) lever_arm: Vector3<f64>,
     /// The GNSS offset of this seed: `bias_m` plus the draw of `bias_sigma_m`, E N U [m].
-    pub gnss_offset_enu: [f64; 3],
+    pub(crate) gnss_offset_enu: [f64; 3],
     pub exposures: Vec<Exposure>,
     pub points: Vec<PointTruth>,
-    pub measurements: Vec<Measurement>,
+    pub(crate) measurements: Vec<Measurement>,
     /// At every whole second from the first FINESTEERING/COARSE epoch to the end.
-    pub gnss: Vec<GnssSample>,
+    pub(crate) gnss: Vec<GnssSample>,
     /// At each mark (MARKPOS), independent draws.
-    pub gnss_at_marks: Vec<GnssSample>,
+    pub(crate) gnss_at_marks: Vec<GnssSample>,
     pub compass: Vec<CompassSample>,
     legs: Vec<Leg>,
 }
@@ -293,11 +293,11 @@ impl Survey {
     }
 
     /// The pose at any time of the survey (the same walk the samples came from).
-    pub fn gnss_at(&self, t: GpsSeconds) -> GnssSample {
+    pub(crate) fn gnss_at(&self, t: GpsSeconds) -> GnssSample {
         gnss_sample(&self.scenario, &self.gnss_offset_enu, t, &self.pose_at(t))
     }
 
-    pub fn pose_at(&self, t: GpsSeconds) -> Pose {
+    pub(crate) fn pose_at(&self, t: GpsSeconds) -> Pose {
         survey_pose(
             &self.scenario,
             &self.frame,

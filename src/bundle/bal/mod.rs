@@ -1,8 +1,8 @@
 //! Bundle Adjustment in the Large problems (bundle.md §9): the benchmark of the solver core.
 
-pub mod model;
-pub mod parse;
-pub mod solve;
+pub(crate) mod model;
+pub(crate) mod parse;
+pub(crate) mod solve;
 mod workers;
 
 pub use parse::{BalParseError, parse};
@@ -11,16 +11,16 @@ pub use workers::WorkerFailure;
 
 /// One image observation: camera, point, measured (x, y) in the BAL image frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BalObservation {
-    pub camera: usize,
-    pub point: usize,
-    pub xy: [f64; 2],
+pub(crate) struct BalObservation {
+    pub(crate) camera: usize,
+    pub(crate) point: usize,
+    pub(crate) xy: [f64; 2],
 }
 
 /// A BAL problem: cameras (ω, t, f, k1, k2), points, observations.
 #[derive(Debug, Clone)]
 pub struct BalProblem {
-    pub cameras: Vec<[f64; 9]>,
-    pub points: Vec<[f64; 3]>,
-    pub observations: Vec<BalObservation>,
+    pub(crate) cameras: Vec<[f64; 9]>,
+    pub(crate) points: Vec<[f64; 3]>,
+    pub(crate) observations: Vec<BalObservation>,
 }

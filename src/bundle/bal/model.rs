@@ -6,12 +6,12 @@
 
 /// Residual, Jacobians and the behind-camera flag of one observation.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Linearised {
-    pub r: [f64; 2],
+pub(crate) struct Linearised {
+    pub(crate) r: [f64; 2],
     /// ∂r/∂camera, row-major 2×9 (ω, t, f, k1, k2).
-    pub jc: [f64; 18],
+    pub(crate) jc: [f64; 18],
     /// ∂r/∂X, row-major 2×3.
-    pub jp: [f64; 6],
+    pub(crate) jp: [f64; 6],
 }
 
 #[inline]
@@ -30,7 +30,7 @@ fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 /// `R(ω)X` as Ceres' `AngleAxisRotatePoint` (Rodrigues; `X + ω×X` when θ² ≤ machine ε).
 #[inline]
-pub fn rotate(w: &[f64; 3], x: &[f64; 3]) -> [f64; 3] {
+pub(crate) fn rotate(w: &[f64; 3], x: &[f64; 3]) -> [f64; 3] {
     let theta2 = dot(w, w);
     if theta2 > f64::EPSILON {
         let theta = theta2.sqrt();
@@ -51,7 +51,7 @@ pub fn rotate(w: &[f64; 3], x: &[f64; 3]) -> [f64; 3] {
 
 /// The residual alone and whether the point is behind the camera (`P_z ≥ 0`).
 #[inline]
-pub fn residual(cam: &[f64; 9], x: &[f64; 3], obs: &[f64; 2]) -> ([f64; 2], bool) {
+pub(crate) fn residual(cam: &[f64; 9], x: &[f64; 3], obs: &[f64; 2]) -> ([f64; 2], bool) {
     let rx = rotate(&[cam[0], cam[1], cam[2]], x);
     let p = [rx[0] + cam[3], rx[1] + cam[4], rx[2] + cam[5]];
     let xp = -p[0] / p[2];
@@ -69,7 +69,7 @@ pub fn residual(cam: &[f64; 9], x: &[f64; 3], obs: &[f64; 2]) -> ([f64; 2], bool
 /// The rotation derivative is `∂(R(ω)X)/∂ω = −R[X]× J_r(ω)` with the right Jacobian of SO(3),
 /// `J_r = I − (1−cosθ)/θ²[ω]× + (θ−sinθ)/θ³[ω]×²`, because `R(ω+δ) ≈ R(ω)exp([J_r δ]×)`.
 #[inline]
-pub fn linearise(cam: &[f64; 9], x: &[f64; 3], obs: &[f64; 2]) -> (Linearised, bool) {
+pub(crate) fn linearise(cam: &[f64; 9], x: &[f64; 3], obs: &[f64; 2]) -> (Linearised, bool) {
     let w = [cam[0], cam[1], cam[2]];
     let theta2 = dot(&w, &w);
     // R (row-major) and d(RX)/dω (row-major 3×3).

@@ -13,11 +13,11 @@ use crate::bundle::solver::lm::{Method, TrustRegion, scaled_damping_diagonal};
 /// Options; the defaults are Ceres Solver's (§9).
 #[derive(Debug, Clone)]
 pub struct BalOptions {
-    pub max_iterations: usize,
-    pub function_tolerance: f64,
-    pub gradient_tolerance: f64,
-    pub parameter_tolerance: f64,
-    pub threads: usize,
+    pub(crate) max_iterations: usize,
+    pub(crate) function_tolerance: f64,
+    pub(crate) gradient_tolerance: f64,
+    pub(crate) parameter_tolerance: f64,
+    pub(crate) threads: usize,
     /// Unit tests only: the worker that panics on purpose, to prove a lost share fails the solve.
     #[cfg(test)]
     pub(crate) panic_in_worker: Option<usize>,
@@ -46,7 +46,7 @@ pub enum Termination {
 }
 
 impl Termination {
-    pub fn as_str(&self) -> &str {
+    pub(crate) fn as_str(&self) -> &str {
         match self {
             Termination::Converged(_) => "converged",
             Termination::NoConvergence => "no_convergence",
@@ -57,26 +57,26 @@ impl Termination {
 
 /// One LM iteration, for the trace.
 #[derive(Debug, Clone)]
-pub struct BalIteration {
-    pub cost: f64,
-    pub cost_change: f64,
-    pub step_norm: f64,
-    pub radius: f64,
-    pub accepted: bool,
+pub(crate) struct BalIteration {
+    pub(crate) cost: f64,
+    pub(crate) cost_change: f64,
+    pub(crate) step_norm: f64,
+    pub(crate) radius: f64,
+    pub(crate) accepted: bool,
 }
 
 /// Result of a BAL solve.
 #[derive(Debug, Clone)]
 pub struct BalSummary {
-    pub initial_cost: f64,
-    pub final_cost: f64,
-    pub iterations: usize,
-    pub termination: Termination,
-    pub behind_camera_initial: usize,
-    pub behind_camera_final: usize,
-    pub initial_gradient_max_norm: f64,
-    pub initial_gradient_norm: f64,
-    pub trace: Vec<BalIteration>,
+    pub(crate) initial_cost: f64,
+    pub(crate) final_cost: f64,
+    pub(crate) iterations: usize,
+    pub(crate) termination: Termination,
+    pub(crate) behind_camera_initial: usize,
+    pub(crate) behind_camera_final: usize,
+    pub(crate) initial_gradient_max_norm: f64,
+    pub(crate) initial_gradient_norm: f64,
+    pub(crate) trace: Vec<BalIteration>,
 }
 
 /// Camera and point increments.

@@ -8,9 +8,9 @@ use std::any::Any;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("BAL worker thread {index} of {threads} {what}")]
 pub struct WorkerFailure {
-    pub index: usize,
-    pub threads: usize,
-    pub what: String,
+    pub(crate) index: usize,
+    pub(crate) threads: usize,
+    pub(crate) what: String,
 }
 
 /// How many workers, and (in unit tests only) one to make panic on purpose.

@@ -23,42 +23,42 @@
 use nalgebra::{DMatrix, Matrix3, Matrix3x4, Vector2, Vector3, Vector4};
 
 /// Minimum points of the DLT (11 unknowns, 2 equations per point; §6).
-pub const MIN_POINTS: usize = 6;
+pub(crate) const MIN_POINTS: usize = 6;
 
 /// Refusal threshold: smallest / largest singular value of the centred object coordinates (§6).
-pub const MIN_SPREAD_RATIO: f64 = 0.05;
+pub(crate) const MIN_SPREAD_RATIO: f64 = 0.05;
 
 /// One image observation of a point with known approximate coordinates. `uv` should be
 /// distortion-corrected pixel coordinates (the DLT is a pinhole model).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Correspondence {
-    pub uv: Vector2<f64>,
-    pub xyz: Vector3<f64>,
+pub(crate) struct Correspondence {
+    pub(crate) uv: Vector2<f64>,
+    pub(crate) xyz: Vector3<f64>,
 }
 
 /// The decomposed DLT camera.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Dlt {
+pub(crate) struct Dlt {
     /// Perspective centre C (mapping frame).
-    pub centre: Vector3<f64>,
+    pub(crate) centre: Vector3<f64>,
     /// `R_M^c` in the camera frame of §1 (x left, y up, z forward).
-    pub rotation: Matrix3<f64>,
+    pub(crate) rotation: Matrix3<f64>,
     /// Principal distance of the u axis and of the v axis [px] (equal for square pixels).
-    pub c: f64,
-    pub c_prime: f64,
+    pub(crate) c: f64,
+    pub(crate) c_prime: f64,
     /// Principal point [px].
-    pub xo: f64,
-    pub yo: f64,
+    pub(crate) xo: f64,
+    pub(crate) yo: f64,
     /// Skew s of K [px] (≈ 0 for a real camera).
-    pub skew: f64,
+    pub(crate) skew: f64,
     /// RMS image distance between the given and the DLT-projected points [px].
-    pub rms_px: f64,
-    pub points: usize,
+    pub(crate) rms_px: f64,
+    pub(crate) points: usize,
 }
 
 /// Why the DLT refused.
 #[derive(Debug, Clone, PartialEq)]
-pub enum DltFailure {
+pub(crate) enum DltFailure {
     /// Fewer than [`MIN_POINTS`] correspondences.
     TooFewPoints(usize),
     /// The points are (nearly) coplanar or collinear: the ratio of the centred coordinates' smallest to
@@ -148,7 +148,7 @@ fn rq(m: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
 
 /// The DLT of §6 step 2 from `obs` (distortion-corrected image coordinates and approximate object
 /// coordinates).
-pub fn dlt(obs: &[Correspondence]) -> Result<Dlt, DltFailure> {
+pub(crate) fn dlt(obs: &[Correspondence]) -> Result<Dlt, DltFailure> {
     let n = obs.len();
     if n < MIN_POINTS {
         return Err(DltFailure::TooFewPoints(n));
@@ -264,7 +264,7 @@ pub fn dlt(obs: &[Correspondence]) -> Result<Dlt, DltFailure> {
 
 impl Dlt {
     /// The image of `xyz` by this camera (pinhole, the DLT's own K), `None` behind it.
-    pub fn project(&self, xyz: &Vector3<f64>) -> Option<Vector2<f64>> {
+    pub(crate) fn project(&self, xyz: &Vector3<f64>) -> Option<Vector2<f64>> {
         let q = self.rotation * (xyz - self.centre);
         (q.z > 0.0).then(|| {
             Vector2::new(
@@ -301,7 +301,9 @@ fn median(v: &[f64]) -> f64 {
 /// (leave-one-out), and it is left out only if its residual under that fit is a blunder (above 5 px and
 /// 5 × the median). Repeats while at least `MIN_POINTS + 1` points remain and at most a quarter of them
 /// have been left out. Returns the fit and the indices (into `obs`) it left out.
-pub fn dlt_rejecting_blunders(obs: &[Correspondence]) -> Result<(Dlt, Vec<usize>), DltFailure> {
+pub(crate) fn dlt_rejecting_blunders(
+    obs: &[Correspondence],
+) -> Result<(Dlt, Vec<usize>), DltFailure> {
     let mut kept: Vec<usize> = (0..obs.len()).collect();
     let mut left_out = Vec::new();
     let pick = |idx: &[usize]| idx.iter().map(|&k| obs[k]).collect::<Vec<_>>();

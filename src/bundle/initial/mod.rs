@@ -3,10 +3,10 @@
 //! ω φ κ are oriented by the DLT (≥ 6 non-coplanar known points; Abdel-Aziz and Karara 1971) and then
 //! refined by resection (≥ 3 known points and the DLT's attitude).
 
-pub mod dlt;
+pub(crate) mod dlt;
 pub mod intersection;
 pub mod navigation;
-pub mod resection;
+pub(crate) mod resection;
 
 /// Where an approximation came from (reported, §6).
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]

@@ -8,7 +8,7 @@ use crate::bundle::solver::lm::Method;
 
 /// Refine the position and rotation of photo `i` from the points with approximations (`known[j]`).
 /// Needs ≥ 3 such points and an approximate attitude already in the photo.
-pub fn resect(
+pub(crate) fn resect(
     net: &Network,
     i: usize,
     known: &[bool],

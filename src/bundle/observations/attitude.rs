@@ -91,7 +91,7 @@ fn linearise_opk(
     Some(row)
 }
 
-pub fn linearise(net: &Network, layout: &Layout, i: usize) -> Option<Row> {
+pub(crate) fn linearise(net: &Network, layout: &Layout, i: usize) -> Option<Row> {
     let photo = &net.photos[i];
     let att = photo.attitude.as_ref()?;
     if att.model == AttitudeModel::OmegaPhiKappa {

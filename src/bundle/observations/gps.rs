@@ -9,7 +9,7 @@ use crate::bundle::params::Layout;
 use crate::bundle::problem::Network;
 
 /// The row of photo `i`, or `None` without an (active) observation or unknown position.
-pub fn linearise(net: &Network, layout: &Layout, i: usize) -> Option<Row> {
+pub(crate) fn linearise(net: &Network, layout: &Layout, i: usize) -> Option<Row> {
     let photo = &net.photos[i];
     let gps = photo.gps.as_ref()?;
     let col = layout.photo_position[i]?;

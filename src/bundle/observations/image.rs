@@ -8,7 +8,7 @@ use crate::bundle::params::Layout;
 use crate::bundle::problem::Network;
 
 /// Outcome of linearising one image observation.
-pub enum ImageRow {
+pub(crate) enum ImageRow {
     Row(Box<Row>),
     /// `q3 ≤ 0`: the ray is dropped through §7.6.
     BehindCamera,
@@ -16,7 +16,7 @@ pub enum ImageRow {
     Inactive,
 }
 
-pub fn linearise(net: &Network, layout: &Layout, k: usize) -> ImageRow {
+pub(crate) fn linearise(net: &Network, layout: &Layout, k: usize) -> ImageRow {
     let obs = &net.image[k];
     let (photo, point) = (&net.photos[obs.photo], &net.points[obs.point]);
     if !obs.active || !photo.active || !point.active {

@@ -2,9 +2,9 @@
 //! with respect to at most one point and a few reduced-system columns.
 
 pub mod attitude;
-pub mod gps;
-pub mod image;
-pub mod prior;
+pub(crate) mod gps;
+pub(crate) mod image;
+pub(crate) mod prior;
 pub mod terrestrial;
 
 use nalgebra::{Matrix3, Vector3};
@@ -25,7 +25,7 @@ pub enum Kind {
 
 impl Kind {
     /// Whether data snooping tests and rejects it (§7.4): measurements, not priors or control.
-    pub fn is_snooped(&self) -> bool {
+    pub(crate) fn is_snooped(&self) -> bool {
         matches!(
             self,
             Kind::Image(_) | Kind::Gps(_) | Kind::Attitude(_) | Kind::Terrestrial(_)
@@ -51,28 +51,28 @@ impl Kind {
 /// One linearised observation of m ≤ 3 components: `v = A δ + w` with weight P (§5.1).
 #[derive(Debug, Clone)]
 pub struct Row {
-    pub kind: Kind,
+    pub(crate) kind: Kind,
     /// Number of components in use.
     pub m: usize,
     /// The original component index of each used component (GPS/attitude after a rejection).
-    pub components: [usize; 3],
+    pub(crate) components: [usize; 3],
     /// Misclosure `w = f(x⁰) − l` (first m entries).
-    pub w: Vector3<f64>,
+    pub(crate) w: Vector3<f64>,
     /// Unknown point (index among the unknown points) and `∂f/∂X` (first m rows).
     pub point: Option<usize>,
-    pub jp: Matrix3<f64>,
+    pub(crate) jp: Matrix3<f64>,
     /// Reduced-system columns and, per column, `∂f/∂x_col` (first m entries).
-    pub cols: Vec<usize>,
-    pub j2: Vec<Vector3<f64>>,
+    pub(crate) cols: Vec<usize>,
+    pub(crate) j2: Vec<Vector3<f64>>,
     /// Covariance `Q_ll` and weight `P = Q_ll⁻¹` of the used components (upper-left m×m).
-    pub cov: Matrix3<f64>,
-    pub weight: Matrix3<f64>,
+    pub(crate) cov: Matrix3<f64>,
+    pub(crate) weight: Matrix3<f64>,
 }
 
 impl Row {
     /// A row with covariance `cov` restricted to the active components; `None` if none is active or the
     /// covariance of the active ones is singular.
-    pub fn with_components(
+    pub(crate) fn with_components(
         kind: Kind,
         full_cov: &Matrix3<f64>,
         active: [bool; 3],
@@ -111,7 +111,7 @@ impl Row {
     }
 
     /// Add Jacobian columns from a full 3-component block (rows in original component order).
-    pub fn add_block(&mut self, first_col: usize, block: &Matrix3<f64>, width: usize) {
+    pub(crate) fn add_block(&mut self, first_col: usize, block: &Matrix3<f64>, width: usize) {
         for k in 0..width {
             let mut col = Vector3::zeros();
             for a in 0..self.m {
@@ -123,14 +123,14 @@ impl Row {
     }
 
     /// Set the misclosure from a full 3-component vector.
-    pub fn set_misclosure(&mut self, w: &Vector3<f64>) {
+    pub(crate) fn set_misclosure(&mut self, w: &Vector3<f64>) {
         for a in 0..self.m {
             self.w[a] = w[self.components[a]];
         }
     }
 
     /// Set `∂f/∂X` from a full 3-component block.
-    pub fn set_point_jacobian(&mut self, point: usize, block: &Matrix3<f64>) {
+    pub(crate) fn set_point_jacobian(&mut self, point: usize, block: &Matrix3<f64>) {
         self.point = Some(point);
         for a in 0..self.m {
             for k in 0..3 {
@@ -140,7 +140,7 @@ impl Row {
     }
 
     /// `wᵀPw` of this row.
-    pub fn weighted_square(&self) -> f64 {
+    pub(crate) fn weighted_square(&self) -> f64 {
         let mut s = 0.0;
         for a in 0..self.m {
             for b in 0..self.m {
@@ -152,7 +152,7 @@ impl Row {
 }
 
 /// Inverse of the leading m×m block (zero elsewhere).
-pub fn invert_leading(c: &Matrix3<f64>, m: usize) -> Option<Matrix3<f64>> {
+pub(crate) fn invert_leading(c: &Matrix3<f64>, m: usize) -> Option<Matrix3<f64>> {
     let mut out = Matrix3::zeros();
     match m {
         1 => {

@@ -9,7 +9,7 @@ use crate::bundle::problem::Network;
 use crate::bundle::rotation::{log, skew};
 
 /// Control point j: `w = X − X°`.
-pub fn control(net: &Network, layout: &Layout, j: usize) -> Option<Row> {
+pub(crate) fn control(net: &Network, layout: &Layout, j: usize) -> Option<Row> {
     let p = &net.points[j];
     let (value, cov) = p.prior.as_ref()?;
     let mut row = Row::with_components(Kind::Control(j), cov, [true; 3], 3)?;
@@ -23,7 +23,7 @@ pub fn control(net: &Network, layout: &Layout, j: usize) -> Option<Row> {
 }
 
 /// Prior on IO parameter n of camera c.
-pub fn interior(net: &Network, layout: &Layout, c: usize, n: usize) -> Option<Row> {
+pub(crate) fn interior(net: &Network, layout: &Layout, c: usize, n: usize) -> Option<Row> {
     let cam = &net.cameras[c];
     let sigma = cam.interior_sigma[n]?;
     let col = layout.interior[c][n]?;
@@ -43,7 +43,7 @@ pub fn interior(net: &Network, layout: &Layout, c: usize, n: usize) -> Option<Ro
 }
 
 /// Lever-arm prior of camera c (thesis 3.2.2).
-pub fn lever_arm(net: &Network, layout: &Layout, c: usize) -> Option<Row> {
+pub(crate) fn lever_arm(net: &Network, layout: &Layout, c: usize) -> Option<Row> {
     let cam = &net.cameras[c];
     let (value, sigma) = cam.lever_arm_prior.as_ref()?;
     let col = layout.lever_arm[c]?;
@@ -56,7 +56,7 @@ pub fn lever_arm(net: &Network, layout: &Layout, c: usize) -> Option<Row> {
 
 /// Prior of session s's GNSS offset: `b° = 0` with its covariance (the offset is an error, not a
 /// quantity of the site, so its expectation is zero).
-pub fn gnss_offset(net: &Network, layout: &Layout, s: usize) -> Option<Row> {
+pub(crate) fn gnss_offset(net: &Network, layout: &Layout, s: usize) -> Option<Row> {
     let off = &net.gnss_offsets[s];
     let col = layout.gnss_offset[s]?;
     let mut row = Row::with_components(
@@ -71,7 +71,7 @@ pub fn gnss_offset(net: &Network, layout: &Layout, s: usize) -> Option<Row> {
 }
 
 /// Inverse right Jacobian of SO(3): `∂ log(R₀ᵀ R exp([δ]×)) / ∂δ` at δ = 0.
-pub fn right_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn right_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
     let t = phi.norm();
     let k = skew(phi);
     let c = if t < 1e-4 {
@@ -83,7 +83,7 @@ pub fn right_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// Boresight prior of camera c: `w = vee(log(R°ᵀ R_b^c))`.
-pub fn boresight(net: &Network, layout: &Layout, c: usize) -> Option<Row> {
+pub(crate) fn boresight(net: &Network, layout: &Layout, c: usize) -> Option<Row> {
     let cam = &net.cameras[c];
     let (value, sigma) = cam.boresight_prior.as_ref()?;
     let col = layout.boresight[c]?;

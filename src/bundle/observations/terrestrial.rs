@@ -137,7 +137,7 @@ pub fn predicted(net: &Network, t: &TerrestrialObservation) -> f64 {
 
 /// Linearise terrestrial observation `k`; `None` when inactive or when a station is no longer in the
 /// adjustment.
-pub fn linearise(net: &Network, layout: &Layout, k: usize) -> Option<Row> {
+pub(crate) fn linearise(net: &Network, layout: &Layout, k: usize) -> Option<Row> {
     let t = &net.terrestrial[k];
     if !t.active {
         return None;

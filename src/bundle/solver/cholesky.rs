@@ -16,9 +16,9 @@ pub struct Cholesky {
 
 /// The pivot that failed: its index and the value under the square root.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NotPositiveDefinite {
-    pub index: usize,
-    pub pivot: f64,
+pub(crate) struct NotPositiveDefinite {
+    pub(crate) index: usize,
+    pub(crate) pivot: f64,
 }
 
 #[inline]
@@ -43,7 +43,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 impl Cholesky {
     /// Factorise the symmetric matrix whose lower triangle is in `a` (row-major `n×n`; the upper triangle
     /// is ignored). `a` is consumed and becomes L.
-    pub fn factor(n: usize, mut a: Vec<f64>) -> Result<Self, NotPositiveDefinite> {
+    pub(crate) fn factor(n: usize, mut a: Vec<f64>) -> Result<Self, NotPositiveDefinite> {
         assert_eq!(a.len(), n * n, "matrix storage must be n×n");
         let mut first = vec![0usize; n];
         for (i, f) in first.iter_mut().enumerate() {
@@ -81,7 +81,7 @@ impl Cholesky {
     }
 
     /// Solve `A x = b` in place.
-    pub fn solve_in_place(&self, b: &mut [f64]) {
+    pub(crate) fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.n;
         for i in 0..n {
             let f = self.first[i];
@@ -99,7 +99,7 @@ impl Cholesky {
     }
 
     /// `A⁻¹`, dense row-major (used once, for the covariance at the end: §7.2).
-    pub fn inverse(&self) -> Vec<f64> {
+    pub(crate) fn inverse(&self) -> Vec<f64> {
         let n = self.n;
         let mut inv = vec![0.0; n * n];
         let mut col = vec![0.0; n];

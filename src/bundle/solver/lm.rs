@@ -2,12 +2,12 @@
 //! `(N + μD)δ = −u` with `D = clamp(diag N, 1e-6, 1e32)` and `μ = 1/radius`.
 
 /// Minimum and maximum of the LM diagonal (§5.4).
-pub const MIN_DIAGONAL: f64 = 1e-6;
-pub const MAX_DIAGONAL: f64 = 1e32;
+pub(crate) const MIN_DIAGONAL: f64 = 1e-6;
+pub(crate) const MAX_DIAGONAL: f64 = 1e32;
 
 /// `D_ii` for a normal-matrix diagonal entry.
 #[inline]
-pub fn damping_diagonal(n_ii: f64) -> f64 {
+pub(crate) fn damping_diagonal(n_ii: f64) -> f64 {
     n_ii.clamp(MIN_DIAGONAL, MAX_DIAGONAL)
 }
 
@@ -15,7 +15,7 @@ pub fn damping_diagonal(n_ii: f64) -> f64 {
 /// there, and mapped back to the unscaled variables. It differs from [`damping_diagonal`] only for columns
 /// with `‖J_i‖ ≲ 1e-3`.
 #[inline]
-pub fn scaled_damping_diagonal(n_ii: f64) -> f64 {
+pub(crate) fn scaled_damping_diagonal(n_ii: f64) -> f64 {
     let s = 1.0 + n_ii.max(0.0).sqrt();
     (n_ii / (s * s)).clamp(MIN_DIAGONAL, MAX_DIAGONAL) * s * s
 }
@@ -30,18 +30,18 @@ pub enum Method {
 
 /// Trust-region radius bookkeeping.
 #[derive(Debug, Clone)]
-pub struct TrustRegion {
+pub(crate) struct TrustRegion {
     radius: f64,
     decrease_factor: f64,
     method: Method,
 }
 
 /// The gain ratio above which a step is accepted (§5.4).
-pub const MIN_RELATIVE_DECREASE: f64 = 1e-3;
+pub(crate) const MIN_RELATIVE_DECREASE: f64 = 1e-3;
 const MAX_RADIUS: f64 = 1e16;
 
 impl TrustRegion {
-    pub fn new(method: Method) -> Self {
+    pub(crate) fn new(method: Method) -> Self {
         TrustRegion {
             radius: 1e4,
             decrease_factor: 2.0,
@@ -50,19 +50,19 @@ impl TrustRegion {
     }
 
     /// μ for the next solve.
-    pub fn mu(&self) -> f64 {
+    pub(crate) fn mu(&self) -> f64 {
         match self.method {
             Method::LevenbergMarquardt => 1.0 / self.radius,
             Method::GaussNewton => 0.0,
         }
     }
 
-    pub fn radius(&self) -> f64 {
+    pub(crate) fn radius(&self) -> f64 {
         self.radius
     }
 
     /// Gain ratio ρ = actual / predicted decrease; whether the step is accepted.
-    pub fn accepts(&self, cost: f64, new_cost: f64, model_decrease: f64) -> bool {
+    pub(crate) fn accepts(&self, cost: f64, new_cost: f64, model_decrease: f64) -> bool {
         if !new_cost.is_finite() {
             return false;
         }
@@ -73,20 +73,20 @@ impl TrustRegion {
     }
 
     /// Grow the region after an accepted step with gain ratio ρ.
-    pub fn step_succeeded(&mut self, rho: f64) {
+    pub(crate) fn step_succeeded(&mut self, rho: f64) {
         let t = 2.0 * rho - 1.0;
         self.radius = (self.radius / (1.0f64 / 3.0).max(1.0 - t * t * t)).min(MAX_RADIUS);
         self.decrease_factor = 2.0;
     }
 
     /// Shrink the region after a rejected (or failed) step.
-    pub fn step_failed(&mut self) {
+    pub(crate) fn step_failed(&mut self) {
         self.radius /= self.decrease_factor;
         self.decrease_factor *= 2.0;
     }
 
     /// The region has collapsed: no step can make progress.
-    pub fn collapsed(&self) -> bool {
+    pub(crate) fn collapsed(&self) -> bool {
         self.radius < 1e-32
     }
 }

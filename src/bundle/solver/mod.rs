@@ -1,7 +1,7 @@
 //! Solver core shared by the photogrammetric adjustment and BAL mode (bundle.md §5).
 
 pub mod cholesky;
-pub mod lm;
+pub(crate) mod lm;
 pub mod normals;
-pub mod q22;
+pub(crate) mod q22;
 pub mod sparse;

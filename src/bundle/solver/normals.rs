@@ -16,7 +16,7 @@ use super::sparse::{Factor, FactorError, Pattern, SparseSym, SymbolicCache};
 use crate::bundle::observations::Row;
 
 /// The largest reduced system factorised densely (§5.3: "dense LLT when dim S ≤ 3000").
-pub const DENSE_MAX: usize = 3000;
+pub(crate) const DENSE_MAX: usize = 3000;
 
 /// `[solver] linear_solver` (§8): which Cholesky factorises the reduced normals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -37,7 +37,7 @@ pub enum Storage {
 }
 
 impl Storage {
-    pub fn as_str(self) -> &'static str {
+    pub(crate) fn as_str(self) -> &'static str {
         match self {
             Storage::Dense => "dense",
             Storage::Sparse => "sparse",
@@ -47,7 +47,7 @@ impl Storage {
 
 impl LinearSolver {
     /// The storage for `n2` reduced unknowns.
-    pub fn storage(self, n2: usize) -> Storage {
+    pub(crate) fn storage(self, n2: usize) -> Storage {
         match self {
             LinearSolver::Dense => Storage::Dense,
             LinearSolver::Sparse => Storage::Sparse,
@@ -59,7 +59,7 @@ impl LinearSolver {
 
 /// N22: row-major n2×n2 (full), or its lower triangle on the pattern of S.
 #[derive(Debug, Clone)]
-pub enum N22 {
+pub(crate) enum N22 {
     Dense(Vec<f64>),
     Sparse(SparseSym),
 }
@@ -67,14 +67,14 @@ pub enum N22 {
 /// Assembled normal equations.
 #[derive(Debug, Clone)]
 pub struct Normals {
-    pub n2: usize,
-    pub v: Vec<Matrix3<f64>>,
-    pub u1: Vec<Vector3<f64>>,
+    pub(crate) n2: usize,
+    pub(crate) v: Vec<Matrix3<f64>>,
+    pub(crate) u1: Vec<Vector3<f64>>,
     /// Per point: the reduced columns it couples to, and `N12_j` column by column.
-    pub n12_cols: Vec<Vec<usize>>,
-    pub n12: Vec<Vec<Vector3<f64>>>,
-    pub n22: N22,
-    pub u2: Vec<f64>,
+    pub(crate) n12_cols: Vec<Vec<usize>>,
+    pub(crate) n12: Vec<Vec<Vector3<f64>>>,
+    pub(crate) n22: N22,
+    pub(crate) u2: Vec<f64>,
 }
 
 /// Which unknown failed to factorise.
@@ -225,7 +225,7 @@ fn invert_point(v: &Matrix3<f64>) -> Option<Matrix3<f64>> {
 }
 
 impl Normals {
-    pub fn np(&self) -> usize {
+    pub(crate) fn np(&self) -> usize {
         self.v.len()
     }
 
@@ -237,7 +237,7 @@ impl Normals {
     }
 
     /// `N22[a, b]` on either storage.
-    pub fn n22(&self, a: usize, b: usize) -> f64 {
+    pub(crate) fn n22(&self, a: usize, b: usize) -> f64 {
         match &self.n22 {
             N22::Dense(m) => m[a * self.n2 + b],
             N22::Sparse(m) => m.get(a, b),

@@ -26,7 +26,7 @@ pub enum Q22 {
 }
 
 impl Q22 {
-    pub fn nrows(&self) -> usize {
+    pub(crate) fn nrows(&self) -> usize {
         match self {
             Q22::Dense(m) => m.nrows(),
             Q22::Sparse(s) => s.factor.dim(),
@@ -38,7 +38,7 @@ impl Q22 {
     }
 
     /// `S⁻¹ B` for `ncols` column-major columns of length n, in place (dense: by the stored inverse).
-    pub fn apply_in_place(&self, b: &mut [f64], ncols: usize) {
+    pub(crate) fn apply_in_place(&self, b: &mut [f64], ncols: usize) {
         let n = self.nrows();
         match self {
             Q22::Dense(m) => {
@@ -77,7 +77,7 @@ pub struct SparseInverse {
 
 impl SparseInverse {
     /// The entries of `S⁻¹` on `pattern` (the lower triangle of S's pattern), by block solves.
-    pub fn on_pattern(factor: Factor, pattern: &Pattern) -> SparseInverse {
+    pub(crate) fn on_pattern(factor: Factor, pattern: &Pattern) -> SparseInverse {
         let n = pattern.dim();
         let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
         for c in 0..n {

@@ -25,7 +25,7 @@ use faer::{Conj, MatMut, Par, Side};
 /// The lower triangle (row ≥ column) of a symmetric pattern, compressed by columns, rows sorted; the
 /// diagonal is always present and so comes first in its column.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Pattern {
+pub(crate) struct Pattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
@@ -34,7 +34,7 @@ pub struct Pattern {
 impl Pattern {
     /// The pattern in which every pair of columns of one set is coupled, plus the diagonal. Many sets
     /// repeat (all image rows of one photo touch the same columns), so each distinct set is spread once.
-    pub fn new<'a>(n: usize, sets: impl IntoIterator<Item = &'a [usize]>) -> Pattern {
+    pub(crate) fn new<'a>(n: usize, sets: impl IntoIterator<Item = &'a [usize]>) -> Pattern {
         let mut seen: HashSet<Vec<usize>> = HashSet::new();
         let mut cols: Vec<Vec<usize>> = (0..n).map(|k| vec![k]).collect();
         for set in sets {
@@ -65,27 +65,27 @@ impl Pattern {
         }
     }
 
-    pub fn dim(&self) -> usize {
+    pub(crate) fn dim(&self) -> usize {
         self.n
     }
 
     /// Stored entries (lower triangle with the diagonal).
-    pub fn nnz(&self) -> usize {
+    pub(crate) fn nnz(&self) -> usize {
         self.row_idx.len()
     }
 
     /// Rows of column `c` (all ≥ c).
-    pub fn column(&self, c: usize) -> &[usize] {
+    pub(crate) fn column(&self, c: usize) -> &[usize] {
         &self.row_idx[self.col_ptr[c]..self.col_ptr[c + 1]]
     }
 
     /// Position of the diagonal entry `(k, k)`.
-    pub fn diagonal(&self, k: usize) -> usize {
+    pub(crate) fn diagonal(&self, k: usize) -> usize {
         self.col_ptr[k]
     }
 
     /// Position of `(r, c)` or `(c, r)` in the values, if the pattern has it.
-    pub fn position(&self, r: usize, c: usize) -> Option<usize> {
+    pub(crate) fn position(&self, r: usize, c: usize) -> Option<usize> {
         let (r, c) = if r >= c { (r, c) } else { (c, r) };
         self.column(c)
             .binary_search(&r)
@@ -100,23 +100,23 @@ impl Pattern {
 
 /// A symmetric matrix on a [`Pattern`] (lower triangle stored).
 #[derive(Debug, Clone)]
-pub struct SparseSym {
-    pub pattern: Arc<Pattern>,
-    pub values: Vec<f64>,
+pub(crate) struct SparseSym {
+    pub(crate) pattern: Arc<Pattern>,
+    pub(crate) values: Vec<f64>,
 }
 
 impl SparseSym {
-    pub fn zeros(pattern: Arc<Pattern>) -> SparseSym {
+    pub(crate) fn zeros(pattern: Arc<Pattern>) -> SparseSym {
         let values = vec![0.0; pattern.nnz()];
         SparseSym { pattern, values }
     }
 
     /// The entry `(r, c)` (0 outside the pattern).
-    pub fn get(&self, r: usize, c: usize) -> f64 {
+    pub(crate) fn get(&self, r: usize, c: usize) -> f64 {
         self.pattern.position(r, c).map_or(0.0, |p| self.values[p])
     }
 
-    pub fn diagonal(&self, k: usize) -> f64 {
+    pub(crate) fn diagonal(&self, k: usize) -> f64 {
         self.values[self.pattern.diagonal(k)]
     }
 
@@ -126,7 +126,7 @@ impl SparseSym {
     /// If the pattern lacks the pair: the pattern is built from the same rows and points, so this is a
     /// programming error, never an input error.
     #[inline]
-    pub fn add(&mut self, r: usize, c: usize, v: f64) {
+    pub(crate) fn add(&mut self, r: usize, c: usize, v: f64) {
         let p = self
             .pattern
             .position(r, c)
@@ -174,7 +174,7 @@ impl SymbolicCache {
 
 /// Why the sparse factorisation failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FactorError {
+pub(crate) enum FactorError {
     /// The pivot of this reduced unknown (original numbering) is not positive.
     Pivot(usize),
     /// faer could not allocate or index the factor.
@@ -184,7 +184,7 @@ pub enum FactorError {
 /// `LLᵀ` of the Jacobi-scaled `D S D`, `D = diag(1/√S_kk)`, and D (the dense path's `factor_scaled`:
 /// the r⁴, r⁶ columns reach 1e12–1e18, §2.2).
 #[derive(Debug, Clone)]
-pub struct Factor {
+pub(crate) struct Factor {
     symbolic: Arc<SymbolicCholesky<usize>>,
     l: Vec<f64>,
     scale: Vec<f64>,
@@ -193,7 +193,7 @@ pub struct Factor {
 impl Factor {
     /// Scale and factorise `a` (consumed), reusing the cached symbolic analysis when the pattern is the
     /// cached one.
-    pub fn new(mut a: SparseSym, cache: &mut SymbolicCache) -> Result<Factor, FactorError> {
+    pub(crate) fn new(mut a: SparseSym, cache: &mut SymbolicCache) -> Result<Factor, FactorError> {
         let p = a.pattern.clone();
         let n = p.dim();
         let mut scale = vec![1.0; n];
@@ -234,12 +234,12 @@ impl Factor {
         Ok(Factor { symbolic, l, scale })
     }
 
-    pub fn dim(&self) -> usize {
+    pub(crate) fn dim(&self) -> usize {
         self.scale.len()
     }
 
     /// Solve `S X = B` in place; `b` holds `ncols` columns of length n, column-major.
-    pub fn solve_in_place(&self, b: &mut [f64], ncols: usize) {
+    pub(crate) fn solve_in_place(&self, b: &mut [f64], ncols: usize) {
         let n = self.dim();
         if n == 0 || ncols == 0 {
             return;

@@ -6,20 +6,20 @@ use crate::imaging::raster::Gray;
 
 /// The rough target: centroid, the semi-axes and direction from the second moments, its area.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Blob {
-    pub cx: f64,
-    pub cy: f64,
-    pub a: f64,
-    pub b: f64,
-    pub theta: f64,
-    pub area: usize,
+pub(crate) struct Blob {
+    pub(crate) cx: f64,
+    pub(crate) cy: f64,
+    pub(crate) a: f64,
+    pub(crate) b: f64,
+    pub(crate) theta: f64,
+    pub(crate) area: usize,
     /// The region reaches the image border: part of the target is outside the photo.
-    pub touches_image_edge: bool,
+    pub(crate) touches_image_edge: bool,
     /// The region reaches the search window's border: it is not a compact target near the click.
-    pub touches_window_edge: bool,
+    pub(crate) touches_window_edge: bool,
     /// Mean levels above and below the threshold in the window.
-    pub bright: f64,
-    pub dark: f64,
+    pub(crate) bright: f64,
+    pub(crate) dark: f64,
 }
 
 /// Otsu's threshold over a 256-bin histogram of levels in [0, 1].
@@ -59,7 +59,7 @@ fn otsu(levels: &[f32]) -> f32 {
 /// A target card on a facade gives three levels (dark card, mid background, bright disc), and Otsu's
 /// single split may put the background with the disc. So when the region found reaches the window's
 /// border, the bright class is split again (multi-level Otsu, one level at a time), up to three times.
-pub fn find(img: &Gray, u: f64, v: f64, half: f64) -> Option<Blob> {
+pub(crate) fn find(img: &Gray, u: f64, v: f64, half: f64) -> Option<Blob> {
     let i0 = ((u - half).floor().max(0.0)) as usize;
     let j0 = ((v - half).floor().max(0.0)) as usize;
     let i1 = ((u + half).ceil().min(img.width as f64)) as usize;

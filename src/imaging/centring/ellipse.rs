@@ -18,7 +18,7 @@ pub struct Ellipse {
 
 impl Ellipse {
     /// Distance from the centre to the ellipse in direction `phi`.
-    pub fn radius_at(&self, phi: f64) -> f64 {
+    pub(crate) fn radius_at(&self, phi: f64) -> f64 {
         let t = phi - self.theta;
         let (bc, as_) = (self.b * t.cos(), self.a * t.sin());
         self.a * self.b / (bc * bc + as_ * as_).sqrt()
@@ -41,13 +41,13 @@ impl Ellipse {
 
 /// A fitted ellipse with its precision.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fit {
-    pub ellipse: Ellipse,
+pub(crate) struct Fit {
+    pub(crate) ellipse: Ellipse,
     /// a-posteriori σ of one edge point (px).
-    pub sigma0: f64,
+    pub(crate) sigma0: f64,
     /// Covariance of the centre (px²): [[σu², σuv], [σuv, σv²]].
-    pub centre_cov: [[f64; 2]; 2],
-    pub points: usize,
+    pub(crate) centre_cov: [[f64; 2]; 2],
+    pub(crate) points: usize,
 }
 
 fn residuals(e: &Ellipse, pts: &[(f64, f64)]) -> Vec<f64> {
@@ -61,7 +61,7 @@ fn residuals(e: &Ellipse, pts: &[(f64, f64)]) -> Vec<f64> {
 
 /// Gauss–Newton from `start` (numerical Jacobian; five parameters, so cost is no concern). `None` if
 /// there are too few points or the normals are singular (points on a line, say).
-pub fn fit(start: Ellipse, pts: &[(f64, f64)]) -> Option<Fit> {
+pub(crate) fn fit(start: Ellipse, pts: &[(f64, f64)]) -> Option<Fit> {
     if pts.len() < 8 {
         return None;
     }

@@ -3,9 +3,9 @@
 //! then a least-squares ellipse fit (Cosandier & Chapman 1992) whose centre is the measurement and whose
 //! covariance is its uncertainty. A poor fit is refused with the reason, never returned silently.
 
-pub mod blob;
+pub(crate) mod blob;
 pub mod ellipse;
-pub mod moment;
+pub(crate) mod moment;
 
 use crate::imaging::raster::Gray;
 use ellipse::Ellipse;
@@ -14,19 +14,19 @@ use ellipse::Ellipse;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
     /// How far from the click the target may be (px).
-    pub search_radius_px: f64,
+    pub(crate) search_radius_px: f64,
     /// Rays cast from the rough centre.
-    pub rays: usize,
+    pub(crate) rays: usize,
     /// Largest accepted a-posteriori σ of an edge point (px).
-    pub max_sigma0_px: f64,
+    pub(crate) max_sigma0_px: f64,
     /// Smallest accepted step between target and background, as a share of the full scale.
-    pub min_contrast: f64,
+    pub(crate) min_contrast: f64,
     /// Share of rays that must give a valid edge.
-    pub min_edge_share: f64,
+    pub(crate) min_edge_share: f64,
     /// Smallest accepted semi-minor axis (px).
-    pub min_radius_px: f64,
+    pub(crate) min_radius_px: f64,
     /// Smallest accepted axis ratio b/a (a target seen very obliquely is not centred reliably).
-    pub min_axis_ratio: f64,
+    pub(crate) min_axis_ratio: f64,
 }
 
 impl Default for Options {
@@ -50,13 +50,13 @@ pub struct Centre {
     pub y: f64,
     pub sigma_x: f64,
     pub sigma_y: f64,
-    pub cov_xy: f64,
-    pub semi_major_px: f64,
-    pub semi_minor_px: f64,
-    pub angle_deg: f64,
+    pub(crate) cov_xy: f64,
+    pub(crate) semi_major_px: f64,
+    pub(crate) semi_minor_px: f64,
+    pub(crate) angle_deg: f64,
     /// a-posteriori σ of one edge point (px).
-    pub sigma0_px: f64,
-    pub edge_points: usize,
+    pub(crate) sigma0_px: f64,
+    pub(crate) edge_points: usize,
 }
 
 /// Why a click could not be centred.

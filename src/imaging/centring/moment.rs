@@ -7,18 +7,18 @@
 
 /// A located step edge on a profile.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepEdge {
+pub(crate) struct StepEdge {
     /// Distance of the edge from the start of the profile, in samples (0 = the first sample's lower
     /// boundary, n = the last one's upper boundary).
-    pub position: f64,
+    pub(crate) position: f64,
     /// The low and high levels of the moment-preserving step.
-    pub low: f64,
-    pub high: f64,
+    pub(crate) low: f64,
+    pub(crate) high: f64,
 }
 
 /// The edge of a profile that starts on the bright side (high level first). `None` when the profile
 /// has no contrast or the edge sits at one end.
-pub fn bright_to_dark(samples: &[f64]) -> Option<StepEdge> {
+pub(crate) fn bright_to_dark(samples: &[f64]) -> Option<StepEdge> {
     let n = samples.len();
     if n < 4 {
         return None;

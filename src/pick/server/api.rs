@@ -19,11 +19,11 @@ use crate::imaging::raster::Gray;
 use crate::pick::db::{DbError, Measurement, Method};
 use crate::pick::geometry;
 
-pub type Shared = Arc<AppState>;
+pub(crate) type Shared = Arc<AppState>;
 
 /// An error response.
 #[derive(Debug)]
-pub struct ApiError(pub StatusCode, pub String);
+pub(crate) struct ApiError(pub(crate) StatusCode, pub(crate) String);
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
@@ -74,7 +74,7 @@ async fn blocking<T: Send + 'static>(
 }
 
 /// `GET /api/project`: the photos, points and which geometry aids are available.
-pub async fn project(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
+pub(crate) async fn project(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
     let points = db(&s)?.points()?;
     let counts: BTreeMap<String, usize> =
         db(&s)?
@@ -109,7 +109,7 @@ pub async fn project(State(s): State<Shared>) -> ApiResult<Json<serde_json::Valu
 
 /// `GET /api/images/{id}/level/{k}`: the photo reduced by 2^k, as PNG (TIFF and large JPEGs are
 /// decoded here, so every browser shows them, and a zoomed-out view loads a small level).
-pub async fn level(
+pub(crate) async fn level(
     State(s): State<Shared>,
     Path((id, k)): Path<(i64, u32)>,
 ) -> ApiResult<Response> {
@@ -182,12 +182,12 @@ async fn gray(s: &Shared, p: &Photo) -> ApiResult<Arc<Gray>> {
 }
 
 #[derive(Debug, Deserialize)]
-pub struct ImageQuery {
-    pub image: Option<String>,
+pub(crate) struct ImageQuery {
+    pub(crate) image: Option<String>,
 }
 
 /// `GET /api/measurements[?image=NAME]`.
-pub async fn list(
+pub(crate) async fn list(
     State(s): State<Shared>,
     Query(q): Query<ImageQuery>,
 ) -> ApiResult<Json<Vec<Measurement>>> {
@@ -196,10 +196,10 @@ pub async fn list(
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CentreRequest {
-    pub image: String,
-    pub x: f64,
-    pub y: f64,
+pub(crate) struct CentreRequest {
+    pub(crate) image: String,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
 }
 
 fn in_frame(p: &Photo, x: f64, y: f64) -> ApiResult<()> {
@@ -229,7 +229,7 @@ async fn run_centring(s: &Shared, p: &Photo, x: f64, y: f64) -> ApiResult<Centre
 }
 
 /// `POST /api/centre {image, x, y}`: the centre of the target near the click, not stored.
-pub async fn centre(
+pub(crate) async fn centre(
     State(s): State<Shared>,
     Json(r): Json<CentreRequest>,
 ) -> ApiResult<Json<Centre>> {
@@ -239,26 +239,26 @@ pub async fn centre(
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MeasureRequest {
-    pub image: String,
-    pub point: String,
-    pub x: f64,
-    pub y: f64,
+pub(crate) struct MeasureRequest {
+    pub(crate) image: String,
+    pub(crate) point: String,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
     #[serde(default)]
-    pub sigma: Option<f64>,
+    pub(crate) sigma: Option<f64>,
     /// Centre the target near (x, y) and store its centre instead.
     #[serde(default)]
-    pub centre: bool,
+    pub(crate) centre: bool,
 }
 
 #[derive(Debug, Serialize)]
-pub struct MeasureResponse {
-    pub measurement: Measurement,
-    pub centre: Option<Centre>,
+pub(crate) struct MeasureResponse {
+    pub(crate) measurement: Measurement,
+    pub(crate) centre: Option<Centre>,
 }
 
 /// `POST /api/measurements {image, point, x, y[, sigma][, centre]}`: measure (or re-measure) a point.
-pub async fn measure(
+pub(crate) async fn measure(
     State(s): State<Shared>,
     Json(r): Json<MeasureRequest>,
 ) -> ApiResult<(StatusCode, Json<MeasureResponse>)> {
@@ -287,15 +287,15 @@ pub async fn measure(
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct MoveRequest {
-    pub x: f64,
-    pub y: f64,
+pub(crate) struct MoveRequest {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
     #[serde(default)]
-    pub sigma: Option<f64>,
+    pub(crate) sigma: Option<f64>,
 }
 
 /// `PUT /api/measurements/{id} {x, y[, sigma]}`: move a measurement by hand.
-pub async fn move_to(
+pub(crate) async fn move_to(
     State(s): State<Shared>,
     Path(id): Path<i64>,
     Json(r): Json<MoveRequest>,
@@ -308,18 +308,21 @@ pub async fn move_to(
 }
 
 /// `DELETE /api/measurements/{id}`: the deleted measurement (kept in the history).
-pub async fn delete(State(s): State<Shared>, Path(id): Path<i64>) -> ApiResult<Json<Measurement>> {
+pub(crate) async fn delete(
+    State(s): State<Shared>,
+    Path(id): Path<i64>,
+) -> ApiResult<Json<Measurement>> {
     Ok(Json(db(&s)?.delete(id)?))
 }
 
 #[derive(Debug, Deserialize)]
-pub struct HistoryQuery {
-    pub measurement: Option<i64>,
-    pub limit: Option<usize>,
+pub(crate) struct HistoryQuery {
+    pub(crate) measurement: Option<i64>,
+    pub(crate) limit: Option<usize>,
 }
 
 /// `GET /api/history[?measurement=ID][&limit=N]`, newest first.
-pub async fn history(
+pub(crate) async fn history(
     State(s): State<Shared>,
     Query(q): Query<HistoryQuery>,
 ) -> ApiResult<Json<serde_json::Value>> {
@@ -328,19 +331,19 @@ pub async fn history(
 }
 
 /// `GET /api/points`: names and roles (the viewer's autocomplete).
-pub async fn points(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
+pub(crate) async fn points(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
     Ok(Json(json!(db(&s)?.points()?)))
 }
 
 /// `GET /api/export.csv`: the `measurements.csv` text.
-pub async fn export_text(State(s): State<Shared>) -> ApiResult<Response> {
+pub(crate) async fn export_text(State(s): State<Shared>) -> ApiResult<Response> {
     let text = db(&s)?.export_csv(s.project.image_sigma_px)?;
     Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], text).into_response())
 }
 
 /// `POST /api/export`: writes the project's `measurements.csv` (the `[inputs] measurements` path)
 /// for `packmap adjust`. A different file already there is kept as `NAME.bak-N` first.
-pub async fn export_file(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
+pub(crate) async fn export_file(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
     let text = db(&s)?.export_csv(s.project.image_sigma_px)?;
     let rows = text.lines().count().saturating_sub(1);
     let path = s.export_path.clone();
@@ -381,13 +384,13 @@ pub async fn export_file(State(s): State<Shared>) -> ApiResult<Json<serde_json::
 }
 
 #[derive(Debug, Deserialize)]
-pub struct ImportQuery {
+pub(crate) struct ImportQuery {
     /// `project`: read the project's `measurements.csv` instead of the request body.
-    pub from: Option<String>,
+    pub(crate) from: Option<String>,
 }
 
 /// `POST /api/import` with a `measurements.csv` as the body, or `?from=project`.
-pub async fn import(
+pub(crate) async fn import(
     State(s): State<Shared>,
     Query(q): Query<ImportQuery>,
     body: String,
@@ -412,10 +415,10 @@ pub async fn import(
 }
 
 #[derive(Debug, Deserialize)]
-pub struct EpipolarQuery {
-    pub image: String,
-    pub x: f64,
-    pub y: f64,
+pub(crate) struct EpipolarQuery {
+    pub(crate) image: String,
+    pub(crate) x: f64,
+    pub(crate) y: f64,
 }
 
 fn oriented<'a>(
@@ -439,7 +442,7 @@ fn oriented<'a>(
 
 /// `GET /api/epipolar?image=A&x=U&y=V`: the epipolar curves of (U, V) of photo A in every other
 /// oriented photo, `{"B": [[[u, v], …], …], …}`.
-pub async fn epipolar(
+pub(crate) async fn epipolar(
     State(s): State<Shared>,
     Query(q): Query<EpipolarQuery>,
 ) -> ApiResult<Json<BTreeMap<String, Vec<Vec<[f64; 2]>>>>> {
@@ -468,22 +471,22 @@ pub async fn epipolar(
 }
 
 #[derive(Debug, Deserialize)]
-pub struct BackQuery {
-    pub image: String,
+pub(crate) struct BackQuery {
+    pub(crate) image: String,
 }
 
 #[derive(Debug, Serialize)]
-pub struct BackProjected {
-    pub point: String,
-    pub projected: [f64; 2],
-    pub measured: Option<[f64; 2]>,
+pub(crate) struct BackProjected {
+    pub(crate) point: String,
+    pub(crate) projected: [f64; 2],
+    pub(crate) measured: Option<[f64; 2]>,
     /// measured − projected (px).
-    pub residual: Option<[f64; 2]>,
+    pub(crate) residual: Option<[f64; 2]>,
 }
 
 /// `GET /api/backprojection?image=A`: the object points (control or adjusted) projected into A, with
 /// the residual vector of each measured one, so blunders stand out.
-pub async fn backprojection(
+pub(crate) async fn backprojection(
     State(s): State<Shared>,
     Query(q): Query<BackQuery>,
 ) -> ApiResult<Json<Vec<BackProjected>>> {

@@ -13,7 +13,7 @@ const STYLE: &str = include_str!("../assets/style.css");
 
 /// The page, with the token (which the guard has already checked) in its script and style URLs:
 /// the browser fetches those without our header, and every request must carry the token.
-pub async fn index(Query(q): Query<HashMap<String, String>>) -> impl IntoResponse {
+pub(crate) async fn index(Query(q): Query<HashMap<String, String>>) -> impl IntoResponse {
     let token: String = q
         .get("token")
         .map(|t| t.chars().filter(char::is_ascii_hexdigit).collect())
@@ -24,13 +24,13 @@ pub async fn index(Query(q): Query<HashMap<String, String>>) -> impl IntoRespons
     )
 }
 
-pub async fn app() -> impl IntoResponse {
+pub(crate) async fn app() -> impl IntoResponse {
     (
         [(header::CONTENT_TYPE, "text/javascript; charset=utf-8")],
         APP,
     )
 }
 
-pub async fn style() -> impl IntoResponse {
+pub(crate) async fn style() -> impl IntoResponse {
     ([(header::CONTENT_TYPE, "text/css; charset=utf-8")], STYLE)
 }

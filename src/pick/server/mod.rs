@@ -2,11 +2,11 @@
 //! token, a loopback `Host` and no foreign `Origin` (`security`), the embedded single-page application
 //! (`assets`) and the JSON API (`api`).
 
-pub mod api;
-pub mod assets;
-pub mod security;
+pub(crate) mod api;
+pub(crate) mod assets;
+pub(crate) mod security;
 pub mod state;
-pub mod token;
+pub(crate) mod token;
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -19,7 +19,7 @@ use security::Guard;
 use state::AppState;
 
 /// The router for `state`, guarded by `guard`.
-pub fn router(state: Arc<AppState>, guard: Guard) -> Router {
+pub(crate) fn router(state: Arc<AppState>, guard: Guard) -> Router {
     Router::new()
         .route("/", get(assets::index))
         .route("/app.js", get(assets::app))
@@ -69,7 +69,7 @@ impl Running {
     }
 
     /// Waits until the server ends (it runs until stopped or the process is interrupted).
-    pub fn wait(mut self) -> std::io::Result<()> {
+    pub(crate) fn wait(mut self) -> std::io::Result<()> {
         match self.thread.take() {
             Some(t) => t
                 .join()

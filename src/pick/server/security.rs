@@ -18,9 +18,9 @@ use super::token;
 
 /// What a request must match.
 #[derive(Debug, Clone)]
-pub struct Guard {
-    pub token: String,
-    pub port: u16,
+pub(crate) struct Guard {
+    pub(crate) token: String,
+    pub(crate) port: u16,
 }
 
 impl Guard {
@@ -33,7 +33,11 @@ impl Guard {
     }
 
     /// `Ok` or the reason for a 403.
-    pub fn check(&self, headers: &HeaderMap, query: Option<&str>) -> Result<(), &'static str> {
+    pub(crate) fn check(
+        &self,
+        headers: &HeaderMap,
+        query: Option<&str>,
+    ) -> Result<(), &'static str> {
         let host = headers
             .get(header::HOST)
             .and_then(|h| h.to_str().ok())
@@ -78,7 +82,11 @@ impl Guard {
 }
 
 /// The middleware: refuse with 403 and a reason, else add the hardening headers to the response.
-pub async fn guard(State(g): State<std::sync::Arc<Guard>>, req: Request, next: Next) -> Response {
+pub(crate) async fn guard(
+    State(g): State<std::sync::Arc<Guard>>,
+    req: Request,
+    next: Next,
+) -> Response {
     if let Err(reason) = g.check(req.headers(), req.uri().query()) {
         return (StatusCode::FORBIDDEN, format!("forbidden: {reason}\n")).into_response();
     }
@@ -117,7 +125,7 @@ pub enum BindError {
 }
 
 /// Binds `addr`, which must be a loopback address.
-pub fn bind_loopback(addr: SocketAddr) -> Result<std::net::TcpListener, BindError> {
+pub(crate) fn bind_loopback(addr: SocketAddr) -> Result<std::net::TcpListener, BindError> {
     if !addr.ip().is_loopback() {
         return Err(BindError::NotLoopback(addr));
     }

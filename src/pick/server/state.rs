@@ -52,32 +52,32 @@ pub enum LoadError {
 
 /// One photo of the project.
 #[derive(Debug, Clone)]
-pub struct Photo {
+pub(crate) struct Photo {
     pub id: i64,
-    pub name: String,
-    pub path: PathBuf,
-    pub width: u32,
-    pub height: u32,
+    pub(crate) name: String,
+    pub(crate) path: PathBuf,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
     /// Index into the project's cameras.
-    pub camera: Option<usize>,
+    pub(crate) camera: Option<usize>,
 }
 
 /// Encoded display levels by (image id, level).
-pub type LevelCache = HashMap<(i64, u32), Arc<Vec<u8>>>;
+pub(crate) type LevelCache = HashMap<(i64, u32), Arc<Vec<u8>>>;
 
 pub struct AppState {
-    pub project: Project,
-    pub photos: Vec<Photo>,
-    pub db: Mutex<Database>,
-    pub orientations: HashMap<String, Orientation>,
-    pub orientation_source: Option<PathBuf>,
-    pub object_points: Vec<(String, Vector3<f64>)>,
-    pub object_points_source: Option<PathBuf>,
-    pub export_path: PathBuf,
-    pub centring: centring::Options,
-    pub sigma_floor_px: f64,
-    pub levels: Mutex<LevelCache>,
-    pub grays: Mutex<HashMap<i64, Arc<Gray>>>,
+    pub(crate) project: Project,
+    pub(crate) photos: Vec<Photo>,
+    pub(crate) db: Mutex<Database>,
+    pub(crate) orientations: HashMap<String, Orientation>,
+    pub(crate) orientation_source: Option<PathBuf>,
+    pub(crate) object_points: Vec<(String, Vector3<f64>)>,
+    pub(crate) object_points_source: Option<PathBuf>,
+    pub(crate) export_path: PathBuf,
+    pub(crate) centring: centring::Options,
+    pub(crate) sigma_floor_px: f64,
+    pub(crate) levels: Mutex<LevelCache>,
+    pub(crate) grays: Mutex<HashMap<i64, Arc<Gray>>>,
 }
 
 fn sha256_of(path: &Path) -> Result<String, LoadError> {
@@ -203,16 +203,16 @@ impl AppState {
         })
     }
 
-    pub fn photo(&self, name: &str) -> Option<&Photo> {
+    pub(crate) fn photo(&self, name: &str) -> Option<&Photo> {
         self.photos.iter().find(|p| p.name == name)
     }
 
-    pub fn photo_by_id(&self, id: i64) -> Option<&Photo> {
+    pub(crate) fn photo_by_id(&self, id: i64) -> Option<&Photo> {
         self.photos.iter().find(|p| p.id == id)
     }
 
     /// The interior orientation of a photo's camera.
-    pub fn interior(&self, p: &Photo) -> Option<Interior> {
+    pub(crate) fn interior(&self, p: &Photo) -> Option<Interior> {
         p.camera.map(|k| self.project.cameras[k].interior)
     }
 }

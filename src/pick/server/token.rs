@@ -5,14 +5,14 @@
 use std::io::Read as _;
 
 /// A fresh token: 32 lowercase hex digits.
-pub fn generate() -> std::io::Result<String> {
+pub(crate) fn generate() -> std::io::Result<String> {
     let mut bytes = [0u8; 16];
     std::fs::File::open("/dev/urandom")?.read_exact(&mut bytes)?;
     Ok(bytes.iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Compares without an early exit, so the time taken does not tell how much of a guess was right.
-pub fn matches(expected: &str, given: &str) -> bool {
+pub(crate) fn matches(expected: &str, given: &str) -> bool {
     let (a, b) = (expected.as_bytes(), given.as_bytes());
     if a.len() != b.len() {
         return false;

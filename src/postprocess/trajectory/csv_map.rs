@@ -26,23 +26,23 @@ fn yes() -> bool {
 #[serde(deny_unknown_fields)]
 pub struct CsvMap {
     #[serde(default = "comma")]
-    pub delimiter: String,
+    pub(crate) delimiter: String,
     #[serde(default)]
-    pub comment: Option<String>,
+    pub(crate) comment: Option<String>,
     /// Without a header row, columns are named by their 1-based number ("1", "2", …).
     #[serde(default = "yes")]
-    pub header: bool,
-    pub time: TimeMap,
-    pub position: PositionMap,
+    pub(crate) header: bool,
+    pub(crate) time: TimeMap,
+    pub(crate) position: PositionMap,
     #[serde(default)]
-    pub sigma: Option<SigmaMap>,
+    pub(crate) sigma: Option<SigmaMap>,
     #[serde(default)]
-    pub quality: Option<QualityMap>,
+    pub(crate) quality: Option<QualityMap>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum TimeMap {
+pub(crate) enum TimeMap {
     GpsWeekTow {
         week: String,
         tow: String,
@@ -59,15 +59,15 @@ pub enum TimeMap {
 
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Origin {
-    pub lat_deg: f64,
-    pub lon_deg: f64,
-    pub h_m: f64,
+pub(crate) struct Origin {
+    pub(crate) lat_deg: f64,
+    pub(crate) lon_deg: f64,
+    pub(crate) h_m: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum PositionMap {
+pub(crate) enum PositionMap {
     Llh {
         lat: String,
         lon: String,
@@ -89,27 +89,27 @@ pub enum PositionMap {
 /// σ north/east/up (m) and optional covariances (m², plain values, not signed roots).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SigmaMap {
-    pub n: String,
-    pub e: String,
-    pub u: String,
+pub(crate) struct SigmaMap {
+    pub(crate) n: String,
+    pub(crate) e: String,
+    pub(crate) u: String,
     #[serde(default)]
-    pub cne: Option<String>,
+    pub(crate) cne: Option<String>,
     #[serde(default)]
-    pub cnu: Option<String>,
+    pub(crate) cnu: Option<String>,
     #[serde(default)]
-    pub ceu: Option<String>,
+    pub(crate) ceu: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct QualityMap {
-    pub col: String,
-    pub accept: Vec<String>,
+pub(crate) struct QualityMap {
+    pub(crate) col: String,
+    pub(crate) accept: Vec<String>,
 }
 
 /// Parse an ISO 8601 UTC time into GPS time with `leap_s`.
-pub fn parse_utc_iso(text: &str, leap_s: i64) -> Option<GpsTime> {
+pub(crate) fn parse_utc_iso(text: &str, leap_s: i64) -> Option<GpsTime> {
     let text = text.trim();
     let (date, rest) = text.split_once(['T', ' '])?;
     let mut d = date.split('-');

@@ -4,7 +4,7 @@
 
 pub mod csv_map;
 pub mod pos;
-pub mod receiver;
+pub(crate) mod receiver;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -36,7 +36,7 @@ impl Quality {
         }
     }
 
-    pub fn q(self) -> u32 {
+    pub(crate) fn q(self) -> u32 {
         match self {
             Quality::Fix => 1,
             Quality::Float => 2,
@@ -49,7 +49,7 @@ impl Quality {
     }
 
     /// The `pos_quality` column of exposures.csv (postprocess.md §5.1).
-    pub fn name(self) -> String {
+    pub(crate) fn name(self) -> String {
         match self {
             Quality::Fix => "fix".into(),
             Quality::Float => "float".into(),
@@ -62,7 +62,7 @@ impl Quality {
     }
 
     /// The exposure flag a window epoch of this quality raises (postprocess.md §3 "Quality", §5.1).
-    pub fn flag(self) -> Option<&'static str> {
+    pub(crate) fn flag(self) -> Option<&'static str> {
         match self {
             Quality::Float => Some("float"),
             Quality::Dgps => Some("dgps"),
@@ -88,23 +88,23 @@ pub struct Epoch {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     /// `rtklib` | `csv` | `bestpos` (the `pos_source` column).
-    pub source: &'static str,
+    pub(crate) source: &'static str,
     /// The variant for the report: `llh`, `llh-dms`, `xyz`, `enu`, time system and form.
     pub variant: String,
     /// The file (or session) it came from, for messages.
-    pub file: String,
+    pub(crate) file: String,
     /// Sorted by time, strictly increasing.
     pub epochs: Vec<Epoch>,
     /// Epochs whose data lines held velocity columns (kept for the report only).
-    pub epochs_with_velocity: usize,
+    pub(crate) epochs_with_velocity: usize,
     /// Things the report should say (e.g. leap seconds from the built-in table).
-    pub warnings: Vec<String>,
+    pub(crate) warnings: Vec<String>,
 }
 
 impl Trajectory {
     /// Keep only epochs whose quality is accepted (postprocess.md §3 "Quality": removed first, which
     /// may open gaps). Returns the number removed.
-    pub fn retain_quality(&mut self, accept: impl Fn(Quality) -> bool) -> usize {
+    pub(crate) fn retain_quality(&mut self, accept: impl Fn(Quality) -> bool) -> usize {
         let before = self.epochs.len();
         self.epochs.retain(|e| accept(e.quality));
         before - self.epochs.len()
@@ -112,13 +112,13 @@ impl Trajectory {
 }
 
 /// Rotate a local ENU covariance at (lat, lon) into ECEF: `C_ecef = Rᵀ C_enu R`, R = ECEF → ENU.
-pub fn enu_cov_to_ecef(lat_deg: f64, lon_deg: f64, c_enu: &Matrix3<f64>) -> Matrix3<f64> {
+pub(crate) fn enu_cov_to_ecef(lat_deg: f64, lon_deg: f64, c_enu: &Matrix3<f64>) -> Matrix3<f64> {
     let r = ecef_to_enu_rotation(lat_deg, lon_deg);
     r.transpose() * c_enu * r
 }
 
 /// Rotate an ECEF covariance into local ENU at the position.
-pub fn ecef_cov_to_enu(ecef: &Vector3<f64>, c_ecef: &Matrix3<f64>) -> Matrix3<f64> {
+pub(crate) fn ecef_cov_to_enu(ecef: &Vector3<f64>, c_ecef: &Matrix3<f64>) -> Matrix3<f64> {
     let g = ecef_to_geodetic(ecef);
     let r = ecef_to_enu_rotation(g.lat_deg, g.lon_deg);
     r * c_ecef * r.transpose()
@@ -139,7 +139,7 @@ pub fn enu_cov(sn: f64, se: f64, su: f64, c_ne: f64, c_nu: f64, c_eu: f64) -> Ma
     )
 }
 
-pub fn llh_to_ecef(lat_deg: f64, lon_deg: f64, h_m: f64) -> Vector3<f64> {
+pub(crate) fn llh_to_ecef(lat_deg: f64, lon_deg: f64, h_m: f64) -> Vector3<f64> {
     geodetic_to_ecef(Geodetic {
         lat_deg,
         lon_deg,
@@ -148,7 +148,7 @@ pub fn llh_to_ecef(lat_deg: f64, lon_deg: f64, h_m: f64) -> Vector3<f64> {
 }
 
 /// RTKLIB's signed square roots of covariances (postprocess.md §1.2): `cov = sign(v)·v²`.
-pub fn signed_root_to_cov(v: f64) -> f64 {
+pub(crate) fn signed_root_to_cov(v: f64) -> f64 {
     v.signum() * v * v
 }
 

@@ -9,7 +9,7 @@ use crate::postprocess::error::{PostError, Result};
 use crate::record::BestPos;
 
 /// The default `accept_types`: the RTK integer and float solutions (postprocess.md §1.2).
-pub const DEFAULT_ACCEPT_TYPES: [&str; 6] = [
+pub(crate) const DEFAULT_ACCEPT_TYPES: [&str; 6] = [
     "NARROW_INT",
     "WIDE_INT",
     "L1_INT",
@@ -19,7 +19,7 @@ pub const DEFAULT_ACCEPT_TYPES: [&str; 6] = [
 ];
 
 /// BESTPOS position types mapped onto RTKLIB's quality classes.
-pub fn quality_of(position_type: &str) -> Quality {
+pub(crate) fn quality_of(position_type: &str) -> Quality {
     match position_type {
         t if t.ends_with("_INT") || t == "RTK_DIRECT_INS" => Quality::Fix,
         t if t.ends_with("_FLOAT") => Quality::Float,
@@ -32,7 +32,7 @@ pub fn quality_of(position_type: &str) -> Quality {
 
 /// BESTPOS records (GPS-sorted) → trajectory: h = height_msl + undulation, WGS84 only, SOL_COMPUTED
 /// only, position types in `accept_types`.
-pub fn from_bestpos(
+pub(crate) fn from_bestpos(
     records: &[BestPos],
     accept_types: &[String],
     session: &str,

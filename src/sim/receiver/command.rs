@@ -5,7 +5,7 @@
 
 /// What a log request asks for.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Trigger {
+pub(crate) enum Trigger {
     OnNew,
     OnChanged,
     OnTime(f64),
@@ -16,7 +16,7 @@ pub enum Trigger {
 
 /// A parsed command.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Request {
+pub(crate) enum Request {
     /// `LOG [port] NAME[A|B] [trigger [period [offset [hold]]]]`.
     Log {
         port: Option<String>,
@@ -41,7 +41,7 @@ pub enum Request {
 
 /// A rejection, with the text the receiver puts after `<ERROR:`.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Rejection(pub String);
+pub struct Rejection(pub(crate) String);
 
 impl Rejection {
     fn field(n: usize) -> Rejection {

@@ -37,7 +37,7 @@ pub enum LogKind {
 
 impl LogKind {
     /// The kind of a message ID, if the simulator has data for it.
-    pub fn of_id(id: u16) -> Option<LogKind> {
+    pub(crate) fn of_id(id: u16) -> Option<LogKind> {
         Some(match id {
             ids::TIME => LogKind::Time,
             ids::RANGECMP => LogKind::RangeCmp,
@@ -52,7 +52,7 @@ impl LogKind {
         })
     }
 
-    pub fn id(self) -> u16 {
+    pub(crate) fn id(self) -> u16 {
         match self {
             LogKind::Time => ids::TIME,
             LogKind::RangeCmp => ids::RANGECMP,
@@ -66,7 +66,7 @@ impl LogKind {
     }
 
     /// Whether the drivers encode an ASCII form of this log (novatel.md §5.2).
-    pub fn has_ascii_form(self) -> bool {
+    pub(crate) fn has_ascii_form(self) -> bool {
         !matches!(
             self,
             LogKind::RangeCmp | LogKind::RxStatus | LogKind::IonUtc
@@ -79,7 +79,7 @@ impl LogKind {
     }
 
     /// Logs that report a state: output once when requested (ONCE/ONCHANGED; the state never changes).
-    pub fn state(self) -> bool {
+    pub(crate) fn state(self) -> bool {
         matches!(self, LogKind::Version | LogKind::RxStatus | LogKind::IonUtc)
     }
 
@@ -98,7 +98,7 @@ impl LogKind {
 
 /// Binary or ASCII output (abbreviated ASCII is not simulated).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OutputFormat {
+pub(crate) enum OutputFormat {
     Binary,
     Ascii,
 }
@@ -106,14 +106,14 @@ pub enum OutputFormat {
 /// One frame and when it leaves the receiver.
 #[derive(Debug, Clone)]
 pub struct Emission {
-    pub time: GpsSeconds,
+    pub(crate) time: GpsSeconds,
     pub kind: LogKind,
-    pub bytes: Vec<u8>,
+    pub(crate) bytes: Vec<u8>,
 }
 
 /// The shared parts of every frame: header fields by time, and the survey.
 pub struct LogFactory<'a> {
-    pub survey: &'a Survey,
+    pub(crate) survey: &'a Survey,
     satellites: Vec<Satellite>,
     compass_chunks: Vec<Chunk>,
     port: PortAddress,
@@ -127,7 +127,7 @@ fn fixed<const N: usize>(text: &str, what: &'static str) -> Result<FixedStr<N>, 
 }
 
 impl<'a> LogFactory<'a> {
-    pub fn new(survey: &'a Survey) -> LogFactory<'a> {
+    pub(crate) fn new(survey: &'a Survey) -> LogFactory<'a> {
         let s = &survey.scenario;
         let line = passcom::compass_line(survey);
         let port = match s.receiver.port.as_str() {
@@ -148,7 +148,7 @@ impl<'a> LogFactory<'a> {
     }
 
     /// The time status the receiver reports at `t` (UNKNOWN → COARSE → FINESTEERING, recording.md §5).
-    pub fn time_status(&self, t: GpsSeconds) -> TimeStatus {
+    pub(crate) fn time_status(&self, t: GpsSeconds) -> TimeStatus {
         if t < self.survey.coarse_from {
             TimeStatus::UNKNOWN
         } else if t < self.survey.fine_from {
@@ -160,7 +160,7 @@ impl<'a> LogFactory<'a> {
 
     /// A header for `id` at GPS time `t` (truncated to the ms). Before time is known the week is 0 and
     /// the milliseconds count from power-on, as in the OEMV capture (novatel.md §1.8).
-    pub fn header(&self, id: u16, t: GpsSeconds, format: OutputFormat) -> LongHeader {
+    pub(crate) fn header(&self, id: u16, t: GpsSeconds, format: OutputFormat) -> LongHeader {
         let r = &self.survey.scenario.receiver;
         let status = self.time_status(t);
         let (week, ms) = if status == TimeStatus::UNKNOWN {
@@ -210,7 +210,7 @@ impl<'a> LogFactory<'a> {
 
     /// Every frame of `kind` over the scenario: periodic logs every `period_s` on the GPS second grid;
     /// event logs at their events; state logs once, at `at`.
-    pub fn emissions(
+    pub(crate) fn emissions(
         &self,
         kind: LogKind,
         format: OutputFormat,
@@ -421,7 +421,7 @@ impl<'a> LogFactory<'a> {
 }
 
 /// PASSCOMx log ID of a compass port name.
-pub fn pass_id(port: &str) -> u16 {
+pub(crate) fn pass_id(port: &str) -> u16 {
     match port {
         "COM1" => ids::PASSCOM1,
         "COM3" => ids::PASSCOM3,

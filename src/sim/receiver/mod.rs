@@ -2,7 +2,7 @@
 //! logs out in time order. `packmap simulate` runs it with the scenario's set-up commands to write
 //! `stream.gps`; `packmap simulate --serve` runs it behind a pseudo-terminal (`serve.rs`).
 
-pub mod command;
+pub(crate) mod command;
 pub mod logs;
 
 use std::collections::BTreeMap;
@@ -20,7 +20,7 @@ struct Active {
     next: usize,
 }
 
-pub struct FakeReceiver<'a> {
+pub(crate) struct FakeReceiver<'a> {
     factory: LogFactory<'a>,
     prompt: String,
     active: BTreeMap<(LogKind, bool), Active>,
@@ -30,12 +30,12 @@ pub struct FakeReceiver<'a> {
 
 /// What a command produced: the response bytes, then frames of once-only logs.
 pub struct Answer {
-    pub bytes: Vec<u8>,
+    pub(crate) bytes: Vec<u8>,
     pub accepted: bool,
 }
 
 impl<'a> FakeReceiver<'a> {
-    pub fn new(survey: &'a Survey) -> FakeReceiver<'a> {
+    pub(crate) fn new(survey: &'a Survey) -> FakeReceiver<'a> {
         let mut error_on: Vec<String> = survey
             .scenario
             .receiver
@@ -52,12 +52,12 @@ impl<'a> FakeReceiver<'a> {
         }
     }
 
-    pub fn survey(&self) -> &Survey {
+    pub(crate) fn survey(&self) -> &Survey {
         self.factory.survey
     }
 
     /// Adds a command pattern to reject (`--fault error-on=PAT`).
-    pub fn reject_commands_containing(&mut self, pattern: &str) {
+    pub(crate) fn reject_commands_containing(&mut self, pattern: &str) {
         self.error_on.push(pattern.to_ascii_uppercase());
     }
 
@@ -70,7 +70,7 @@ impl<'a> FakeReceiver<'a> {
     }
 
     /// Handles one command line received at scenario time `now`.
-    pub fn command(&mut self, line: &str, now: GpsSeconds) -> Result<Answer, EncodeError> {
+    pub(crate) fn command(&mut self, line: &str, now: GpsSeconds) -> Result<Answer, EncodeError> {
         let upper = line.trim().to_ascii_uppercase();
         if !upper.is_empty() && self.error_on.iter().any(|p| upper.contains(p.as_str())) {
             return Ok(Answer {
@@ -188,7 +188,7 @@ impl<'a> FakeReceiver<'a> {
     }
 
     /// Time of the next frame of any requested log.
-    pub fn next_due(&self) -> Option<GpsSeconds> {
+    pub(crate) fn next_due(&self) -> Option<GpsSeconds> {
         self.active
             .values()
             .filter_map(|a| a.frames.get(a.next))
@@ -197,7 +197,7 @@ impl<'a> FakeReceiver<'a> {
     }
 
     /// Every frame due at or before `t`, in time order (ties in log order).
-    pub fn take_until(&mut self, t: GpsSeconds) -> Vec<Emission> {
+    pub(crate) fn take_until(&mut self, t: GpsSeconds) -> Vec<Emission> {
         let mut out = Vec::new();
         loop {
             let next = self
@@ -218,7 +218,7 @@ impl<'a> FakeReceiver<'a> {
 
 /// `stream.gps`: the scenario's set-up commands answered at the start, then every requested log to the
 /// end of the scenario, as the receiver would have sent them down its port.
-pub fn stream_bytes(survey: &Survey) -> Result<Vec<u8>, EncodeError> {
+pub(crate) fn stream_bytes(survey: &Survey) -> Result<Vec<u8>, EncodeError> {
     let mut rx = FakeReceiver::new(survey);
     let mut out = Vec::new();
     for line in &survey.scenario.receiver.setup_commands {
