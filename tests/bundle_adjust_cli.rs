@@ -4,7 +4,7 @@
 mod bundle_sim;
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use bundle_sim::{Config, observe, truth};
@@ -12,12 +12,8 @@ use nalgebra::Vector3;
 use packmap::bundle::problem::Role;
 use packmap::bundle::rotation;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("packmap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
-}
+#[path = "support/external.rs"]
+mod external;
 
 /// Write a project from the simulator: thesis-like noise (GPS 5–8 cm, DMC 0.5°/0.5°/1°), 40 m range.
 fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
@@ -93,7 +89,8 @@ fn adjust(project: &Path, out: &Path) -> std::process::Output {
 
 #[test]
 fn simulated_project_adjusts_and_meets_the_check_point_floor() {
-    let dir = temp_dir("adjust");
+    let _dir_tmp = external::temp_dir("adjust");
+    let dir = _dir_tmp.path().to_path_buf();
     let checks = write_project(&dir);
     let out = adjust(&dir.join("project.toml"), &dir.join("out"));
     assert!(
@@ -172,12 +169,12 @@ fn simulated_project_adjusts_and_meets_the_check_point_floor() {
     );
     let report = std::fs::read_to_string(dir.join("out/report.txt")).expect("report");
     assert!(report.contains("Global test") && report.contains("Check points"));
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn input_errors_name_file_and_place() {
-    let dir = temp_dir("adjust-bad");
+    let _dir_tmp = external::temp_dir("adjust-bad");
+    let dir = _dir_tmp.path().to_path_buf();
     write_project(&dir);
     let project = dir.join("project.toml");
     let text = std::fs::read_to_string(&project).expect("read");
@@ -219,7 +216,6 @@ fn input_errors_name_file_and_place() {
         err.contains("measurements.csv") && err.contains("line 4"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `[inputs] terrestrial`: taped distances and levelled height differences between check points, exact
@@ -227,7 +223,8 @@ fn input_errors_name_file_and_place() {
 /// errors with file and line.
 #[test]
 fn terrestrial_observations_from_the_project_file() {
-    let dir = temp_dir("adjust-terrestrial");
+    let _dir_tmp = external::temp_dir("adjust-terrestrial");
+    let dir = _dir_tmp.path().to_path_buf();
     let checks = write_project(&dir);
     let out0 = adjust(&dir.join("project.toml"), &dir.join("out0"));
     assert!(out0.status.success());
@@ -297,5 +294,4 @@ fn terrestrial_observations_from_the_project_file() {
             && err.contains("field target: unknown point"),
         "{err}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -7,7 +7,7 @@ mod bundle_sim;
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use bundle_sim::{Config, observe, truth};
 use nalgebra::Vector3;
@@ -15,12 +15,8 @@ use packmap::bundle::adjust;
 use packmap::bundle::problem::{Network, Role};
 use packmap::project::{self, load};
 
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("packmap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    d
-}
+#[path = "support/external.rs"]
+mod external;
 
 /// How a simulated project departs from "every photo has GPS and compass".
 #[derive(Default)]
@@ -168,10 +164,12 @@ fn max_difference(a: &HashMap<String, Vector3<f64>>, b: &HashMap<String, Vector3
 #[test]
 fn photos_without_navigation_data_are_oriented_by_the_dlt() {
     let no_nav = ["IMG_0003", "IMG_0008"];
-    let nav_dir = temp_dir("dlt-nav");
+    let _nav_dir_tmp = external::temp_dir("dlt-nav");
+    let nav_dir = _nav_dir_tmp.path().to_path_buf();
     write_project(&nav_dir, &Variant::default());
     let navigated = load::load(&nav_dir.join("project.toml")).expect("load");
-    let dir = temp_dir("dlt");
+    let _dir_tmp = external::temp_dir("dlt");
+    let dir = _dir_tmp.path().to_path_buf();
     let t = write_project(
         &dir,
         &Variant {
@@ -250,8 +248,6 @@ fn photos_without_navigation_data_are_oriented_by_the_dlt() {
         "{report}"
     );
     assert!(report.contains("photo IMG_0099 dropped") && report.contains("DLT needs 6"));
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::remove_dir_all(&nav_dir);
 }
 
 #[test]
@@ -260,7 +256,8 @@ fn points_intersected_from_dlt_photos_orient_further_photos() {
     // only once tie points have been intersected from the photos the DLT oriented in the first round.
     let all: Vec<String> = (1..=12).map(|i| format!("IMG_{i:04}")).collect();
     let ids: Vec<&str> = all.iter().map(String::as_str).collect();
-    let dir = temp_dir("dlt-chain");
+    let _dir_tmp = external::temp_dir("dlt-chain");
+    let dir = _dir_tmp.path().to_path_buf();
     let t = write_project(
         &dir,
         &Variant {
@@ -301,14 +298,14 @@ fn points_intersected_from_dlt_photos_orient_further_photos() {
         .fold(0.0, f64::max);
     eprintln!("worst point error without any navigation data: {worst:.3} m");
     assert!(worst < 0.3, "{worst} m");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A misidentified control point in a photo without navigation data: the DLT leaves it out (a single
 /// gross point spoils the linear solution), says so, and data snooping then rejects it in the adjustment.
 #[test]
 fn a_misidentified_point_is_left_out_of_the_dlt_and_rejected_by_snooping() {
-    let dir = temp_dir("dlt-blunder");
+    let _dir_tmp = external::temp_dir("dlt-blunder");
+    let dir = _dir_tmp.path().to_path_buf();
     write_project(
         &dir,
         &Variant {
@@ -337,5 +334,4 @@ fn a_misidentified_point_is_left_out_of_the_dlt_and_rejected_by_snooping() {
         "{:?}",
         adj.rejections
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -314,9 +314,8 @@ fn inner_datum_with_forced_sparse_is_refused_naming_both() {
 
 #[test]
 fn linear_solver_values_are_checked_by_the_project_loader() {
-    let dir = std::env::temp_dir().join(format!("packmap-linear-solver-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().to_path_buf();
     let project = dir.join("project.toml");
     let write = |value: &str| {
         std::fs::write(
@@ -345,5 +344,4 @@ fn linear_solver_values_are_checked_by_the_project_loader() {
             .to_string();
         assert!(!err.contains("linear_solver"), "{ok}: {err}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -181,8 +181,8 @@ fn a_directory_is_an_io_error_naming_it() {
 
 #[test]
 fn garbage_and_truncation_are_counted_not_fatal() {
-    let dir = std::env::temp_dir().join(format!("packmap-cli-decode-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = external::temp_dir("cli-decode");
+    let dir = tmp.path().to_path_buf();
     let path = dir.join("bad.gps");
     // A bad-CRC ASCII line, garbage, an oversized binary length, a truncated binary header at the end.
     let mut data = b"#TIMEA,COM1,0,80.0,FINESTEERING,1,1.000,0,0,0;VALID*00000000\r\n".to_vec();
@@ -203,7 +203,8 @@ fn garbage_and_truncation_are_counted_not_fatal() {
 /// them per source port, exactly as many as the simulator wrote, and `--records` prints each one.
 #[test]
 fn simulated_pass_through_reports_compass_records_per_port() {
-    let dir = std::env::temp_dir().join(format!("packmap-decode-sim-{}", std::process::id()));
+    let tmp = external::temp_dir("decode-sim");
+    let dir = tmp.path().join("sim");
     let _ = std::fs::remove_dir_all(&dir);
     let status = Command::new(env!("CARGO_BIN_EXE_packmap"))
         .arg("simulate")

@@ -29,7 +29,8 @@ fn unix_ns() -> i128 {
 
 #[test]
 fn a_dropped_line_is_one_gap_in_one_session_and_segment_with_two_set_ups() {
-    let dir = test_dir("disconnect");
+    let tmp = test_dir("disconnect");
+    let dir = tmp.path().to_path_buf();
     let spawned = unix_ns();
     let mut fake = Fake::start(
         &dir,

@@ -90,7 +90,8 @@ fn records_in(bytes: &[u8], config_toml: &str) -> (u64, u64) {
 }
 
 fn run(name: &str, kill_after: Duration, by_restart: bool) {
-    let dir = test_dir(name);
+    let tmp = test_dir(name);
+    let dir = tmp.path().to_path_buf();
     let fake = Fake::start(&dir, 1.0, &[]);
     let samples: Arc<Mutex<Vec<(u64, u64)>>> = Arc::default();
     let stop = Arc::new(AtomicBool::new(false));

@@ -22,7 +22,8 @@ fn unix_ns() -> u64 {
 
 #[test]
 fn ready_after_set_up_status_lines_watchdog_only_while_bytes_arrive_and_stopping() {
-    let dir = test_dir("notify");
+    let tmp = test_dir("notify");
+    let dir = tmp.path().to_path_buf();
     let socket_path = dir.join("notify.sock");
     let socket = UnixDatagram::bind(&socket_path).expect("bind the notify socket");
     socket

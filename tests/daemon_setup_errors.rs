@@ -18,7 +18,8 @@ static SERIAL: Mutex<()> = Mutex::new(());
 #[test]
 fn a_rejected_command_stops_start_up_naming_it_and_keeps_the_exchange() {
     let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
-    let dir = test_dir("setup-error");
+    let tmp = test_dir("setup-error");
+    let dir = tmp.path().to_path_buf();
     let fake = Fake::start(&dir, 1.0, &["--fault", "error-on=LOG COM1 TIMEB"]);
     let mut daemon = Daemon::start(&dir, "", &fake.link);
     let (status, took) = daemon.wait_exit(daemon.started);
@@ -69,7 +70,8 @@ fn a_rejected_command_stops_start_up_naming_it_and_keeps_the_exchange() {
 #[test]
 fn silence_stops_start_up_after_three_attempts_naming_command_baud_and_path() {
     let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
-    let dir = test_dir("no-response");
+    let tmp = test_dir("no-response");
+    let dir = tmp.path().to_path_buf();
     let fake = Fake::start(&dir, 1.0, &["--fault", "silent"]);
     let config = "[serial]\ndiscover_baud = false\n[receiver]\ncommand_timeout_ms = 300\n";
     let mut daemon = Daemon::start(&dir, config, &fake.link);
@@ -92,7 +94,8 @@ fn silence_stops_start_up_after_three_attempts_naming_command_baud_and_path() {
 #[test]
 fn a_second_daemon_on_the_same_state_directory_is_refused_as_busy() {
     let _one = SERIAL.lock().unwrap_or_else(|p| p.into_inner());
-    let dir = test_dir("exclusive");
+    let tmp = test_dir("exclusive");
+    let dir = tmp.path().to_path_buf();
     let fake = Fake::start(&dir, 1.0, &[]);
     let mut first = Daemon::start(&dir, "", &fake.link);
     first.wait_status("recording", |s| s["state"] == "recording");

@@ -29,7 +29,8 @@ stats_interval_s = 1.0
 
 #[test]
 fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
-    let dir = test_dir("survey");
+    let tmp = test_dir("survey");
+    let dir = tmp.path().to_path_buf();
     let fake = Fake::start(&dir, 10.0, &[]);
     let mut daemon = Daemon::start(&dir, CONFIG, &fake.link);
     daemon.wait_status("recording", |s| s["state"] == "recording");

@@ -13,11 +13,16 @@ use std::time::{Duration, Instant};
 
 use packmap::decode::{Decoder, Item};
 
+#[path = "support/external.rs"]
+mod external;
+
 const DEADLINE: Duration = Duration::from_secs(30);
 
 struct Fake {
     child: Child,
     dir: PathBuf,
+    // Declared after `child`: the process is killed (Drop) before its directory goes.
+    _tmp: tempfile::TempDir,
     port: File,
     incoming: mpsc::Receiver<Vec<u8>>,
     announcements: mpsc::Receiver<String>,
@@ -27,9 +32,8 @@ struct Fake {
 
 impl Fake {
     fn start(name: &str, extra: &[&str]) -> Fake {
-        let dir = std::env::temp_dir().join(format!("packmap-fake-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("temp dir");
+        let tmp = external::temp_dir(&format!("fake-{name}"));
+        let dir = tmp.path().to_path_buf();
         let link = dir.join("novatel");
         let mut child = Command::new(env!("CARGO_BIN_EXE_packmap"))
             .args(["simulate", "--serve", "--speed", "20", "--link"])
@@ -61,6 +65,7 @@ impl Fake {
         Fake {
             child,
             dir,
+            _tmp: tmp,
             port,
             incoming,
             announcements,
@@ -172,7 +177,6 @@ impl Drop for Fake {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
-        let _ = std::fs::remove_dir_all(&self.dir);
     }
 }
 
@@ -330,8 +334,8 @@ fn wrong_baud_gets_noise_then_the_right_one_an_answer() {
 
 #[test]
 fn tee_times_locate_every_write() {
-    let times =
-        std::env::temp_dir().join(format!("packmap-fake-times-{}.ndjson", std::process::id()));
+    let tmp = external::temp_dir("fake-times");
+    let times = tmp.path().join("times.ndjson");
     let mut fake = Fake::start(
         "tee-times",
         &["--tee-times", times.to_str().expect("utf-8 path")],
@@ -376,8 +380,8 @@ fn tee_times_locate_every_write() {
 
 #[test]
 fn stream_flag_sends_a_capture_after_the_answer() {
-    let dir = std::env::temp_dir().join(format!("packmap-fake-capture-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
+    let tmp = external::temp_dir("fake-capture");
+    let dir = tmp.path();
     let capture: Vec<u8> = (0..5000u32).map(|i| (i * 7 % 251) as u8).collect();
     let path = dir.join("capture.gps");
     std::fs::write(&path, &capture).expect("capture");
@@ -391,7 +395,6 @@ fn stream_flag_sends_a_capture_after_the_answer() {
         &fake.received[answer_len..answer_len + capture.len()],
         &capture[..]
     );
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]

@@ -38,16 +38,20 @@ fn read_session(path: &std::path::Path) -> Session {
     s
 }
 
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("packmap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+#[path = "support/external.rs"]
+mod external;
+
+/// A fresh directory (not yet created) inside a temporary directory that is removed on drop.
+fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let tmp = external::temp_dir(name);
+    let dir = tmp.path().join("out");
+    (tmp, dir)
 }
 
 #[test]
 fn simulate_then_replay() {
     let scenario = Scenario::demo().expect("demo");
-    let dir = temp("roundtrip");
+    let (_tmp, dir) = temp("roundtrip");
     let sim = simulate_to_dir(&scenario, &dir).expect("simulate");
     let stream = std::fs::read(dir.join("stream.gps")).expect("stream");
     let truth: Value =

@@ -164,8 +164,8 @@ fn schema_of(topic: &str) -> Value {
 
 #[test]
 fn records_validate() {
-    let dir = std::env::temp_dir().join(format!("packmap-records-validate-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let tmp = tempfile::tempdir().expect("tmp");
+    let dir = tmp.path().join("sim");
     let scenario = packmap::sim::scenario::Scenario::demo().expect("demo");
     packmap::sim::output::simulate_to_dir(&scenario, &dir).expect("simulate");
     let data = std::fs::read(dir.join("session.mcap")).expect("session.mcap");

@@ -17,10 +17,14 @@ const FILES: &[&str] = &[
     "images.txt",
 ];
 
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("packmap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+#[path = "support/external.rs"]
+mod external;
+
+/// A fresh directory (not yet created) inside a temporary directory that is removed on drop.
+fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let tmp = external::temp_dir(name);
+    let dir = tmp.path().join("out");
+    (tmp, dir)
 }
 
 fn read(dir: &Path, name: &str) -> Vec<u8> {
@@ -30,7 +34,7 @@ fn read(dir: &Path, name: &str) -> Vec<u8> {
 #[test]
 fn same_seed_same_bytes() {
     let scenario = Scenario::demo().expect("demo");
-    let (a, b) = (temp("det-a"), temp("det-b"));
+    let ((_ta, a), (_tb, b)) = (temp("det-a"), temp("det-b"));
     simulate_to_dir(&scenario, &a).expect("first run");
     simulate_to_dir(&scenario, &b).expect("second run");
     for name in FILES {
@@ -43,7 +47,7 @@ fn same_seed_same_bytes() {
     }
     let mut other = scenario.clone();
     other.scenario.seed += 1;
-    let c = temp("det-c");
+    let (_tc, c) = temp("det-c");
     simulate_to_dir(&other, &c).expect("other seed");
     for name in [
         "stream.gps",
@@ -66,7 +70,7 @@ fn same_seed_same_bytes() {
 
 #[test]
 fn scenario_file_errors_name_line_and_column() {
-    let dir = temp("scenario-error");
+    let (_tmp, dir) = temp("scenario-error");
     std::fs::create_dir_all(&dir).expect("dir");
     let path = dir.join("bad.toml");
     let text = packmap::sim::scenario::DEMO_TOML.replacen("[mark]\n", "[mark]\nflash = true\n", 1);

@@ -46,18 +46,13 @@ fn unit_copy(dir: &Path) -> PathBuf {
     path
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("packmap-systemd-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn unit_verifies_without_any_complaint() {
     let Some(analyze) = tool("systemd-analyze") else {
         return;
     };
-    let dir = temp_dir("verify");
+    let _dir_tmp = external::temp_dir("verify");
+    let dir = _dir_tmp.path().to_path_buf();
     let unit = unit_copy(&dir);
     let out = Command::new(analyze)
         .args(["verify", "--man=no"])
@@ -80,7 +75,8 @@ fn unit_exposure_is_at_most_3_5() {
     let Some(analyze) = tool("systemd-analyze") else {
         return;
     };
-    let dir = temp_dir("security");
+    let _dir_tmp = external::temp_dir("security");
+    let dir = _dir_tmp.path().to_path_buf();
     let unit = unit_copy(&dir);
     let out = Command::new(analyze)
         .args(["security", "--offline=true", "--threshold=15", "--no-pager"])
@@ -107,7 +103,8 @@ fn sysusers_file_is_accepted() {
     let Some(sysusers) = tool("systemd-sysusers") else {
         return;
     };
-    let root = temp_dir("sysusers");
+    let _root_tmp = external::temp_dir("sysusers");
+    let root = _root_tmp.path().to_path_buf();
     let file = repo().join("systemd/packmap.sysusers");
     let out = Command::new(sysusers)
         .arg("--dry-run")

@@ -22,12 +22,9 @@ pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_packmap")
 }
 
-/// A fresh directory for one test.
-pub fn test_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("packmap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create the test directory");
-    dir
+/// A fresh directory for one test, removed when the returned guard drops.
+pub fn test_dir(name: &str) -> tempfile::TempDir {
+    external::temp_dir(name)
 }
 
 /// Poll `cond` until it holds; panic with `what` after `deadline`.

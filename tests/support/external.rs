@@ -1,4 +1,5 @@
-//! What the tests need from outside the repository: the shared captures and BAL problems
+//! Test support shared by every test binary: temporary directories, and what the tests need from
+//! outside the repository: the shared captures and BAL problems
 //! (`$PACKMAP_DATA`, default `shared/data` beside the workspace) and the tools the interoperability
 //! tests run (convbin, Chromium, the Python `mcap` reader, systemd-analyze).
 //!
@@ -10,6 +11,14 @@
 #![allow(dead_code)] // each test binary uses a different subset
 
 use std::path::{Path, PathBuf};
+
+/// A fresh temporary directory named after the test (`packmap-NAME-…`), removed when dropped.
+pub fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("packmap-{name}-"))
+        .tempdir()
+        .expect("create a temporary directory")
+}
 
 /// True when missing data or tools must fail the test: `PACKMAP_REQUIRE_DATA=1`, or a CI runner
 /// (`CI` set).
