@@ -203,7 +203,7 @@ pub fn replay_file(
     let blocks: Vec<(Vec<u8>, u64)> = if data.starts_with(b"\x89MCAP") {
         raw_blocks_of_mcap(&data).map_err(|message| ReplayError::Mcap {
             path: input.display().to_string(),
-            message,
+            message: message.to_string(),
         })?
     } else {
         let times = synthetic_host_times(&data, BLOCK_BYTES);
@@ -269,11 +269,11 @@ fn session_metadata(
 }
 
 /// The `/novatel/raw` payloads of an MCAP file with their host times, in file order.
-pub(crate) fn raw_blocks_of_mcap(data: &[u8]) -> Result<Vec<(Vec<u8>, u64)>, String> {
-    let stream = mcap::MessageStream::new(data).map_err(|e| e.to_string())?;
+pub(crate) fn raw_blocks_of_mcap(data: &[u8]) -> Result<Vec<(Vec<u8>, u64)>, mcap::McapError> {
+    let stream = mcap::MessageStream::new(data)?;
     let mut out = Vec::new();
     for m in stream {
-        let m = m.map_err(|e| e.to_string())?;
+        let m = m?;
         if m.channel.topic == RAW.topic {
             out.push((m.data.into_owned(), m.log_time));
         }

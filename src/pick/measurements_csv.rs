@@ -66,32 +66,35 @@ pub fn parse(text: &str, source_name: &str) -> Result<Vec<Row>, CsvError> {
     };
     let mut rows = Vec::new();
     for (ln, f) in records {
-        rows.push(row(&f, with_sigma).map_err(|m| err(ln, m))?);
+        rows.push(row(&f, with_sigma, |m| err(ln, m))?);
     }
     Ok(rows)
 }
 
 /// One data row, checked: two names, two finite coordinates, an optional σ > 0.
-fn row(f: &[String], with_sigma: bool) -> Result<Row, String> {
+fn row(f: &[String], with_sigma: bool, fail: impl Fn(String) -> CsvError) -> Result<Row, CsvError> {
     let n = if with_sigma { 5 } else { 4 };
     if f.len() != n {
-        return Err(format!("{} fields; expected {n}", f.len()));
+        return Err(fail(format!("{} fields; expected {n}", f.len())));
     }
     for (k, what) in [(0, "photo"), (1, "point")] {
         if !valid_name(&f[k]) {
-            return Err(format!("{what} {:?}: expected a non-empty name", f[k]));
+            return Err(fail(format!(
+                "{what} {:?}: expected a non-empty name",
+                f[k]
+            )));
         }
     }
-    let num = |k: usize, what: &str| -> Result<f64, String> {
+    let num = |k: usize, what: &str| -> Result<f64, CsvError> {
         f[k].parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("{what} {:?}: expected a finite number", f[k]))
+            .ok_or_else(|| fail(format!("{what} {:?}: expected a finite number", f[k])))
     };
     let sigma_px = if with_sigma && !f[4].is_empty() {
         let s = num(4, "sigma_px")?;
         if s <= 0.0 {
-            return Err(format!("sigma_px {s}: expected a positive number"));
+            return Err(fail(format!("sigma_px {s}: expected a positive number")));
         }
         Some(s)
     } else {

@@ -3,6 +3,11 @@
 use crate::geodesy::gpstime::{GpsTime, mark_event_time};
 use crate::record::CameraMark;
 
+/// Why a photo has no exposure time; the message names the mark or the setting to change.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ExposureTimeError(pub String);
+
 /// NovAtel time status FINE (160): below it a mark gets flag `time_status` (§2 "Checks").
 pub(crate) const TIME_STATUS_FINE: u32 = 160;
 
@@ -86,19 +91,24 @@ pub(crate) fn exposure_time(
     offset: ExposureOffset,
     exif_exposure_s: Option<f64>,
     camera_delay_s: f64,
-) -> Result<GpsTime, String> {
+) -> Result<GpsTime, ExposureTimeError> {
     let base = match offset {
         ExposureOffset::Exif => {
             let e = exif_exposure_s.ok_or_else(|| {
-                "exposure_offset = \"exif\" needs the image's EXIF ExposureTime, which it lacks; set \
-                 exposure_offset to \"recorded\" or to seconds"
-                    .to_string()
+                ExposureTimeError(
+                    "exposure_offset = \"exif\" needs the image's EXIF ExposureTime, which it lacks; \
+                     set exposure_offset to \"recorded\" or to seconds"
+                        .to_string(),
+                )
             })?;
             mark.t.add_seconds(e / 2.0)
         }
-        ExposureOffset::Recorded => mark
-            .recorded_exposure
-            .ok_or_else(|| format!("mark {} has no recorded exposure time", mark.number))?,
+        ExposureOffset::Recorded => mark.recorded_exposure.ok_or_else(|| {
+            ExposureTimeError(format!(
+                "mark {} has no recorded exposure time",
+                mark.number
+            ))
+        })?,
         ExposureOffset::Seconds(s) => mark.t.add_seconds(s),
     };
     Ok(base.add_seconds(camera_delay_s))

@@ -7,6 +7,11 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use super::trajectory::{Epoch, Quality};
 use crate::geodesy::gpstime::GpsTime;
 
+/// An interpolation setting outside its domain; the message names the key and the rule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct InterpolationSettingsError(pub String);
+
 /// `error_correlation` (§3 "σ").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Correlation {
@@ -44,27 +49,29 @@ impl Default for Settings {
 
 impl Settings {
     /// m ≥ n + 1 and 1 ≤ before ≤ m − 1 (the point must be bracketed).
-    pub(crate) fn check(&self) -> Result<(), String> {
+    pub(crate) fn check(&self) -> Result<(), InterpolationSettingsError> {
         if self.points < self.degree + 1 {
-            return Err(format!(
+            return Err(InterpolationSettingsError(format!(
                 "points = {} must be at least degree + 1 = {}",
                 self.points,
                 self.degree + 1
-            ));
+            )));
         }
         if self.before == 0 || self.before >= self.points {
-            return Err(format!(
+            return Err(InterpolationSettingsError(format!(
                 "before = {} must lie in 1…points − 1 = {} so that t is bracketed",
                 self.before,
                 self.points - 1
-            ));
+            )));
         }
         if self.max_gap_s.is_nan()
             || self.max_gap_s <= 0.0
             || self.max_speed_m_s.is_nan()
             || self.max_speed_m_s <= 0.0
         {
-            return Err("max_gap_s and max_speed_m_s must be positive".into());
+            return Err(InterpolationSettingsError(
+                "max_gap_s and max_speed_m_s must be positive".into(),
+            ));
         }
         Ok(())
     }

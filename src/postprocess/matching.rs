@@ -2,6 +2,11 @@
 //! with a camera clock offset (given or found). Times are seconds on the GPS time line (f64 since the
 //! GPS epoch: 0.2 µs resolution, far below the 1 s EXIF resolution).
 
+/// Why photos and marks cannot be paired; the message names the photo, mark or index and the fix.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct MatchError(pub String);
+
 /// The result of a pairing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pairing {
@@ -24,14 +29,14 @@ pub(crate) fn by_order(
     mark_numbers: &[u64],
     mark_times: &[f64],
     tolerance_s: f64,
-) -> Result<Pairing, String> {
+) -> Result<Pairing, MatchError> {
     let n = image_names.len().min(mark_times.len());
     for i in 1..n {
         if let (Some(a), Some(b)) = (image_times[i - 1], image_times[i]) {
             let di = b - a;
             let dm = mark_times[i] - mark_times[i - 1];
             if (di - dm).abs() > tolerance_s {
-                return Err(format!(
+                return Err(MatchError(format!(
                     "pairing by order fails at index {i}: image interval {} → {} is {di:.3} s but mark \
                      interval {} → {} is {dm:.3} s (tolerance {tolerance_s} s); mark {} has no image, or {} \
                      no mark; try match = \"exif\"",
@@ -41,7 +46,7 @@ pub(crate) fn by_order(
                     mark_numbers[i],
                     mark_numbers[i],
                     image_names[i]
-                ));
+                )));
             }
         }
     }
@@ -51,12 +56,12 @@ pub(crate) fn by_order(
         } else {
             ("mark", format!("mark {}", mark_numbers[n]))
         };
-        return Err(format!(
+        return Err(MatchError(format!(
             "pairing by order: {} images but {} marks; the first unpaired {what} is {which} (index {n}); \
              try match = \"exif\"",
             image_names.len(),
             mark_times.len()
-        ));
+        )));
     }
     let residual_s = (0..n).map(|_| None).collect();
     Ok(Pairing {
@@ -122,7 +127,7 @@ fn pair_at(
     bounce: &[bool],
     offset: f64,
     tolerance_s: f64,
-) -> Result<PairsAndResiduals, String> {
+) -> Result<PairsAndResiduals, MatchError> {
     let mut taken = vec![false; mark_times.len()];
     let mut pairs = Vec::with_capacity(image_times.len());
     let mut residuals = Vec::with_capacity(image_times.len());
@@ -135,7 +140,7 @@ fn pair_at(
             .collect();
         let primary: Vec<usize> = candidates.iter().copied().filter(|&j| !bounce[j]).collect();
         if primary.len() > 1 {
-            return Err(format!(
+            return Err(MatchError(format!(
                 "image {} (camera time − offset = {t:.3} s): marks {} are all within {tolerance_s} s; \
                  two marks within tolerance of one image cannot be paired",
                 image_names[i],
@@ -144,7 +149,7 @@ fn pair_at(
                     .map(|j| j.to_string())
                     .collect::<Vec<_>>()
                     .join(", ")
-            ));
+            )));
         }
         let chosen = primary.first().or(candidates.first()).copied();
         if let Some(j) = chosen {
@@ -166,7 +171,7 @@ pub(crate) fn by_time(
     bounce: &[bool],
     offset_s: Option<f64>,
     tolerance_s: f64,
-) -> Result<Pairing, String> {
+) -> Result<Pairing, MatchError> {
     let offset = match offset_s {
         Some(o) => o,
         None => {
@@ -177,7 +182,7 @@ pub(crate) fn by_time(
                 .map(|(t, _)| *t)
                 .collect();
             let first = auto_offset(image_times, &primary, tolerance_s).ok_or_else(|| {
-                "camera_clock_offset_s = \"auto\" needs images and marks".to_string()
+                MatchError("camera_clock_offset_s = \"auto\" needs images and marks".to_string())
             })?;
             let (_, residuals) = pair_at(
                 image_names,
@@ -257,8 +262,8 @@ mod tests {
         let numbers: Vec<u64> = (1..=marks.len() as u64).collect();
         let times: Vec<Option<f64>> = images.iter().map(|t| Some(*t)).collect();
         let e = by_order(&n, &times, &numbers, &marks, 1.5).expect_err("order");
-        assert!(e.contains("index 5"), "{e}");
-        assert!(e.contains("try match = \"exif\""), "{e}");
+        assert!(e.to_string().contains("index 5"), "{e}");
+        assert!(e.to_string().contains("try match = \"exif\""), "{e}");
     }
 
     #[test]
@@ -268,7 +273,7 @@ mod tests {
         assert_eq!(p.mark_of_image, vec![Some(0), Some(1), Some(2)]);
         let e = by_order(&n, &[None, None, None], &[1, 2], &[0.0, 5.0], 1.5).expect_err("short");
         assert!(
-            e.contains("3 images but 2 marks") && e.contains("IMG_0102"),
+            e.to_string().contains("3 images but 2 marks") && e.to_string().contains("IMG_0102"),
             "{e}"
         );
     }
@@ -278,6 +283,6 @@ mod tests {
         let n = names(1);
         let e =
             by_time(&n, &[10.0], &[9.5, 10.5], &[false, false], Some(0.0), 1.5).expect_err("two");
-        assert!(e.contains("two marks within tolerance"), "{e}");
+        assert!(e.to_string().contains("two marks within tolerance"), "{e}");
     }
 }

@@ -104,7 +104,7 @@ pub(crate) fn photo_row(
     )
     .map_err(|e| PostError::InFile {
         path: image.location(),
-        message: e,
+        message: e.to_string(),
     })?;
     row.time = Some(t);
     let fix = match inputs.trajectory {

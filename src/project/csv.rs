@@ -63,18 +63,19 @@ fn line_of(text: &str, offset: u64) -> usize {
     1 + bytes[..at].iter().filter(|b| **b == b'\n').count()
 }
 
-/// A record that the `csv` crate cannot read, at its line.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct RecordError {
+/// A CSV file that cannot be used: the line (1-based) and what is wrong there.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("line {line}: {message}")]
+pub(crate) struct CsvError {
     pub(crate) line: usize,
     pub(crate) message: String,
 }
 
 /// Every non-blank record of a CSV text with the line it starts on (header included).
-pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, RecordError> {
+pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError> {
     let mut out = Vec::new();
     for record in reader(text).records() {
-        let record = record.map_err(|e| RecordError {
+        let record = record.map_err(|e| CsvError {
             line: e.position().map_or(1, |p| line_of(text, p.byte())),
             message: e.to_string(),
         })?;
@@ -88,20 +89,26 @@ pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, RecordErr
 }
 
 /// Parse a CSV text; errors are `line N: what`, N the line the record starts on.
-pub fn parse(text: &str) -> Result<Table, String> {
-    let records = records(text).map_err(|e| format!("line {}: {}", e.line, e.message))?;
+pub fn parse(text: &str) -> Result<Table, CsvError> {
+    let records = records(text)?;
     let mut records = records.into_iter();
     let Some((_, header)) = records.next() else {
-        return Err("line 1: expected a header row, found an empty file".into());
+        return Err(CsvError {
+            line: 1,
+            message: "expected a header row, found an empty file".into(),
+        });
     };
     let mut rows = Vec::new();
     for (line, fields) in records {
         if fields.len() != header.len() {
-            return Err(format!(
-                "line {line}: expected {} fields (as the header), found {}",
-                header.len(),
-                fields.len()
-            ));
+            return Err(CsvError {
+                line,
+                message: format!(
+                    "expected {} fields (as the header), found {}",
+                    header.len(),
+                    fields.len()
+                ),
+            });
         }
         rows.push((line, fields));
     }
@@ -110,18 +117,19 @@ pub fn parse(text: &str) -> Result<Table, String> {
 
 impl Table {
     /// Check every header name is one of `known`; `required` must all be present.
-    pub(crate) fn check_columns(&self, known: &[&str], required: &[&str]) -> Result<(), String> {
+    pub(crate) fn check_columns(&self, known: &[&str], required: &[&str]) -> Result<(), CsvError> {
+        let header_error = |message: String| CsvError { line: 1, message };
         for h in &self.header {
             if !known.contains(&h.as_str()) {
-                return Err(format!(
-                    "line 1: unknown column {h:?} (expected one of {})",
+                return Err(header_error(format!(
+                    "unknown column {h:?} (expected one of {})",
                     known.join(", ")
-                ));
+                )));
             }
         }
         for r in required {
             if !self.header.iter().any(|h| h == r) {
-                return Err(format!("line 1: missing column {r:?}"));
+                return Err(header_error(format!("missing column {r:?}")));
             }
         }
         Ok(())
@@ -137,20 +145,21 @@ pub(crate) fn number(
     row: &(usize, Vec<String>),
     col: Option<usize>,
     name: &str,
-) -> Result<Option<f64>, String> {
+) -> Result<Option<f64>, CsvError> {
     let Some(c) = col else { return Ok(None) };
     let f = &row.1[c];
     if f.is_empty() {
         return Ok(None);
     }
-    let v: f64 = f.parse().map_err(|_| {
-        format!(
-            "line {}: field {name}: expected a number, found {f:?}",
-            row.0
-        )
+    let v: f64 = f.parse().map_err(|_| CsvError {
+        line: row.0,
+        message: format!("field {name}: expected a number, found {f:?}"),
     })?;
     if !v.is_finite() {
-        return Err(format!("line {}: field {name}: not finite ({f:?})", row.0));
+        return Err(CsvError {
+            line: row.0,
+            message: format!("field {name}: not finite ({f:?})"),
+        });
     }
     Ok(Some(v))
 }
@@ -172,13 +181,15 @@ mod tests {
         );
         assert_eq!(t.rows[1].0, 6);
         let e = parse("a,b\n\"open,1\n").expect_err("unterminated quote");
-        assert!(e.contains("line 2"), "{e}");
-        let e = parse("a,b\n1\n").expect_err("short row");
+        assert_eq!(e.line, 2, "{e}");
+        let e = parse("a,b\n1\n").expect_err("short row").to_string();
         assert!(
             e.contains("line 2") && e.contains("expected 2 fields"),
             "{e}"
         );
-        let e = number(&(3, vec!["x".into()]), Some(0), "sx").expect_err("not a number");
+        let e = number(&(3, vec!["x".into()]), Some(0), "sx")
+            .expect_err("not a number")
+            .to_string();
         assert!(e.contains("line 3") && e.contains("sx"), "{e}");
     }
 

@@ -37,10 +37,10 @@ pub enum LoadError {
     Invalid { path: PathBuf, message: String },
 }
 
-fn invalid(path: &Path, message: impl Into<String>) -> LoadError {
+fn invalid(path: &Path, message: impl std::fmt::Display) -> LoadError {
     LoadError::Invalid {
         path: path.to_path_buf(),
-        message: message.into(),
+        message: message.to_string(),
     }
 }
 
@@ -978,11 +978,16 @@ fn options_from(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
     })
 }
 
+/// Why a photo got no initial orientation from the DLT; the message names what was missing.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub(crate) struct InitFailure(String);
+
 /// §6 step 2 for photo i: the DLT from the active observations of points with approximations
 /// (`known[j]`), in distortion-corrected coordinates of the camera file's IO (the DLT is a pinhole model,
 /// and the correction is cheap). Returns the antenna position `p = C + R_c^M a` (§3), `R_M^c` and the DLT,
 /// or what was missing.
-fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, String> {
+fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, InitFailure> {
     let ph = &net.photos[i];
     let cam = &net.cameras[ph.camera];
     let io = &cam.interior;
@@ -1017,12 +1022,13 @@ fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, 
         )
     };
     if obs.len() < dlt::MIN_POINTS {
-        return Err(format!(
+        return Err(InitFailure(format!(
             "{what} (DLT needs {}, non-coplanar); no attitude for space resection (it needs 3 initialised points and an attitude)",
             dlt::MIN_POINTS
-        ));
+        )));
     }
-    let (d, left_out) = dlt::dlt_rejecting_blunders(&obs).map_err(|e| format!("{what}: {e}"))?;
+    let (d, left_out) =
+        dlt::dlt_rejecting_blunders(&obs).map_err(|e| InitFailure(format!("{what}: {e}")))?;
     let position = d.centre + d.rotation.transpose() * cam.lever_arm;
     Ok(DltStart {
         position,

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use nalgebra::Matrix3;
 
-use super::csv::{Table, number};
+use super::csv::{CsvError, Table, number};
 use crate::bundle::problem::{Station, TerrestrialKind, TerrestrialObservation};
 
 pub(crate) const COLUMNS: [&str; 8] = [
@@ -37,6 +37,10 @@ const KINDS: [(&str, TerrestrialKind); 11] = [
 
 /// Read the observations; `file` names the file in `origin` ("terrestrial.csv:4"). Unknown references
 /// are errors, or warnings with the row dropped when `drop_unknown` (`quality.drop_unknown_references`).
+fn at_line(line: usize, message: String) -> CsvError {
+    CsvError { line, message }
+}
+
 /// `R_ll^M` is left as the identity: it is set at the station's approximation after initialisation.
 pub(crate) fn read(
     table: &Table,
@@ -45,7 +49,7 @@ pub(crate) fn read(
     points: &HashMap<String, usize>,
     drop_unknown: bool,
     warnings: &mut Vec<String>,
-) -> Result<Vec<TerrestrialObservation>, String> {
+) -> Result<Vec<TerrestrialObservation>, CsvError> {
     table.check_columns(&COLUMNS, &["kind", "station", "value", "sigma"])?;
     let mut out = Vec::new();
     'rows: for row in &table.rows {
@@ -54,9 +58,12 @@ pub(crate) fn read(
         let kind_name = text("kind");
         let Some(&(_, kind)) = KINDS.iter().find(|(n, _)| *n == kind_name) else {
             let names: Vec<&str> = KINDS.iter().map(|(n, _)| *n).collect();
-            return Err(format!(
-                "line {line}: field kind: expected one of {}, found {kind_name:?}",
-                names.join(", ")
+            return Err(at_line(
+                line,
+                format!(
+                    "field kind: expected one of {}, found {kind_name:?}",
+                    names.join(", ")
+                ),
             ));
         };
         let mut stations = [None; 3];
@@ -72,13 +79,16 @@ pub(crate) fn read(
             match found {
                 Some(s) => stations[slot] = Some(s),
                 None => {
-                    let msg = format!(
-                        "line {line}: field {name}: unknown {} {field:?}",
-                        if field.starts_with("photo:") {
-                            "photo"
-                        } else {
-                            "point (not in control.csv or measurements.csv)"
-                        }
+                    let msg = at_line(
+                        line,
+                        format!(
+                            "field {name}: unknown {} {field:?}",
+                            if field.starts_with("photo:") {
+                                "photo"
+                            } else {
+                                "point (not in control.csv or measurements.csv)"
+                            }
+                        ),
                     );
                     if drop_unknown {
                         warnings.push(format!("{file}: {msg}; dropped"));
@@ -89,46 +99,58 @@ pub(crate) fn read(
             }
         }
         let [Some(station), target, backsight] = stations else {
-            return Err(format!(
-                "line {line}: field station: expected a point or photo:<name>, found a blank"
+            return Err(at_line(
+                line,
+                "field station: expected a point or photo:<name>, found a blank".to_string(),
             ));
         };
         let needs_target = kind != TerrestrialKind::Height;
         if needs_target != target.is_some() {
-            return Err(format!(
-                "line {line}: field target: {kind_name} {}",
-                if needs_target {
-                    "needs a target"
-                } else {
-                    "takes no target (the height is the station's)"
-                }
+            return Err(at_line(
+                line,
+                format!(
+                    "field target: {kind_name} {}",
+                    if needs_target {
+                        "needs a target"
+                    } else {
+                        "takes no target (the height is the station's)"
+                    }
+                ),
             ));
         }
         if (kind == TerrestrialKind::HzAngle) != backsight.is_some() {
-            return Err(format!(
-                "line {line}: field backsight: {}",
-                if kind == TerrestrialKind::HzAngle {
-                    "hz_angle needs a backsight"
-                } else {
-                    "only hz_angle takes a backsight"
-                }
+            return Err(at_line(
+                line,
+                format!(
+                    "field backsight: {}",
+                    if kind == TerrestrialKind::HzAngle {
+                        "hz_angle needs a backsight"
+                    } else {
+                        "only hz_angle takes a backsight"
+                    }
+                ),
             ));
         }
         if target == Some(station) {
-            return Err(format!(
-                "line {line}: field target: the target is the station"
+            return Err(at_line(
+                line,
+                "field target: the target is the station".to_string(),
             ));
         }
         let required = |name: &str| {
             number(row, table.col(name), name)?.ok_or_else(|| {
-                format!("line {line}: field {name}: expected a number, found a blank")
+                at_line(
+                    line,
+                    format!("field {name}: expected a number, found a blank"),
+                )
             })
         };
         let mut value = required("value")?;
         let mut sigma = required("sigma")?;
         if sigma <= 0.0 {
-            return Err(format!(
-                "line {line}: field sigma: expected σ > 0, found {sigma}"
+            return Err(at_line(
+                line,
+                format!("field sigma: expected σ > 0, found {sigma}"),
             ));
         }
         if kind.is_angle() {
@@ -138,8 +160,9 @@ pub(crate) fn read(
         let hi = number(row, table.col("hi_m"), "hi_m")?.unwrap_or(0.0);
         let ht = number(row, table.col("ht_m"), "ht_m")?.unwrap_or(0.0);
         if kind == TerrestrialKind::Height && (hi != 0.0 || ht != 0.0) {
-            return Err(format!(
-                "line {line}: fields hi_m, ht_m: a height observation is of the station mark itself; leave them blank"
+            return Err(at_line(
+                line,
+                "fields hi_m, ht_m: a height observation is of the station mark itself; leave them blank".to_string(),
             ));
         }
         out.push(TerrestrialObservation {
@@ -237,7 +260,7 @@ mod tests {
             ))
             .expect("csv");
             let e = read(&t, "t.csv", &photos, &points, false, &mut Vec::new()).expect_err(row);
-            assert!(e.contains(expected), "{row}: {e}");
+            assert!(e.to_string().contains(expected), "{row}: {e}");
         }
         let t = parse(
             "kind,station,target,backsight,value,sigma,hi_m,ht_m\nslope_distance,1,9,,1,0.1,,\n",

@@ -106,7 +106,7 @@ pub(crate) enum DaemonError {
     #[error("the set-up sequence: {0}")]
     Plan(setup_plan::PlanError),
     #[error("compass configuration: {0}")]
-    Compass(String),
+    Compass(packmap_drivers::attitude::config::PortConfigError),
     /// Set-up failed, or recording could not go on; the message says why.
     #[error("{0}")]
     Fatal(String),

@@ -99,6 +99,15 @@ pub(crate) struct Handshake<'a, P, S> {
     pub(crate) progress: Option<Box<dyn FnMut() + 'a>>,
 }
 
+/// The receiver's answer to one set-up command.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Verdict {
+    /// `<OK`.
+    Accepted,
+    /// `<ERROR`, with the receiver's text.
+    Rejected(String),
+}
+
 impl<'a, P, S> Handshake<'a, P, S>
 where
     P: AsyncRead + AsyncWrite + Unpin,
@@ -221,7 +230,7 @@ where
         });
     }
 
-    /// Send one command until it is answered: `Ok(Ok(()))` for `<OK`, `Ok(Err(text))` for an
+    /// Send one command until it is answered: `Accepted` for `<OK`, `Rejected(text)` for an
     /// `<ERROR`, `Err` for silence after every attempt or a lost link.
     async fn exchange(
         &mut self,
@@ -229,7 +238,7 @@ where
         total: usize,
         command: &str,
         timeout: Duration,
-    ) -> Result<Result<(), String>, SetupError> {
+    ) -> Result<Verdict, SetupError> {
         // Anything still pending belongs to no command (abbreviated responses name none).
         self.pending.clear();
         let attempts = 1 + self.ctx.retries;
@@ -248,7 +257,11 @@ where
                         outcome,
                         Some((&text, prompt.as_deref())),
                     );
-                    return Ok(if ok { Ok(()) } else { Err(text) });
+                    return Ok(if ok {
+                        Verdict::Accepted
+                    } else {
+                        Verdict::Rejected(text)
+                    });
                 }
                 Answer::Timeout => {
                     self.record(index, command, attempt, sent_ns, "timeout", None);
@@ -307,7 +320,9 @@ where
             let result = self
                 .exchange(index, total, &step.command, step.timeout)
                 .await?;
-            let Err(response) = result else { continue };
+            let Verdict::Rejected(response) = result else {
+                continue;
+            };
             match &step.on_error {
                 OnError::Warn => {
                     tracing::warn!(
@@ -335,7 +350,7 @@ where
                         "receiver rejected \"{}\" ({response}); trying \"{command}\"",
                         step.command
                     );
-                    if let Err(response) =
+                    if let Verdict::Rejected(response) =
                         self.exchange(index, total, command, step.timeout).await?
                     {
                         if *warn_after {

@@ -69,8 +69,8 @@ impl Pipeline {
         records_config: RecordsConfig,
         limits: Limits,
         session: Option<SessionHandle>,
-    ) -> Result<Pipeline, String> {
-        let stream = RecordStream::new(records_config).map_err(|e| e.to_string())?;
+    ) -> Result<Pipeline, packmap_drivers::attitude::config::PortConfigError> {
+        let stream = RecordStream::new(records_config)?;
         Ok(Pipeline {
             queue,
             stream,

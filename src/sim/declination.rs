@@ -7,8 +7,16 @@ use super::survey::{GpsSeconds, week_seconds};
 use crate::geodesy::declination::wmm;
 use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
 
+/// The scenario's site and date are outside the World Magnetic Model; the message says which setting replaces it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct DeclinationUnavailable(pub String);
+
 /// (D, σ_D) in degrees, east positive, at the GPS time `t`.
-pub(crate) fn declination(s: &Scenario, t: GpsSeconds) -> Result<(f64, f64), String> {
+pub(crate) fn declination(
+    s: &Scenario,
+    t: GpsSeconds,
+) -> Result<(f64, f64), DeclinationUnavailable> {
     if s.declination.source == "fixed" {
         return Ok((s.declination.deg, 0.0));
     }
@@ -16,10 +24,10 @@ pub(crate) fn declination(s: &Scenario, t: GpsSeconds) -> Result<(f64, f64), Str
     let unix = GPS_EPOCH_UNIX_S + i64::from(week) * 604_800 + seconds as i64 - s.time.leap_seconds;
     let (y, m, d) = civil_from_days(unix.div_euclid(86_400));
     let field = wmm(s.site.lat_deg, s.site.lon_deg, s.site.h_m, (y, m, d)).map_err(|e| {
-        format!(
+        DeclinationUnavailable(format!(
             "{e} at {}°, {}°; set [declination] source = \"fixed\" and deg = …",
             s.site.lat_deg, s.site.lon_deg
-        )
+        ))
     })?;
     Ok((field.deg, field.sigma_deg))
 }
@@ -42,7 +50,7 @@ mod tests {
         let mut s = Scenario::demo().expect("demo");
         s.time.gps_week = 1100; // 2001
         let err = declination(&s, crate::sim::survey::gps_time(1100, 0.0)).expect_err("2001");
-        assert!(err.contains("2001-"), "{err}");
+        assert!(err.to_string().contains("2001-"), "{err}");
         s.declination.source = "fixed".into();
         s.declination.deg = 17.5;
         assert_eq!(declination(&s, 0.0), Ok((17.5, 0.0)));

@@ -125,7 +125,7 @@ pub struct Survey {
 #[derive(Debug, thiserror::Error)]
 pub enum SurveyError {
     #[error("declination: {0}")]
-    Declination(String),
+    Declination(super::declination::DeclinationUnavailable),
     #[error("station {photo}: point {point} projects outside the image or behind the camera")]
     NotVisible { photo: String, point: String },
     #[error("station {0}: no point is visible")]

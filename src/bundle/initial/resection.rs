@@ -6,13 +6,18 @@ use crate::bundle::cascade::CascadeLimits;
 use crate::bundle::problem::Network;
 use crate::bundle::solver::lm::Method;
 
+/// Why resection gave no orientation (too few points, a singular geometry); the message says which.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct ResectionFailure(pub String);
+
 /// Refine the position and rotation of photo `i` from the points with approximations (`known[j]`).
 /// Needs ≥ 3 such points and an approximate attitude already in the photo.
 pub(crate) fn resect(
     net: &Network,
     i: usize,
     known: &[bool],
-) -> Result<(nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>), String> {
+) -> Result<(nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>), ResectionFailure> {
     let mut sub = net.clone();
     for (k, ph) in sub.photos.iter_mut().enumerate() {
         ph.active = k == i;
@@ -35,9 +40,9 @@ pub(crate) fn resect(
         .filter(|o| o.photo == i && o.active && known[o.point])
         .count();
     if n < 3 {
-        return Err(format!(
+        return Err(ResectionFailure(format!(
             "{n} initialised points (resection needs 3 and an attitude)"
-        ));
+        )));
     }
     let opt = Options {
         method: Method::LevenbergMarquardt,
@@ -51,10 +56,10 @@ pub(crate) fn resect(
         require_redundancy: false,
         ..Options::default()
     };
-    let sol =
-        adjust::solve(&mut sub, &opt, |_, _| {}).map_err(|e| format!("resection failed: {e}"))?;
+    let sol = adjust::solve(&mut sub, &opt, |_, _| {})
+        .map_err(|e| ResectionFailure(format!("resection failed: {e}")))?;
     if sol.termination != adjust::Termination::Converged {
-        return Err("resection did not converge".into());
+        return Err(ResectionFailure("resection did not converge".into()));
     }
     Ok((sub.photos[i].position, sub.photos[i].rotation))
 }
