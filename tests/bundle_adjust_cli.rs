@@ -1,19 +1,16 @@
 //! `packmap adjust --project FILE -o DIR` end to end on a simulated project (bundle.md §8, §10.8 style
 //! accuracy against the simulator's truth), and its input errors.
 
-mod bundle_sim;
+mod support;
 
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
-use bundle_sim::{Config, observe, truth};
 use nalgebra::Vector3;
 use packmap::bundle::problem::Role;
 use packmap::bundle::rotation;
-
-#[path = "support/external.rs"]
-mod external;
+use support::bundle_sim::{Config, observe, truth};
 
 /// Write a project from the simulator: thesis-like noise (GPS 5–8 cm, DMC 0.5°/0.5°/1°), 40 m range.
 fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
@@ -24,9 +21,9 @@ fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
     };
     let mut t = truth(9, &cfg);
     let net = observe(&mut t, 4242, &cfg);
-    let mut ex = String::from(bundle_sim::EXPOSURES_HEADER);
+    let mut ex = String::from(support::bundle_sim::EXPOSURES_HEADER);
     for ph in &net.photos {
-        ex.push_str(&bundle_sim::exposures_row(&net, ph));
+        ex.push_str(&support::bundle_sim::exposures_row(&net, ph));
     }
     std::fs::write(dir.join("exposures.csv"), ex).expect("write");
     let mut m = String::from("photo,point,x_px,y_px\n");
@@ -62,7 +59,7 @@ fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
     std::fs::create_dir_all(dir.join("cameras")).expect("dir");
     std::fs::write(
         dir.join("cameras/dc260.toml"),
-        bundle_sim::camera_toml(&cfg.lever_arm),
+        support::bundle_sim::camera_toml(&cfg.lever_arm),
     )
     .expect("write");
     let (lat, lon) = (51.08, -114.13);
@@ -89,7 +86,7 @@ fn adjust(project: &Path, out: &Path) -> std::process::Output {
 
 #[test]
 fn simulated_project_adjusts_and_meets_the_check_point_floor() {
-    let _dir_tmp = external::temp_dir("adjust");
+    let _dir_tmp = support::external::temp_dir("adjust");
     let dir = _dir_tmp.path().to_path_buf();
     let checks = write_project(&dir);
     let out = adjust(&dir.join("project.toml"), &dir.join("out"));
@@ -173,7 +170,7 @@ fn simulated_project_adjusts_and_meets_the_check_point_floor() {
 
 #[test]
 fn input_errors_name_file_and_place() {
-    let _dir_tmp = external::temp_dir("adjust-bad");
+    let _dir_tmp = support::external::temp_dir("adjust-bad");
     let dir = _dir_tmp.path().to_path_buf();
     write_project(&dir);
     let project = dir.join("project.toml");
@@ -223,7 +220,7 @@ fn input_errors_name_file_and_place() {
 /// errors with file and line.
 #[test]
 fn terrestrial_observations_from_the_project_file() {
-    let _dir_tmp = external::temp_dir("adjust-terrestrial");
+    let _dir_tmp = support::external::temp_dir("adjust-terrestrial");
     let dir = _dir_tmp.path().to_path_buf();
     let checks = write_project(&dir);
     let out0 = adjust(&dir.join("project.toml"), &dir.join("out0"));

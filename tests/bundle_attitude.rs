@@ -3,7 +3,7 @@
 //! rigorously as roll/pitch/yaw (§3.3). The linear propagation (A.16) is the drivers' `propagation`
 //! module; the bundle's own rotations give the conversion and the Monte Carlo.
 
-mod bundle_sim;
+mod support;
 
 use nalgebra::Matrix3;
 use packmap::bundle::rotation;
@@ -67,7 +67,7 @@ fn linear_propagation_a16_gives_18_6_20_degrees() {
 
 #[test]
 fn monte_carlo_gives_about_18_5_20_degrees() {
-    let mut rng = bundle_sim::Rng::new(2001);
+    let mut rng = support::bundle_sim::Rng::new(2001);
     let nominal = opk_deg(RPY_DEG);
     let n = 100_000;
     let mut sum = [0.0f64; 3];
@@ -127,12 +127,12 @@ fn omega_phi_kappa_mode_weights_by_the_a16_propagation() {
 fn omega_phi_kappa_mode_adjusts_a_backpack_network() {
     use packmap::bundle::adjust::{self, Options};
     use packmap::bundle::problem::AttitudeModel;
-    let cfg = bundle_sim::Config {
+    let cfg = support::bundle_sim::Config {
         distortion: false,
-        ..bundle_sim::Config::default()
+        ..support::bundle_sim::Config::default()
     };
-    let mut t = bundle_sim::truth(41, &cfg);
-    let net = bundle_sim::observe(&mut t, 7, &cfg);
+    let mut t = support::bundle_sim::truth(41, &cfg);
+    let net = support::bundle_sim::observe(&mut t, 7, &cfg);
     let opt = Options {
         snooping: false,
         ..Options::default()

@@ -3,20 +3,17 @@
 //! reaches the same minimum as from navigation-data initial values, and a photo with too few known points
 //! is dropped with a message naming what the DLT needs.
 
-mod bundle_sim;
+mod support;
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use bundle_sim::{Config, observe, truth};
 use nalgebra::Vector3;
 use packmap::bundle::adjust;
 use packmap::bundle::problem::{Network, Role};
 use packmap::project::{self, load};
-
-#[path = "support/external.rs"]
-mod external;
+use support::bundle_sim::{Config, observe, truth};
 
 /// How a simulated project departs from "every photo has GPS and compass".
 #[derive(Default)]
@@ -40,13 +37,13 @@ fn write_project(dir: &Path, v: &Variant) -> Network {
     };
     let mut t = truth(21, &cfg);
     let net = observe(&mut t, 777, &cfg);
-    let mut ex = String::from(bundle_sim::EXPOSURES_HEADER);
+    let mut ex = String::from(support::bundle_sim::EXPOSURES_HEADER);
     for ph in &net.photos {
         if v.no_navigation.contains(&ph.id.as_str()) {
             let _ = writeln!(ex, "{},dc260,,,,,,,,,,,,,true,", ph.id);
             continue;
         }
-        ex.push_str(&bundle_sim::exposures_row(&net, ph));
+        ex.push_str(&support::bundle_sim::exposures_row(&net, ph));
     }
     if v.four_point_photo {
         let _ = writeln!(ex, "IMG_0099,dc260,,,,,,,,,,,,,true,");
@@ -96,7 +93,7 @@ fn write_project(dir: &Path, v: &Variant) -> Network {
     std::fs::create_dir_all(dir.join("cameras")).expect("dir");
     std::fs::write(
         dir.join("cameras/dc260.toml"),
-        bundle_sim::camera_toml(&cfg.lever_arm),
+        support::bundle_sim::camera_toml(&cfg.lever_arm),
     )
     .expect("write");
     std::fs::write(
@@ -164,11 +161,11 @@ fn max_difference(a: &HashMap<String, Vector3<f64>>, b: &HashMap<String, Vector3
 #[test]
 fn photos_without_navigation_data_are_oriented_by_the_dlt() {
     let no_nav = ["IMG_0003", "IMG_0008"];
-    let _nav_dir_tmp = external::temp_dir("dlt-nav");
+    let _nav_dir_tmp = support::external::temp_dir("dlt-nav");
     let nav_dir = _nav_dir_tmp.path().to_path_buf();
     write_project(&nav_dir, &Variant::default());
     let navigated = load::load(&nav_dir.join("project.toml")).expect("load");
-    let _dir_tmp = external::temp_dir("dlt");
+    let _dir_tmp = support::external::temp_dir("dlt");
     let dir = _dir_tmp.path().to_path_buf();
     let t = write_project(
         &dir,
@@ -256,7 +253,7 @@ fn points_intersected_from_dlt_photos_orient_further_photos() {
     // only once tie points have been intersected from the photos the DLT oriented in the first round.
     let all: Vec<String> = (1..=12).map(|i| format!("IMG_{i:04}")).collect();
     let ids: Vec<&str> = all.iter().map(String::as_str).collect();
-    let _dir_tmp = external::temp_dir("dlt-chain");
+    let _dir_tmp = support::external::temp_dir("dlt-chain");
     let dir = _dir_tmp.path().to_path_buf();
     let t = write_project(
         &dir,
@@ -304,7 +301,7 @@ fn points_intersected_from_dlt_photos_orient_further_photos() {
 /// gross point spoils the linear solution), says so, and data snooping then rejects it in the adjustment.
 #[test]
 fn a_misidentified_point_is_left_out_of_the_dlt_and_rejected_by_snooping() {
-    let _dir_tmp = external::temp_dir("dlt-blunder");
+    let _dir_tmp = support::external::temp_dir("dlt-blunder");
     let dir = _dir_tmp.path().to_path_buf();
     write_project(
         &dir,

@@ -1,14 +1,14 @@
 //! Inner constraints = pseudo-inverse on a free network (bundle.md §10.4, §5.6, §7.2).
 
-mod bundle_sim;
+mod support;
 
-use bundle_sim::{Config, Rng, observe, truth};
 use nalgebra::{DMatrix, DVector, Vector3};
 use packmap::bundle::adjust::{self, Datum, Options};
 use packmap::bundle::datum::{self, InnerRows};
 use packmap::bundle::params::Layout;
 use packmap::bundle::rotation;
 use packmap::bundle::solver::normals;
+use support::bundle_sim::{Config, Rng, observe, truth};
 
 /// A free network: image observations only, approximations near the truth.
 fn free_network(seed: u64) -> packmap::bundle::problem::Network {

@@ -1,14 +1,14 @@
 //! Simulated backpack networks with known truth (bundle.md §10.1–10.3, §10.5): NEES, σ0, data snooping,
 //! orthogonality of the rotation updates, and recovery of the lever arm and boresight.
 
-mod bundle_sim;
+mod support;
 
-use bundle_sim::{Config, observe, truth};
 use nalgebra::{DMatrix, DVector, Vector3};
 use packmap::bundle::adjust::{self, Options};
 use packmap::bundle::observations::Kind;
 use packmap::bundle::rotation;
 use packmap::bundle::stats::chi2_quantile;
+use support::bundle_sim::{Config, observe, truth};
 
 fn no_snooping() -> Options {
     Options {
@@ -152,7 +152,7 @@ fn data_snooping_finds_a_20_px_blunder() {
             .filter_map(|q| match q.kind {
                 Kind::Image(k)
                     if q.redundancy[0] >= 0.3
-                        && bundle_sim::rays_of(&net, net.image[k].point).len() >= 4 =>
+                        && support::bundle_sim::rays_of(&net, net.image[k].point).len() >= 4 =>
                 {
                     Some(k)
                 }

@@ -2,9 +2,8 @@
 //! network, "auto" takes it above 3000 reduced unknowns and the result is consistent with the truth, and
 //! `[solver] linear_solver` refuses unknown values.
 
-mod bundle_sim;
+mod support;
 
-use bundle_sim::{Config, Rng, look_at, observe, truth};
 use nalgebra::{Matrix3, Vector3};
 use packmap::bundle::adjust::{self, AdjustError, Datum, Options};
 use packmap::bundle::camera::{self, Interior};
@@ -13,6 +12,7 @@ use packmap::bundle::params::Layout;
 use packmap::bundle::problem::{Camera, Network, Photo, Point, Role};
 use packmap::bundle::solver::normals::{self, Cofactors, LinearSolver, Normals, Storage};
 use packmap::bundle::solver::sparse::SymbolicCache;
+use support::bundle_sim::{Config, Rng, look_at, observe, truth};
 
 fn rel(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale.max(1e-300)
@@ -220,7 +220,7 @@ fn strip(photos: usize, seed: u64) -> (Network, Network) {
         })
         .collect();
     let mut t = Network {
-        frame: bundle_sim::frame(),
+        frame: support::bundle_sim::frame(),
         cameras: vec![cam],
         photos: photo_list,
         points,

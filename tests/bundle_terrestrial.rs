@@ -2,9 +2,8 @@
 //! the scale of a free network, mixed terrestrial observations agree with the simulator's truth within
 //! the reported precision, and a blundered distance is found by data snooping.
 
-mod bundle_sim;
+mod support;
 
-use bundle_sim::{Config, Rng, observe, truth};
 use nalgebra::Vector3;
 use packmap::bundle::adjust::{self, Datum, Options};
 use packmap::bundle::datum::InnerRows;
@@ -13,6 +12,7 @@ use packmap::bundle::observations::terrestrial::predicted;
 use packmap::bundle::params::Layout;
 use packmap::bundle::problem::{Network, Station, TerrestrialKind, TerrestrialObservation};
 use packmap::bundle::rotation;
+use support::bundle_sim::{Config, Rng, observe, truth};
 
 /// An observation of `kind` taken on the truth, with Gaussian noise of σ (metres or radians).
 #[allow(clippy::too_many_arguments)]

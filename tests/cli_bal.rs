@@ -3,14 +3,13 @@
 //! Data: `$PACKMAP_DATA/bal/` (default `../shared/data` relative to the workspace root). When the files are
 //! absent the tests print that they skip and pass (and fail under `PACKMAP_REQUIRE_DATA=1`).
 
+mod support;
+
 use std::path::PathBuf;
 use std::process::Command;
 
-#[path = "support/external.rs"]
-mod external;
-
 fn data(name: &str) -> Option<PathBuf> {
-    external::data_file(&format!("bal/{name}"))
+    support::external::data_file(&format!("bal/{name}"))
 }
 
 fn run_json(path: &PathBuf) -> serde_json::Value {

@@ -2,16 +2,15 @@
 //! (with the corrections of novatel.md §7), `--records` NDJSON, the text summary, and exit status 1
 //! with a message naming the file on I/O errors.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
 
-#[path = "support/external.rs"]
-mod external;
-
 fn capture(name: &str) -> Option<PathBuf> {
-    external::data_file(&format!("novatel/{name}"))
+    support::external::data_file(&format!("novatel/{name}"))
 }
 
 fn packmap(args: &[&std::ffi::OsStr]) -> Output {
@@ -181,7 +180,7 @@ fn a_directory_is_an_io_error_naming_it() {
 
 #[test]
 fn garbage_and_truncation_are_counted_not_fatal() {
-    let tmp = external::temp_dir("cli-decode");
+    let tmp = support::external::temp_dir("cli-decode");
     let dir = tmp.path().to_path_buf();
     let path = dir.join("bad.gps");
     // A bad-CRC ASCII line, garbage, an oversized binary length, a truncated binary header at the end.
@@ -203,7 +202,7 @@ fn garbage_and_truncation_are_counted_not_fatal() {
 /// them per source port, exactly as many as the simulator wrote, and `--records` prints each one.
 #[test]
 fn simulated_pass_through_reports_compass_records_per_port() {
-    let tmp = external::temp_dir("decode-sim");
+    let tmp = support::external::temp_dir("decode-sim");
     let dir = tmp.path().join("sim");
     let _ = std::fs::remove_dir_all(&dir);
     let status = Command::new(env!("CARGO_BIN_EXE_packmap"))

@@ -10,13 +10,13 @@
 //! known only to lie in [spawn + 5 s, announcement + 8 s], and 0.25 s of margin covers the mapping
 //! and a frame queued just before the drop.
 
-mod daemon_support;
+mod support;
 
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
-use daemon_support::*;
 use nix::sys::signal::Signal;
 use packmap::decode::{Decoder, Item};
+use support::daemon::*;
 
 const MARGIN_NS: i128 = 250_000_000;
 

@@ -17,16 +17,16 @@
 //!   Python's `NonSeekingReader` streams from the `.part` before it fails, and the result opens
 //!   with `make_reader`.
 
-mod daemon_support;
+mod support;
 
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use daemon_support::*;
 use nix::sys::signal::Signal;
 use packmap::decode::Decoder;
+use support::daemon::*;
 
 const MARGIN_NS: u64 = 500_000_000;
 

@@ -3,15 +3,15 @@
 //! set-up `<OK`, `STATUS=` lines, `WATCHDOG=1` while bytes arrive — and none while the receiver
 //! pauses for 3 s (the pings stop once nothing arrived for half the period) — and `STOPPING=1`.
 
-mod daemon_support;
+mod support;
 
 use std::os::unix::net::UnixDatagram;
 use std::process::{Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use daemon_support::*;
 use nix::sys::signal::Signal;
+use support::daemon::*;
 
 fn unix_ns() -> u64 {
     SystemTime::now()

@@ -3,13 +3,13 @@
 //! the baud and path), no `READY`, a `failed` session whose exchange is kept in a finished segment;
 //! a second daemon on the same state directory exits 1 naming the holder.
 
-mod daemon_support;
+mod support;
 
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use daemon_support::*;
 use nix::sys::signal::Signal;
+use support::daemon::*;
 
 /// One at a time: the start-up time limit is about the daemon, not about three daemons and three
 /// fake receivers sharing a loaded CI machine.

@@ -9,13 +9,13 @@
 //!   iterated, every JSON record passes its schema, sequences run on across segments;
 //! - `packmap status` reports the session while recording and after the stop.
 
-mod daemon_support;
+mod support;
 
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use daemon_support::*;
 use nix::sys::signal::Signal;
+use support::daemon::*;
 
 const CONFIG: &str = r#"
 [recording]

@@ -4,8 +4,7 @@
 //! binary itself waits on conditions (status.json, the fake's tee); this test only waits for it to
 //! exit.
 
-#[path = "support/external.rs"]
-mod external;
+mod support;
 
 use std::process::Command;
 use std::time::Instant;
@@ -111,7 +110,7 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
 fn report_renders_in_chromium(report: &std::path::Path, scratch: &std::path::Path) {
     let chromium = std::path::Path::new("/usr/bin/chromium");
     if !chromium.exists() {
-        external::missing(
+        support::external::missing(
             "the browser check: /usr/bin/chromium not installed (apt-get install chromium)",
         );
         return;

@@ -2,13 +2,12 @@
 //! capture equals the capture byte for byte, and `convbin -r nov` makes identical RINEX from both
 //! (same file name in separate directories, the `PGM / RUN BY / DATE` line dropped).
 
+mod support;
+
 use std::path::Path;
 use std::process::Command;
 
 use packmap::postprocess::export::export_raw;
-
-#[path = "support/external.rs"]
-mod external;
 
 /// Replay a byte capture through the daemon's decode path, export its raw channel, return both.
 fn replay_and_export(capture: &Path, dir: &Path) -> (Vec<u8>, Vec<u8>) {
@@ -80,7 +79,7 @@ fn check(capture: &Path) {
         capture.display()
     );
     if !convbin_available() {
-        external::missing(
+        support::external::missing(
             "the RINEX comparison: convbin is not installed (apt-get install rtklib)",
         );
         return;
@@ -99,7 +98,7 @@ fn check(capture: &Path) {
 #[test]
 fn rtklib_oemv_capture_round_trips() {
     // RTKLIB's test/data/rcvraw/oemv_200911218.gps.
-    let Some(capture) = external::data_file("novatel/oemv_200911218.gps") else {
+    let Some(capture) = support::external::data_file("novatel/oemv_200911218.gps") else {
         return;
     };
     check(&capture);
@@ -123,7 +122,7 @@ fn simulated_stream_round_trips_through_rtklib() {
 #[test]
 fn shared_oem7_captures_round_trip() {
     for name in ["oem7_bestpos.gps", "oem7_align.gps", "oem3_20090410.gps"] {
-        let Some(capture) = external::data_file(&format!("novatel/{name}")) else {
+        let Some(capture) = support::external::data_file(&format!("novatel/{name}")) else {
             continue;
         };
         let dir = tempfile::tempdir().expect("tmp");

@@ -3,6 +3,8 @@
 //! unknown logs, bad arguments and injected faults, then the requested logs with valid CRCs. Every
 //! wait reads until a condition with a generous deadline; no fixed sleeps.
 
+mod support;
+
 use std::fs::{File, OpenOptions};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::os::unix::fs::OpenOptionsExt;
@@ -12,9 +14,6 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use packmap::decode::{Decoder, Item};
-
-#[path = "support/external.rs"]
-mod external;
 
 const DEADLINE: Duration = Duration::from_secs(30);
 
@@ -32,7 +31,7 @@ struct Fake {
 
 impl Fake {
     fn start(name: &str, extra: &[&str]) -> Fake {
-        let tmp = external::temp_dir(&format!("fake-{name}"));
+        let tmp = support::external::temp_dir(&format!("fake-{name}"));
         let dir = tmp.path().to_path_buf();
         let link = dir.join("novatel");
         let mut child = Command::new(env!("CARGO_BIN_EXE_packmap"))
@@ -334,7 +333,7 @@ fn wrong_baud_gets_noise_then_the_right_one_an_answer() {
 
 #[test]
 fn tee_times_locate_every_write() {
-    let tmp = external::temp_dir("fake-times");
+    let tmp = support::external::temp_dir("fake-times");
     let times = tmp.path().join("times.ndjson");
     let mut fake = Fake::start(
         "tee-times",
@@ -380,7 +379,7 @@ fn tee_times_locate_every_write() {
 
 #[test]
 fn stream_flag_sends_a_capture_after_the_answer() {
-    let tmp = external::temp_dir("fake-capture");
+    let tmp = support::external::temp_dir("fake-capture");
     let dir = tmp.path();
     let capture: Vec<u8> = (0..5000u32).map(|i| (i * 7 % 251) as u8).collect();
     let path = dir.join("capture.gps");

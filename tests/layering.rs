@@ -305,3 +305,99 @@ fn h() { crate::bundle::adjust(); }
     let names: Vec<&str> = found.iter().map(String::as_str).collect();
     assert_eq!(names, ["bundle", "geodesy", "imaging", "record"]);
 }
+
+/// The longest function bodies allowed in `src/` (architecture.md "functions under 150 lines").
+const MAX_FUNCTION_LINES: usize = 150;
+
+/// `(first line, line count)` of every `fn` item in `code`: from the line of `fn` to the line of its
+/// closing brace, found by brace depth in code whose comments and literals are blanked.
+fn function_lengths(code: &[char]) -> Vec<(usize, usize, String)> {
+    let text: String = code.iter().collect();
+    let bytes: Vec<char> = text.chars().collect();
+    let mut out = Vec::new();
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut i = 0;
+    while i + 3 < bytes.len() {
+        let starts_fn = bytes[i] == 'f'
+            && bytes[i + 1] == 'n'
+            && bytes[i + 2] == ' '
+            && (i == 0 || !is_ident(bytes[i - 1]));
+        if !starts_fn {
+            i += 1;
+            continue;
+        }
+        let name: String = bytes[i + 3..]
+            .iter()
+            .take_while(|c| is_ident(**c))
+            .collect();
+        // The body opens at the first `{` before any `;` (a declaration without body has none).
+        let mut k = i;
+        while k < bytes.len() && bytes[k] != '{' && bytes[k] != ';' {
+            k += 1;
+        }
+        if k >= bytes.len() || bytes[k] == ';' || name.is_empty() {
+            i += 3;
+            continue;
+        }
+        let mut depth = 0usize;
+        let mut end = k;
+        while end < bytes.len() {
+            match bytes[end] {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        break;
+                    }
+                }
+                _ => {}
+            }
+            end += 1;
+        }
+        let line_of = |pos: usize| 1 + bytes[..pos].iter().filter(|c| **c == '\n').count();
+        let (first, last) = (line_of(i), line_of(end.min(bytes.len() - 1)));
+        out.push((first, last - first + 1, name));
+        i += 3;
+    }
+    out
+}
+
+#[test]
+fn no_function_in_src_is_over_150_lines() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    files.sort();
+    let mut long = Vec::new();
+    let mut seen = 0;
+    for file in &files {
+        let text = std::fs::read_to_string(file).expect("read");
+        for (line, count, name) in function_lengths(&blank_literals(&text)) {
+            seen += 1;
+            if count > MAX_FUNCTION_LINES {
+                let rel = file.strip_prefix(src.parent().expect("root")).expect("rel");
+                long.push(format!(
+                    "{}:{line}: fn {name} is {count} lines",
+                    rel.display()
+                ));
+            }
+        }
+    }
+    assert!(seen > 1000, "the scan found only {seen} functions");
+    assert!(
+        long.is_empty(),
+        "functions over {MAX_FUNCTION_LINES} lines (split them into read → validate → compute):\n{}",
+        long.join("\n")
+    );
+}
+
+#[test]
+fn function_lengths_count_from_fn_to_the_closing_brace() {
+    let text =
+        "fn a() {\n    let s = \"}\";\n}\n\nfn b(x: u8) -> u8 { x }\ntrait T { fn c(&self); }\n";
+    let found = function_lengths(&blank_literals(text));
+    assert_eq!(
+        found,
+        vec![(1, 3, "a".to_string()), (5, 1, "b".to_string())]
+    );
+}

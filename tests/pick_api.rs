@@ -2,16 +2,16 @@
 //! import round trips, the history, concurrent requests, malformed requests (4xx with a message), and
 //! the guard (token, loopback Host, no foreign Origin, loopback-only binding).
 
-mod pick_support;
+mod support;
 
 use std::net::SocketAddr;
 
 use packmap::pick::db::Database;
 use packmap::pick::server::{self, state::AppState, state::Settings};
-use pick_support::{Client, fixture, raw};
 use serde_json::json;
+use support::pick::{Client, fixture, raw};
 
-fn start(dir: &std::path::Path) -> (server::Running, Client, pick_support::Fixture) {
+fn start(dir: &std::path::Path) -> (server::Running, Client, support::pick::Fixture) {
     let f = fixture(dir);
     let state = AppState::load(&Settings {
         project: f.project.clone(),

@@ -4,18 +4,15 @@
 //! `target/ci-artifacts/pick-browser.png`. Without Chromium the test fails under CI (env `CI`) and
 //! is skipped with a message elsewhere.
 
-#[path = "support/external.rs"]
-mod external;
-
-mod pick_support;
+mod support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use packmap::pick::server::{self, state::AppState, state::Settings};
-use pick_support::{Reply, fixture, raw};
 use serde_json::{Value, json};
+use support::pick::{Reply, fixture, raw};
 
 const CHROMIUM: &str = "/usr/bin/chromium";
 const DRIVER: &str = "/usr/bin/chromedriver";
@@ -137,7 +134,7 @@ fn artifacts() -> PathBuf {
 #[test]
 fn measure_a_target_in_headless_chromium_and_export() {
     if !(Path::new(CHROMIUM).exists() && Path::new(DRIVER).exists()) {
-        external::missing(&format!(
+        support::external::missing(&format!(
             "{CHROMIUM} or {DRIVER} not installed (apt-get install chromium chromium-driver)"
         ));
         return;

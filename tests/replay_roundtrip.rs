@@ -3,6 +3,8 @@
 //! simulated; the session reads back with the Python `mcap` package (when `PACKMAP_PYTHON` names an
 //! interpreter with it, as CI sets up).
 
+mod support;
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
@@ -38,12 +40,9 @@ fn read_session(path: &std::path::Path) -> Session {
     s
 }
 
-#[path = "support/external.rs"]
-mod external;
-
 /// A fresh directory (not yet created) inside a temporary directory that is removed on drop.
 fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let tmp = external::temp_dir(name);
+    let tmp = support::external::temp_dir(name);
     let dir = tmp.path().join("out");
     (tmp, dir)
 }

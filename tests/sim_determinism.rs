@@ -1,5 +1,7 @@
 //! Issue 4: the same scenario and seed give byte-identical files; another seed gives other bytes.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 
 use packmap::sim::output::simulate_to_dir;
@@ -17,12 +19,9 @@ const FILES: &[&str] = &[
     "images.txt",
 ];
 
-#[path = "support/external.rs"]
-mod external;
-
 /// A fresh directory (not yet created) inside a temporary directory that is removed on drop.
 fn temp(name: &str) -> (tempfile::TempDir, PathBuf) {
-    let tmp = external::temp_dir(name);
+    let tmp = support::external::temp_dir(name);
     let dir = tmp.path().join("out");
     (tmp, dir)
 }

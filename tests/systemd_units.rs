@@ -1,11 +1,10 @@
 //! Lint of the systemd deliverables (recording.md §4.4). `systemd-analyze` only prints "…, ignoring" for
 //! typos, bad values and inline comments and still exits 0, so these tests fail on any stderr output too.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-#[path = "support/external.rs"]
-mod external;
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -19,7 +18,7 @@ fn tool(name: &str) -> Option<PathBuf> {
             .find(|candidate| candidate.is_file())
     });
     if found.is_none() {
-        external::missing(&format!(
+        support::external::missing(&format!(
             "{name} not found on PATH (.ci/run installs the systemd package)"
         ));
     }
@@ -51,7 +50,7 @@ fn unit_verifies_without_any_complaint() {
     let Some(analyze) = tool("systemd-analyze") else {
         return;
     };
-    let _dir_tmp = external::temp_dir("verify");
+    let _dir_tmp = support::external::temp_dir("verify");
     let dir = _dir_tmp.path().to_path_buf();
     let unit = unit_copy(&dir);
     let out = Command::new(analyze)
@@ -75,7 +74,7 @@ fn unit_exposure_is_at_most_3_5() {
     let Some(analyze) = tool("systemd-analyze") else {
         return;
     };
-    let _dir_tmp = external::temp_dir("security");
+    let _dir_tmp = support::external::temp_dir("security");
     let dir = _dir_tmp.path().to_path_buf();
     let unit = unit_copy(&dir);
     let out = Command::new(analyze)
@@ -103,7 +102,7 @@ fn sysusers_file_is_accepted() {
     let Some(sysusers) = tool("systemd-sysusers") else {
         return;
     };
-    let _root_tmp = external::temp_dir("sysusers");
+    let _root_tmp = support::external::temp_dir("sysusers");
     let root = _root_tmp.path().to_path_buf();
     let file = repo().join("systemd/packmap.sysusers");
     let out = Command::new(sysusers)

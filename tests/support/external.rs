@@ -8,7 +8,7 @@
 //! checking nothing. The one copy for the root crate's and the drivers crate's tests (the drivers
 //! include it with `#[path]`).
 
-#![allow(dead_code)] // each test binary uses a different subset
+#![allow(dead_code)] // each test binary (root and drivers crates) uses a different subset
 
 use std::path::{Path, PathBuf};
 

@@ -5,8 +5,7 @@
 
 #![allow(dead_code)]
 
-#[path = "../support/external.rs"]
-mod external;
+use super::external;
 
 use std::fs::File;
 use std::io::{BufRead, BufReader};
