@@ -7,24 +7,25 @@ use super::decoder::{Decoded, RecordError};
 use super::reassembly::WEEK_S;
 use super::timing::{Estimator, RecordTiming};
 
-/// A GPS time as (week, seconds of week).
+/// A receiver time tag as (GPS week, seconds of week), as the record carries it; the exact
+/// nanosecond GPS time of post-processing is `packmap::geodesy::gpstime::GpsTime`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GpsTime {
+pub struct WeekSeconds {
     pub week: u32,
     pub seconds: f64,
 }
 
-impl GpsTime {
+impl WeekSeconds {
     /// Split seconds since the GPS epoch into week and seconds of week.
     pub fn from_total_seconds(total: f64) -> Self {
         if !total.is_finite() || total < 0.0 {
-            return GpsTime {
+            return WeekSeconds {
                 week: 0,
                 seconds: total,
             };
         }
         let week = (total / WEEK_S).floor();
-        GpsTime {
+        WeekSeconds {
             week: week as u32,
             seconds: total - week * WEEK_S,
         }
@@ -116,13 +117,13 @@ impl CompassRecord {
     }
 
     /// First-byte receive time (`gps_week`, `gps_seconds` of the record).
-    pub fn first_byte_time(&self) -> GpsTime {
-        GpsTime::from_total_seconds(self.timing.first_byte_s)
+    pub fn first_byte_time(&self) -> WeekSeconds {
+        WeekSeconds::from_total_seconds(self.timing.first_byte_s)
     }
 
     /// Last-byte receive time (`last_byte_gps_seconds`).
-    pub fn last_byte_time(&self) -> GpsTime {
-        GpsTime::from_total_seconds(self.timing.last_byte_s)
+    pub fn last_byte_time(&self) -> WeekSeconds {
+        WeekSeconds::from_total_seconds(self.timing.last_byte_s)
     }
 
     /// `timing` of `/attitude/record`.
