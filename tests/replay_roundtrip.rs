@@ -209,3 +209,51 @@ fn simulate_then_replay() {
     }
     let _ = std::fs::remove_dir_all(dir);
 }
+
+#[test]
+fn replay_and_export_refuse_to_write_over_their_input() {
+    let tmp = support::external::temp_dir("overwrite");
+    let stream = tmp.path().join("stream.gps");
+    let capture = b"#TIMEA,COM1,0,80.0,FINESTEERING,1,1.000,0,0,0;VALID*00000000\r\n".repeat(50);
+    std::fs::write(&stream, &capture).expect("write");
+    let run = |args: &[&std::ffi::OsStr]| {
+        Command::new(env!("CARGO_BIN_EXE_packmap"))
+            .args(args)
+            .output()
+            .expect("run packmap")
+    };
+    let out = run(&[
+        "replay".as_ref(),
+        stream.as_os_str(),
+        "-o".as_ref(),
+        stream.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("the output is the input"), "{err}");
+    assert_eq!(
+        std::fs::read(&stream).expect("read"),
+        capture,
+        "the capture is intact"
+    );
+    // The same through another name of the same file.
+    let alias = tmp.path().join(".").join("stream.gps");
+    let out = run(&[
+        "export".as_ref(),
+        "raw".as_ref(),
+        stream.as_os_str(),
+        "-o".as_ref(),
+        alias.as_os_str(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&stream).expect("read"),
+        capture,
+        "the capture is intact"
+    );
+}

@@ -7,6 +7,7 @@ pub mod decode;
 pub mod demo;
 pub mod export;
 pub mod log;
+pub(crate) mod overwrite;
 pub mod pick;
 pub mod plan;
 pub mod postprocess;

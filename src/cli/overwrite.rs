@@ -1,0 +1,73 @@
+//! An output path that names one of the command's inputs is refused before anything is written
+//! (issue 15: `packmap replay stream.gps -o stream.gps` replaced the capture with an MCAP file).
+
+use std::os::unix::fs::MetadataExt;
+use std::path::Path;
+
+/// The file's device and inode, when it exists: the same file under any name or hard link.
+fn identity(path: &Path) -> Option<(u64, u64)> {
+    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
+}
+
+/// Err when `output` is the same file as one of `inputs` (or, for a directory input, lies in it and
+/// carries a segment's name). `what` names the command's option in the message.
+pub(crate) fn refuse_output_over_input(output: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+    let Some(out) = identity(output) else {
+        return Ok(());
+    };
+    for input in inputs {
+        if identity(input) == Some(out) {
+            anyhow::bail!(
+                "{}: the output is the input {}; writing it would destroy the input. Give -o another path",
+                output.display(),
+                input.display()
+            );
+        }
+        // A session directory's segments are inputs too.
+        if input.is_dir()
+            && let Ok(entries) = std::fs::read_dir(input)
+        {
+            for entry in entries.flatten() {
+                if identity(&entry.path()) == Some(out) {
+                    anyhow::bail!(
+                        "{}: the output is {}, a segment of the input session {}; writing it would \
+                         destroy the input. Give -o another path",
+                        output.display(),
+                        entry.path().display(),
+                        input.display()
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_file_by_any_name_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("stream.gps");
+        std::fs::write(&a, b"capture").unwrap();
+        let link = dir.path().join("link.gps");
+        std::fs::hard_link(&a, &link).unwrap();
+        let other = dir.path().join("out.mcap");
+        assert!(refuse_output_over_input(&other, &[&a]).is_ok());
+        let e = refuse_output_over_input(&a, &[&a]).unwrap_err().to_string();
+        assert!(e.contains("the output is the input"), "{e}");
+        assert!(refuse_output_over_input(&link, &[&a]).is_err());
+        let dotted = dir.path().join(".").join("stream.gps");
+        assert!(refuse_output_over_input(&dotted, &[&a]).is_err());
+        let seg = dir.path().join("0001.mcap");
+        std::fs::write(&seg, b"x").unwrap();
+        let e = refuse_output_over_input(&seg, &[dir.path()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a segment of the input session"), "{e}");
+        // The bytes are still there.
+        assert_eq!(std::fs::read(&a).unwrap(), b"capture");
+    }
+}
