@@ -14,6 +14,10 @@ pub const DEFAULT_TOML: &str = include_str!("../config/packmap.toml");
 /// Where `packmap log` looks when `--config` is not given (cli.md).
 pub(crate) const SYSTEM_CONFIG_PATH: &str = "/etc/packmap/packmap.toml";
 
+/// The range of `serial.read_buffer_bytes` (config/packmap.toml documents it).
+pub(crate) const MIN_READ_BUFFER_BYTES: usize = 64;
+pub(crate) const MAX_READ_BUFFER_BYTES: usize = 1 << 20;
+
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     #[error("{path}: cannot read: {source}")]
@@ -423,7 +427,8 @@ impl Config {
 
     /// The ranges serde cannot express, checked after parsing: the error names the file, the key
     /// and why.
-    fn validate(&self, origin: &str) -> Result<(), ConfigError> {
+    /// The domains of every key (also after command-line overrides such as `log --baud`).
+    pub(crate) fn validate(&self, origin: &str) -> Result<(), ConfigError> {
         self.check().map_err(|(key, message)| ConfigError::Invalid {
             path: origin.to_string(),
             key,
@@ -498,8 +503,16 @@ fn check_serial(serial: &Serial) -> Result<(), Invalid> {
             "must be at least 1 and not above serial.reopen_max_ms".into(),
         ));
     }
-    if serial.read_buffer_bytes < 64 {
-        return Err(("serial.read_buffer_bytes", "must be at least 64".into()));
+    // One read() per raw message: below 64 bytes the message overhead dominates; above 1 MiB a read
+    // waits for seconds of data at any baud rate and the buffer is allocated per link.
+    if !(MIN_READ_BUFFER_BYTES..=MAX_READ_BUFFER_BYTES).contains(&serial.read_buffer_bytes) {
+        return Err((
+            "serial.read_buffer_bytes",
+            format!(
+                "{} is outside {MIN_READ_BUFFER_BYTES} … {MAX_READ_BUFFER_BYTES}",
+                serial.read_buffer_bytes
+            ),
+        ));
     }
     Ok(())
 }
@@ -691,6 +704,12 @@ mod tests {
             err.to_string()
                 .starts_with("site.toml: serial.baud: 115000"),
             "{err}"
+        );
+        let err = Config::parse("[serial]\nread_buffer_bytes = 1000000000000\n", "site.toml")
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "site.toml: serial.read_buffer_bytes: 1000000000000 is outside 64 … 1048576"
         );
         let err = Config::parse("[receiver]\nfamily = \"oem5\"\n", "site.toml").unwrap_err();
         assert!(err.to_string().contains("line 2"), "{err}");

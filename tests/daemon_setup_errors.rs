@@ -128,3 +128,35 @@ fn a_second_daemon_on_the_same_state_directory_is_refused_as_busy() {
     let (status, _) = first.wait_exit(Instant::now());
     assert!(status.success());
 }
+
+#[test]
+fn check_and_log_apply_the_same_domains_to_the_command_line() {
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+            .args(args)
+            .output()
+            .expect("run packmap")
+    };
+    let out = run(&["log", "--check", "--baud", "7"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("serial.baud: 7 is not a rate"), "{err}");
+    // A buffer no machine can allocate is refused by --check, before `log` would try.
+    let tmp = support::external::temp_dir("read-buffer");
+    let config = tmp.path().join("packmap.toml");
+    std::fs::write(&config, "[serial]\nread_buffer_bytes = 1000000000000\n").expect("write");
+    for args in [
+        &["log", "--check", "--config"][..],
+        &["log", "--config"][..],
+    ] {
+        let mut args = args.to_vec();
+        args.push(config.to_str().expect("utf-8"));
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("serial.read_buffer_bytes: 1000000000000 is outside 64 … 1048576"),
+            "{err}"
+        );
+    }
+}

@@ -91,6 +91,8 @@ pub fn run(args: LogArgs) -> anyhow::Result<()> {
     if let Some(dir) = args.state_dir {
         config.state_dir = dir.display().to_string();
     }
+    // The overrides obey the same domains as the file (`--baud 7` is refused like `baud = 7`).
+    config.validate(&format!("{origin} with the command-line options"))?;
     if args.check {
         return check(&config, &origin);
     }
