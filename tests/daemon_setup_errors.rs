@@ -160,3 +160,16 @@ fn check_and_log_apply_the_same_domains_to_the_command_line() {
         );
     }
 }
+
+#[test]
+fn recover_names_a_path_it_cannot_read() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .args(["recover", "/nonexistent/packmap-session"])
+        .output()
+        .expect("run packmap");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("/nonexistent/packmap-session: "), "{err}");
+    assert!(err.contains("1 of 1 paths could not be read"), "{err}");
+    assert!(!err.contains("of 0 files"), "{err}");
+}

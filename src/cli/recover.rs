@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 
-use crate::recorder::recover::{find_parts, recover_segment};
+use crate::recorder::recover::{Outcome, find_parts, recover_segment};
 
 /// Turn unfinished `.mcap.part` segments into valid `.mcap` files; report messages kept.
 ///
@@ -20,12 +20,15 @@ pub struct RecoverArgs {
 
 pub fn run(args: RecoverArgs) -> anyhow::Result<()> {
     let mut failures = Vec::new();
+    let mut unreadable_paths = 0;
+    let mut conflicts = 0;
     let mut found = 0;
     for path in &args.paths {
         let parts = match find_parts(path) {
             Ok(p) => p,
             Err(e) => {
-                failures.push(format!("{}: {e}", path.display()));
+                eprintln!("packmap: {}: {e}", path.display());
+                unreadable_paths += 1;
                 continue;
             }
         };
@@ -37,6 +40,7 @@ pub fn run(args: RecoverArgs) -> anyhow::Result<()> {
                         eprintln!("packmap: {e}");
                     }
                     println!("{}", outcome.line());
+                    conflicts += matches!(outcome, Outcome::Conflict { .. }) as usize;
                 }
                 Err(e) => {
                     eprintln!("packmap: {e}");
@@ -45,8 +49,26 @@ pub fn run(args: RecoverArgs) -> anyhow::Result<()> {
             }
         }
     }
+    let mut problems = Vec::new();
+    if unreadable_paths > 0 {
+        problems.push(format!(
+            "{unreadable_paths} of {} paths could not be read",
+            args.paths.len()
+        ));
+    }
     if !failures.is_empty() {
-        bail!("{} of {found} files could not be recovered", failures.len());
+        problems.push(format!(
+            "{} of {found} files could not be recovered",
+            failures.len()
+        ));
+    }
+    if conflicts > 0 {
+        problems.push(format!(
+            "{conflicts} of {found} files conflict with a complete .mcap and were kept"
+        ));
+    }
+    if !problems.is_empty() {
+        bail!("{}", problems.join("; "));
     }
     if found == 0 {
         println!("no .mcap.part files found");

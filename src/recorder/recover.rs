@@ -4,7 +4,8 @@
 //! `sync_all`ed and renamed to `NNNN.mcap`; the directory is fsynced and only then is the `.part`
 //! deleted, so at every instant one complete copy of what was durable exists. A `.part` whose `flock`
 //! is held belongs to a live writer and is skipped; one whose `.mcap` is already complete (a crash
-//! between rename and delete) is simply deleted.
+//! between rename and delete) is deleted only when its messages are, in order, the first messages of
+//! that `.mcap`; otherwise both files are kept and the conflict reported.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufReader, BufWriter, Read, Seek, SeekFrom};
@@ -49,6 +50,13 @@ pub(crate) enum Outcome {
     LeftoverDeleted { part: PathBuf, finished: PathBuf },
     /// Another process (a live daemon) holds the segment's lock.
     Busy { part: PathBuf },
+    /// A complete `.mcap` of the same number exists but holds other data: both are kept.
+    Conflict {
+        part: PathBuf,
+        finished: PathBuf,
+        /// The first message (0-based, in file order) of the `.part` that the `.mcap` does not have.
+        first_difference: u64,
+    },
 }
 
 fn file_name(path: &Path) -> String {
@@ -103,6 +111,17 @@ impl Outcome {
                 "{}: skipped, a running daemon holds its lock",
                 part.display()
             ),
+            Outcome::Conflict {
+                part,
+                finished,
+                first_difference,
+            } => format!(
+                "{}: kept, and {} kept: {} is complete but its messages differ from the .part's at \
+                 message {first_difference}; compare them before deleting either",
+                part.display(),
+                file_name(finished),
+                file_name(finished)
+            ),
         }
     }
 }
@@ -133,6 +152,41 @@ fn is_complete_mcap(path: &Path) -> bool {
         && file.read_exact(&mut tail).is_ok()
         && head == mcap::MAGIC
         && tail == mcap::MAGIC
+}
+
+/// The first message of `part` (read up to its cut, as recovery would keep it) that is not the
+/// message at the same place in `finished` (same channel, sequence, log time and bytes); `None` when
+/// every kept message of the `.part` is, in order, in the `.mcap`, so deleting the `.part` loses
+/// nothing.
+fn first_message_not_in(part: &Path, finished: &Path) -> io::Result<Option<u64>> {
+    let (a, b) = (fs::read(part)?, fs::read(finished)?);
+    if !a.starts_with(mcap::MAGIC) {
+        // Not an MCAP file at all: its bytes are not in the .mcap, so it is kept.
+        return Ok(Some(0));
+    }
+    let options = mcap::read::Options::IgnoreEndMagic.into();
+    let Ok(mut done) = mcap::MessageStream::new_with_options(&b, options) else {
+        return Ok(Some(0));
+    };
+    let Ok(left) = mcap::MessageStream::new_with_options(&a, options) else {
+        return Ok(Some(0));
+    };
+    for (k, m) in left.enumerate() {
+        let Ok(m) = m else { break };
+        let same = match done.next() {
+            Some(Ok(d)) => {
+                d.channel.topic == m.channel.topic
+                    && d.sequence == m.sequence
+                    && d.log_time == m.log_time
+                    && d.data == m.data
+            }
+            _ => false,
+        };
+        if !same {
+            return Ok(Some(k as u64));
+        }
+    }
+    Ok(None)
 }
 
 /// Recover one `.part` file and record it in its session's `session.json` (§2.4): what both
@@ -177,6 +231,15 @@ pub(crate) fn recover_part(part: &Path) -> Result<Outcome, RecoverError> {
         Err((_, errno)) => return Err(io_err("cannot lock")(io::Error::from(errno))),
     };
     if is_complete_mcap(&finished) {
+        if let Some(first_difference) = first_message_not_in(part, &finished)
+            .map_err(io_err("cannot compare with the .mcap"))?
+        {
+            return Ok(Outcome::Conflict {
+                part: part.to_path_buf(),
+                finished,
+                first_difference,
+            });
+        }
         fs::remove_file(part).map_err(io_err("cannot delete"))?;
         sync_dir(&dir).map_err(io_err("cannot fsync the directory"))?;
         return Ok(Outcome::LeftoverDeleted {
@@ -260,4 +323,73 @@ pub(crate) fn find_parts(path: &Path) -> io::Result<Vec<PathBuf>> {
     }
     found.sort();
     Ok(found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// A finished MCAP with one raw channel and these payloads (sequence and log time = index).
+    fn segment(payloads: &[&[u8]]) -> Vec<u8> {
+        let mut w = mcap::Writer::new(std::io::Cursor::new(Vec::new())).unwrap();
+        let ch = w
+            .add_channel(
+                0,
+                "/novatel/raw",
+                "application/octet-stream",
+                &BTreeMap::new(),
+            )
+            .unwrap();
+        for (i, p) in payloads.iter().enumerate() {
+            let header = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: i as u32,
+                log_time: i as u64,
+                publish_time: i as u64,
+            };
+            w.write_to_known_channel(&header, p).unwrap();
+        }
+        w.finish().unwrap();
+        w.into_inner().into_inner()
+    }
+
+    #[test]
+    fn a_leftover_part_is_deleted_only_when_the_mcap_holds_its_messages() {
+        let dir = tempfile::tempdir().unwrap();
+        let mcap_path = dir.path().join("0001.mcap");
+        let part = dir.path().join("0001.mcap.part");
+        let full = segment(&[b"one", b"two", b"three"]);
+        std::fs::write(&mcap_path, &full).unwrap();
+        // Different data under the same number: both kept, the first differing message named.
+        let other = segment(&[b"one", b"TWO"]);
+        std::fs::write(&part, &other).unwrap();
+        let outcome = recover_part(&part).unwrap();
+        assert_eq!(
+            outcome,
+            Outcome::Conflict {
+                part: part.clone(),
+                finished: mcap_path.clone(),
+                first_difference: 1
+            }
+        );
+        assert!(outcome.line().contains("kept"), "{}", outcome.line());
+        assert_eq!(std::fs::read(&part).unwrap(), other);
+        assert_eq!(std::fs::read(&mcap_path).unwrap(), full);
+        // Bytes that are no MCAP at all are kept too.
+        std::fs::write(&part, b"not an mcap").unwrap();
+        assert!(matches!(
+            recover_part(&part).unwrap(),
+            Outcome::Conflict { .. }
+        ));
+        // The crash between rename and delete: the .part is the .mcap's first messages, cut short.
+        let same = segment(&[b"one", b"two", b"three"]);
+        std::fs::write(&part, &same[..same.len() - 40]).unwrap();
+        assert!(matches!(
+            recover_part(&part).unwrap(),
+            Outcome::LeftoverDeleted { .. }
+        ));
+        assert!(!part.exists());
+        assert_eq!(std::fs::read(&mcap_path).unwrap(), full);
+    }
 }
