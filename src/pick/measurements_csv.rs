@@ -193,4 +193,21 @@ mod tests {
         let e = parse("photo,point,x_px,y_px,sigma_px\nA,1,2,3,-1\n", "m.csv").expect_err("σ");
         assert!(e.to_string().contains("positive"), "{e}");
     }
+
+    proptest::proptest! {
+        /// Every name the picker accepts survives export → import, including ones that start like a
+        /// comment (`#`) or hold non-ASCII text.
+        #[test]
+        fn every_valid_name_round_trips(
+            photo in "[#A-Za-z0-9_ .\\-éü漢#]{1,24}",
+            point in "[#A-Za-z0-9_\\-/]{1,12}",
+            x in -1e4f64..1e4,
+        ) {
+            proptest::prop_assume!(valid_name(&photo) && valid_name(&point));
+            let rows = vec![Row { photo, point, x_px: x, y_px: -x, sigma_px: Some(0.25) }];
+            let text = format(&rows, 1.0);
+            let back = parse(&text, "m.csv").expect("the exported file reads back");
+            proptest::prop_assert_eq!(back, rows);
+        }
+    }
 }
