@@ -69,7 +69,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("packmap: {err:#}");
+            eprintln!("packmap: {}", packmap::cli::error_line(&err));
             ExitCode::FAILURE
         }
     }

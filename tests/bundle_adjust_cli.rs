@@ -215,6 +215,28 @@ fn input_errors_name_file_and_place() {
     );
 }
 
+/// An extreme value that overflows the adjustment (issue 15: one x_px of 1e308 gave `"sigma0": null,
+/// "termination": "converged"`) stops it with an error naming where it went non-finite.
+#[test]
+fn an_overflowing_value_is_an_error_not_converged() {
+    let tmp = support::external::temp_dir("adjust-overflow");
+    let dir = tmp.path().to_path_buf();
+    write_project(&dir);
+    let m = dir.join("measurements.csv");
+    let mtext = std::fs::read_to_string(&m).expect("read");
+    let mut lines: Vec<String> = mtext.lines().map(String::from).collect();
+    let mut fields: Vec<String> = lines[3].split(',').map(String::from).collect();
+    fields[2] = "1e308".into();
+    lines[3] = fields.join(",");
+    std::fs::write(&m, lines.join("\n") + "\n").expect("write");
+    let out = adjust(&dir.join("project.toml"), &dir.join("out"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("the adjustment became non-finite at"), "{err}");
+    let summary = std::fs::read_to_string(dir.join("out/summary.json")).unwrap_or_default();
+    assert!(!summary.contains("\"converged\""), "{summary}");
+}
+
 /// `[inputs] terrestrial`: taped distances and levelled height differences between check points, exact
 /// from the truth, join the adjustment (bundle.md §3.6): more redundancy, the table in report.txt, and
 /// errors with file and line.

@@ -81,6 +81,11 @@ pub enum AdjustError {
     InnerWithSparse,
     #[error("the sparse Cholesky of the reduced normals failed: {0:?}")]
     Sparse(faer::sparse::FaerError),
+    /// The solution left the finite numbers (an extreme input value overflowed); never `converged`.
+    #[error(
+        "the adjustment became non-finite at {0}: an input value is probably extreme (a coordinate, σ or camera parameter); check it"
+    )]
+    NonFinite(String),
 }
 
 /// One iteration of the trace (§8 report: vᵀPv, σ̂0, step, μ).
@@ -257,6 +262,26 @@ fn model(rows: &[Row], step: &normals::Step) -> (f64, f64) {
 }
 
 /// The failed factorisation as an error naming its parameter (§5.3).
+/// The first unknown (point, photo position or rotation) or the cost that is not finite.
+fn first_non_finite(net: &Network, cost: f64) -> Option<String> {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if let Some(p) = net
+        .points
+        .iter()
+        .find(|p| p.active && !finite(p.position.as_slice()))
+    {
+        return Some(format!("point {}", p.id));
+    }
+    if let Some(ph) = net
+        .photos
+        .iter()
+        .find(|ph| ph.active && !(finite(ph.position.as_slice()) && finite(ph.rotation.as_slice())))
+    {
+        return Some(format!("photo {}", ph.id));
+    }
+    (!cost.is_finite()).then(|| format!("vᵀPv = {cost}"))
+}
+
 fn solver_error(net: &Network, layout: &Layout, s: Singular) -> AdjustError {
     AdjustError::Singular(match s {
         Singular::Point(u) => format!("point {}", net.points[layout.unknown_points[u]].id),
@@ -398,6 +423,9 @@ pub fn solve(
             termination = Termination::Converged;
             break;
         }
+    }
+    if let Some(what) = first_non_finite(net, cost) {
+        return Err(AdjustError::NonFinite(what));
     }
     // Quality at the solution (§7).
     let (cofactors, full) = final_cofactors(net, &layout, &normals, inner.as_ref(), &mut symbolic)?;

@@ -15,3 +15,30 @@ pub mod recover;
 pub mod replay;
 pub mod simulate;
 pub mod status;
+
+/// The error as one line: its message, then each cause whose text the line does not already hold
+/// (many messages carry their I/O error in the text; `{:#}` would print it twice).
+pub fn error_line(err: &anyhow::Error) -> String {
+    let mut line = err.to_string();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_cause_already_in_the_message_is_not_repeated() {
+        let io = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let text = io.to_string();
+        let err = anyhow::Error::new(io).context(format!("exposures.csv: {text}"));
+        assert_eq!(super::error_line(&err), format!("exposures.csv: {text}"));
+        let err = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(super::error_line(&err), "outer: inner");
+    }
+}

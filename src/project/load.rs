@@ -28,10 +28,12 @@ use crate::geodesy::{ecef_to_geodetic_rad, geodetic_to_ecef_rad};
 /// A bad input: the file and what is wrong with it.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
-    #[error("{path}: {source}")]
+    // The I/O error is part of the message and not a `source`, so that `{:#}` at the CLI does not
+    // print it twice (issue 15: "(os error 2): No such file or directory (os error 2)").
+    #[error("{path}: {error}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
@@ -63,9 +65,9 @@ pub struct Loaded {
 }
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| LoadError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
@@ -90,7 +92,7 @@ fn load_camera(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<Camera
         CameraFileError::Invalid { message, .. } => invalid(path, message),
         CameraFileError::Read { error, .. } => LoadError::Io {
             path: path.to_path_buf(),
-            source: error,
+            error,
         },
     })?;
     let mut cam = Camera::fixed(
