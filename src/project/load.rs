@@ -174,6 +174,7 @@ pub(crate) fn load_with_exposures(
     let text = read(project_path, &mut inputs)?;
     let pf: ProjectFile =
         toml::from_str(&text).map_err(|e| invalid(project_path, e.to_string()))?;
+    pf.validate().map_err(|e| invalid(project_path, e))?;
     let dir = project_path
         .parent()
         .unwrap_or(Path::new("."))

@@ -319,3 +319,184 @@ impl Default for QualitySection {
         }
     }
 }
+
+/// A value of the project file outside its domain: the key and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key} = {value}: {rule}")]
+pub(crate) struct DomainError {
+    pub(crate) key: &'static str,
+    pub(crate) value: String,
+    pub(crate) rule: &'static str,
+}
+
+/// `Err` naming `key` unless `ok(v)`.
+fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), DomainError> {
+    if ok && v.is_finite() {
+        Ok(())
+    } else {
+        Err(DomainError {
+            key,
+            value: v.to_string(),
+            rule,
+        })
+    }
+}
+
+impl ProjectFile {
+    /// The domain of every number of the project file (bundle.md §8), checked once on reading.
+    pub(crate) fn validate(&self) -> Result<(), DomainError> {
+        if let Some(o) = &self.project.origin {
+            check(
+                "[project] origin.lat_deg",
+                o.lat_deg,
+                o.lat_deg.abs() <= 90.0,
+                "expected −90 … 90",
+            )?;
+            check(
+                "[project] origin.lon_deg",
+                o.lon_deg,
+                o.lon_deg.abs() <= 360.0,
+                "expected −360 … 360",
+            )?;
+            check(
+                "[project] origin.h_m",
+                o.h_m,
+                (-1.0e4..=1.0e5).contains(&o.h_m),
+                "expected −10 000 … 100 000 m",
+            )?;
+        }
+        let ob = &self.observations;
+        let s = ob.image.sigma_px;
+        check(
+            "[observations.image] sigma_px",
+            s,
+            (1e-6..=1e3).contains(&s),
+            "expected 1e-6 … 1000 px",
+        )?;
+        let g = &ob.gps;
+        check(
+            "[observations.gps] sigma_scale",
+            g.sigma_scale,
+            g.sigma_scale > 0.0,
+            "expected a positive factor",
+        )?;
+        for v in g.sigma_floor_m {
+            check(
+                "[observations.gps] sigma_floor_m",
+                v,
+                v >= 0.0,
+                "expected σ ≥ 0 m",
+            )?;
+        }
+        for v in g.offset_sigma_m.into_iter().flatten() {
+            check(
+                "[observations.gps] offset_sigma_m",
+                v,
+                v > 0.0,
+                "expected σ > 0 m",
+            )?;
+        }
+        let a = &ob.attitude;
+        check(
+            "[observations.attitude] sigma_scale",
+            a.sigma_scale,
+            a.sigma_scale > 0.0,
+            "expected a positive factor",
+        )?;
+        for v in a.sigma_floor_deg {
+            check(
+                "[observations.attitude] sigma_floor_deg",
+                v,
+                v >= 0.0,
+                "expected σ ≥ 0°",
+            )?;
+        }
+        let q = &self.quality;
+        check(
+            "[quality] alpha0",
+            q.alpha0,
+            q.alpha0 > 0.0 && q.alpha0 < 0.5,
+            "expected 0 < α0 < 0.5",
+        )?;
+        check(
+            "[quality] global_test_alpha",
+            q.global_test_alpha,
+            q.global_test_alpha > 0.0 && q.global_test_alpha < 1.0,
+            "expected 0 < α < 1",
+        )?;
+        let m = q.min_intersection_angle_deg;
+        check(
+            "[quality] min_intersection_angle_deg",
+            m,
+            (0.0..90.0).contains(&m),
+            "expected 0 … 90°",
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod domain_tests {
+    use super::*;
+
+    fn parsed(extra: &str) -> ProjectFile {
+        let text = format!(
+            "[project]\nname = \"p\"\nframe = \"local_level\"\n{extra}\n[inputs]\ncameras = [\"c.toml\"]\nexposures = \"e.csv\"\nmeasurements = \"m.csv\"\n"
+        );
+        toml::from_str(&text).expect("the schema parses")
+    }
+
+    #[test]
+    fn values_outside_their_domain_are_refused_naming_the_key() {
+        assert_eq!(parsed("").validate(), Ok(()));
+        for (extra, key) in [
+            (
+                "origin = { lat_deg = 1000.0, lon_deg = 0.0, h_m = 0.0 }",
+                "[project] origin.lat_deg",
+            ),
+            (
+                "[observations.image]\nsigma_px = 0.0",
+                "[observations.image] sigma_px",
+            ),
+            (
+                "[observations.image]\nsigma_px = -1.0",
+                "[observations.image] sigma_px",
+            ),
+            (
+                "[observations.image]\nsigma_px = nan",
+                "[observations.image] sigma_px",
+            ),
+            (
+                "[observations.image]\nsigma_px = 5e-324",
+                "[observations.image] sigma_px",
+            ),
+            (
+                "[observations.gps]\nsigma_floor_m = [-0.01, 0.01, 0.02]",
+                "[observations.gps] sigma_floor_m",
+            ),
+            (
+                "[observations.gps]\nsigma_scale = 0.0",
+                "[observations.gps] sigma_scale",
+            ),
+            ("[quality]\nalpha0 = 2.0", "[quality] alpha0"),
+            ("[quality]\nalpha0 = 0.0", "[quality] alpha0"),
+            ("[quality]\nalpha0 = nan", "[quality] alpha0"),
+            (
+                "[quality]\nglobal_test_alpha = 1.5",
+                "[quality] global_test_alpha",
+            ),
+            (
+                "[quality]\nmin_intersection_angle_deg = -5.0",
+                "[quality] min_intersection_angle_deg",
+            ),
+            (
+                "[quality]\nmin_intersection_angle_deg = 400.0",
+                "[quality] min_intersection_angle_deg",
+            ),
+        ] {
+            let e = parsed(extra).validate().expect_err(extra);
+            assert_eq!(e.key, key, "{extra}");
+            assert!(e.to_string().starts_with(&format!("{key} = ")), "{e}");
+        }
+    }
+}
