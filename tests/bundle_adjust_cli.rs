@@ -215,6 +215,84 @@ fn input_errors_name_file_and_place() {
     );
 }
 
+/// Values outside their domain in the CSV inputs (issue 15: accepted silently before) are refused
+/// with the file, the line and the field.
+#[test]
+fn csv_values_outside_their_domain_are_refused() {
+    let tmp = support::external::temp_dir("adjust-domains");
+    let dir = tmp.path().to_path_buf();
+    write_project(&dir);
+    let project = dir.join("project.toml");
+    // (file, column, line index, new value or None for a new header, expected message fragment)
+    let cases: [(&str, &str, usize, &str, &str); 6] = [
+        (
+            "exposures.csv",
+            "sn_m",
+            2,
+            "-1",
+            "line 3: field sn_m: -1 is negative",
+        ),
+        (
+            "exposures.csv",
+            "lat_deg",
+            1,
+            "95",
+            "line 2: lat_deg, lon_deg, h_m = 95",
+        ),
+        (
+            "exposures.csv",
+            "s_roll_deg",
+            1,
+            "-0.5",
+            "line 2: field s_roll_deg: -0.5 is negative",
+        ),
+        (
+            "measurements.csv",
+            "point",
+            3,
+            "",
+            "line 4: field point: expected a point id",
+        ),
+        (
+            "control.csv",
+            "point",
+            1,
+            "",
+            "line 2: field point: expected a point id",
+        ),
+        (
+            "measurements.csv",
+            "x_px",
+            0,
+            "photo",
+            "line 1: column \"photo\" appears twice",
+        ),
+    ];
+    for (file, column, line, value, expected) in cases {
+        let path = dir.join(file);
+        let original = std::fs::read_to_string(&path).expect("read");
+        let mut lines: Vec<String> = original.lines().map(String::from).collect();
+        let col = lines[0]
+            .split(',')
+            .position(|c| c == column)
+            .unwrap_or_else(|| panic!("{file} has no {column}"));
+        let mut fields: Vec<String> = lines[line].split(',').map(String::from).collect();
+        fields[col] = value.to_string();
+        lines[line] = fields.join(",");
+        std::fs::write(&path, lines.join("\n") + "\n").expect("write");
+        let out = adjust(&project, &dir.join("out"));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{file} {column}: {err}");
+        assert!(
+            err.contains(file) && err.contains(expected),
+            "{file} {column}: {err}"
+        );
+        std::fs::write(&path, original).expect("restore");
+    }
+    // And the restored project still adjusts.
+    assert!(adjust(&project, &dir.join("out")).status.success());
+}
+
 /// An extreme value that overflows the adjustment (issue 15: one x_px of 1e308 gave `"sigma0": null,
 /// "termination": "converged"`) stops it with an error naming where it went non-finite.
 #[test]

@@ -92,12 +92,26 @@ pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError>
 pub fn parse(text: &str) -> Result<Table, CsvError> {
     let records = records(text)?;
     let mut records = records.into_iter();
-    let Some((_, header)) = records.next() else {
+    let Some((header_line, header)) = records.next() else {
         return Err(CsvError {
             line: 1,
             message: "expected a header row, found an empty file".into(),
         });
     };
+    if let Some((k, h)) = header
+        .iter()
+        .enumerate()
+        .find(|(k, h)| header[..*k].contains(h))
+    {
+        return Err(CsvError {
+            line: header_line,
+            message: format!(
+                "column {h:?} appears twice (column {} and {})",
+                header.iter().position(|x| x == h).map_or(0, |p| p + 1),
+                k + 1
+            ),
+        });
+    }
     let mut rows = Vec::new();
     for (line, fields) in records {
         if fields.len() != header.len() {

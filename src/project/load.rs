@@ -412,6 +412,15 @@ fn read_exposures(
         let num = |n: &str| number(row, col(n), n).map_err(|m| invalid(ep, m));
         let ecef = match (num("lat_deg")?, num("lon_deg")?, num("h_m")?) {
             (Some(la), Some(lo), Some(h)) => {
+                if la.abs() > 90.0 || lo.abs() > 360.0 || !(-1.0e4..=1.0e5).contains(&h) {
+                    return Err(invalid(
+                        ep,
+                        format!(
+                            "line {line}: lat_deg, lon_deg, h_m = {la}, {lo}, {h}: expected latitude −90 … 90, \
+                             longitude −360 … 360, height −10 000 … 100 000 m"
+                        ),
+                    ));
+                }
                 Some(geodetic_to_ecef_rad(la.to_radians(), lo.to_radians(), h))
             }
             (None, None, None) => None,
@@ -457,6 +466,16 @@ fn antenna_covariance(
 ) -> Result<Option<Matrix3<f64>>, LoadError> {
     Ok(match (num("se_m")?, num("sn_m")?, num("su_m")?) {
         (Some(se), Some(sn), Some(su)) if g.use_ => {
+            for (name, v) in [("se_m", se), ("sn_m", sn), ("su_m", su)] {
+                if v < 0.0 {
+                    return Err(invalid(
+                        ep,
+                        format!(
+                            "line {line}: field {name}: {v} is negative; expected σ ≥ 0 (0: the floor alone)"
+                        ),
+                    ));
+                }
+            }
             let s = [
                 scaled(se, g.sigma_scale, g.sigma_floor_m[0]),
                 scaled(sn, g.sigma_scale, g.sigma_floor_m[1]),
@@ -473,14 +492,26 @@ fn antenna_covariance(
             // Correlations are kept; the covariances scale with the σ.
             // A σ of 0 in the file (an exact solution) has no correlation to carry: the floor alone
             // sets the σ, and 0/0 would turn the covariance into NaN.
-            let rho = |c: Option<f64>, a: f64, b: f64| match c {
-                Some(c) if a * b > 0.0 => c / (a * b),
-                _ => 0.0,
+            let rho = |name: &str, a: f64, b: f64| -> Result<f64, LoadError> {
+                let r = match num(name)? {
+                    Some(c) if a * b > 0.0 => c / (a * b),
+                    _ => 0.0,
+                };
+                // A covariance larger than σ·σ is no covariance (rounding in the file allowed).
+                if r.abs() > 1.0 + 1e-9 {
+                    return Err(invalid(
+                        ep,
+                        format!(
+                            "line {line}: field {name}: a correlation of {r:.3} with the σ of the row; expected |ρ| ≤ 1"
+                        ),
+                    ));
+                }
+                Ok(r)
             };
             let (r_ne, r_nu, r_eu) = (
-                rho(num("c_ne_m2")?, sn, se),
-                rho(num("c_nu_m2")?, sn, su),
-                rho(num("c_eu_m2")?, se, su),
+                rho("c_ne_m2", sn, se)?,
+                rho("c_nu_m2", sn, su)?,
+                rho("c_eu_m2", se, su)?,
             );
             Some(Matrix3::new(
                 s[0] * s[0],
@@ -556,6 +587,14 @@ fn compass_covariance(
             num("s_azimuth_deg")?,
         ) {
             (Some(a), Some(b), Some(c)) => {
+                for (name, v) in [("s_roll_deg", a), ("s_pitch_deg", b), ("s_azimuth_deg", c)] {
+                    if v < 0.0 {
+                        return Err(invalid(
+                            ep,
+                            format!("line {line}: field {name}: {v} is negative; expected σ ≥ 0"),
+                        ));
+                    }
+                }
                 let s = [
                     scaled(a, t.sigma_scale, t.sigma_floor_deg[0]),
                     scaled(b, t.sigma_scale, t.sigma_floor_deg[1]),
@@ -565,7 +604,18 @@ fn compass_covariance(
                 if s.iter().any(|v| v.is_nan() || *v <= 0.0) {
                     return Err(invalid(ep, format!("line {line}: attitude σ must be > 0")));
                 }
-                let r = |n: &str| num(n).map(|v| v.unwrap_or(0.0));
+                let r = |n: &str| {
+                    let v = num(n)?.unwrap_or(0.0);
+                    if v.abs() > 1.0 {
+                        return Err(invalid(
+                            ep,
+                            format!(
+                                "line {line}: field {n}: {v} is no correlation; expected −1 … 1"
+                            ),
+                        ));
+                    }
+                    Ok(v)
+                };
                 let (r01, r02, r12) = (
                     r("r_roll_pitch")?,
                     r("r_roll_azimuth")?,
@@ -730,6 +780,12 @@ fn read_control(cpath: &Path, t: &Table, pf: &ProjectFile) -> Result<PointSet, L
         let line = row.0;
         let num = |n: &str| number(row, t.col(n), n).map_err(|m| invalid(cpath, m));
         let id = row.1[t.col("point").unwrap_or(0)].clone();
+        if id.is_empty() {
+            return Err(invalid(
+                cpath,
+                format!("line {line}: field point: expected a point id, found a blank"),
+            ));
+        }
         let req = |n: &str| -> Result<f64, LoadError> {
             num(n)?.ok_or_else(|| {
                 invalid(
@@ -829,6 +885,12 @@ fn read_measurements(
             return Err(invalid(mp, msg));
         };
         let qid = row.1[mt.col("point").unwrap_or(1)].clone();
+        if qid.is_empty() {
+            return Err(invalid(
+                mp,
+                format!("line {line}: field point: expected a point id, found a blank"),
+            ));
+        }
         let point = *set.index.entry(qid.clone()).or_insert_with(|| {
             set.points.push(Point {
                 id: qid.clone(),
