@@ -187,6 +187,18 @@ impl Damaged {
     }
 }
 
+/// An ASCII log with the hex digits of its `*xxxxxxxx` CRC in upper case, to compare logs whatever
+/// the case of their CRC.
+fn crc_in_upper_case(bytes: &[u8]) -> Vec<u8> {
+    let mut out = bytes.to_vec();
+    if let Some(star) = out.iter().rposition(|&b| b == b'*') {
+        for b in out.iter_mut().skip(star + 1).take(8) {
+            b.make_ascii_uppercase();
+        }
+    }
+    out
+}
+
 /// Formats whose check is an 8-bit XOR (novatel.md §6.1): a corruption passes it with probability
 /// 1/256, so a frame of these formats that was not in the input is tolerated where it covers damage.
 fn weakly_checked(format: Format) -> bool {
@@ -212,9 +224,13 @@ proptest! {
 
         // No frame that was not in the input (CRC-32 formats; 8-bit checks only where damage is).
         let known: HashSet<&[u8]> = framed.frames().map(|(_, _, bytes)| bytes).collect();
+        let known_crc_case: HashSet<Vec<u8>> =
+            framed.frames().map(|(_, _, bytes)| crc_in_upper_case(bytes)).collect();
         let mut tolerated = Vec::new();
         for (format, offset, bytes) in result.frames() {
-            if known.contains(bytes) {
+            // A flipped case bit in the hex CRC of an ASCII log ('a' ↔ 'A'; receivers send either)
+            // leaves the same log with the same checksum value: not a new frame.
+            if known.contains(bytes) || known_crc_case.contains(&crc_in_upper_case(bytes)) {
                 continue;
             }
             let start = usize::try_from(offset).unwrap();

@@ -683,9 +683,5 @@ fn cascade_text(removals: &[Removal]) -> String {
     if removals.is_empty() {
         return "no photo or point to adjust".into();
     }
-    removals
-        .iter()
-        .map(|r| format!("{} dropped: {}", r.what, r.reason))
-        .collect::<Vec<_>>()
-        .join("; ")
+    cascade::removal_lines(removals)
 }

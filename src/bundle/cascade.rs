@@ -11,6 +11,22 @@ pub struct Removal {
     pub reason: String,
 }
 
+/// Removals for an error message: the count first, then one per line (a list of hundreds stays
+/// readable, issue 15).
+pub(crate) fn removal_lines(removals: &[Removal]) -> String {
+    let mut out = format!(
+        "{} dropped:",
+        match removals.len() {
+            1 => "1 item".to_string(),
+            n => format!("{n} items"),
+        }
+    );
+    for r in removals {
+        out.push_str(&format!("\n  {}: {}", r.what, r.reason));
+    }
+    out
+}
+
 /// Limits of §7.6.
 #[derive(Debug, Clone, Copy)]
 pub struct CascadeLimits {
@@ -154,5 +170,26 @@ fn suffix(cause: &str) -> String {
         String::new()
     } else {
         format!(" after {cause}")
+    }
+}
+
+#[cfg(test)]
+mod removal_tests {
+    use super::*;
+
+    #[test]
+    fn a_long_list_is_one_item_per_line_with_the_count_first() {
+        let removals: Vec<Removal> = (0..3)
+            .map(|k| Removal {
+                what: format!("photo IMG_{k}"),
+                reason: "2 points, resection needs 3 and an attitude".into(),
+            })
+            .collect();
+        let text = removal_lines(&removals);
+        assert_eq!(text.lines().count(), 4);
+        assert!(
+            text.starts_with("3 items dropped:\n  photo IMG_0: 2 points"),
+            "{text}"
+        );
     }
 }

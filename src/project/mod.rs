@@ -49,18 +49,13 @@ pub fn adjust_project(
     let mut net = loaded.net.clone();
     let start = std::time::Instant::now();
     let adj = crate::bundle::adjust::adjust(&mut net, &loaded.options).map_err(|e| {
-        let cascade: Vec<String> = loaded
-            .removals
-            .iter()
-            .map(|r| format!("{} dropped: {}", r.what, r.reason))
-            .collect();
-        if cascade.is_empty() {
+        if loaded.removals.is_empty() {
             RunError::Adjust(format!("{}: {e}", project.display()))
         } else {
             RunError::Adjust(format!(
-                "{}: {e} (initialisation: {})",
+                "{}: {e}\ninitialisation: {}",
                 project.display(),
-                cascade.join("; ")
+                crate::bundle::cascade::removal_lines(&loaded.removals)
             ))
         }
     })?;
