@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad, geodetic_to_ecef_rad};
+use crate::geodesy::{LocalLevel, ecef_to_enu_rad, ecef_to_geodetic_rad};
 
 /// The mapping frame of a project.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,7 +23,7 @@ impl MappingFrame {
         match self {
             MappingFrame::Ecef => *x,
             MappingFrame::LocalLevel { lat, lon, h } => {
-                ecef_to_enu_rad(*lat, *lon) * (x - geodetic_to_ecef_rad(*lat, *lon, *h))
+                LocalLevel::at_rad(*lat, *lon, *h).to_enu(x)
             }
         }
     }
@@ -33,7 +33,7 @@ impl MappingFrame {
         match self {
             MappingFrame::Ecef => *x,
             MappingFrame::LocalLevel { lat, lon, h } => {
-                ecef_to_enu_rad(*lat, *lon).transpose() * x + geodetic_to_ecef_rad(*lat, *lon, *h)
+                LocalLevel::at_rad(*lat, *lon, *h).to_ecef(x)
             }
         }
     }

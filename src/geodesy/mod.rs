@@ -16,6 +16,12 @@ pub(crate) const WGS84_A: f64 = 6_378_137.0;
 /// WGS84 flattening.
 pub(crate) const WGS84_F: f64 = 1.0 / 298.257_223_563;
 
+/// The domain of a position on or near the Earth, as the input files are checked: latitude and
+/// longitude in degrees (longitudes up to ±360, as some tools write them), ellipsoidal height in m.
+pub(crate) const LATITUDE_DEG: std::ops::RangeInclusive<f64> = -90.0..=90.0;
+pub(crate) const LONGITUDE_DEG: std::ops::RangeInclusive<f64> = -360.0..=360.0;
+pub(crate) const HEIGHT_M: std::ops::RangeInclusive<f64> = -1.0e4..=1.0e5;
+
 fn e2() -> f64 {
     WGS84_F * (2.0 - WGS84_F)
 }
@@ -107,17 +113,24 @@ pub fn ecef_to_enu_rotation(lat_deg: f64, lon_deg: f64) -> Matrix3<f64> {
 /// A local-level frame at an origin: `x_M = R (X − X_o)`.
 #[derive(Debug, Clone, Copy)]
 pub struct LocalLevel {
-    pub origin: Geodetic,
     pub(crate) origin_ecef: Vector3<f64>,
     pub(crate) rotation: Matrix3<f64>,
 }
 
 impl LocalLevel {
     pub fn new(origin: Geodetic) -> LocalLevel {
+        LocalLevel::at_rad(
+            origin.lat_deg.to_radians(),
+            origin.lon_deg.to_radians(),
+            origin.h_m,
+        )
+    }
+
+    /// The local level at (φ, λ [rad], h [m]).
+    pub(crate) fn at_rad(lat: f64, lon: f64, h: f64) -> LocalLevel {
         LocalLevel {
-            origin,
-            origin_ecef: geodetic_to_ecef(origin),
-            rotation: ecef_to_enu_rotation(origin.lat_deg, origin.lon_deg),
+            origin_ecef: geodetic_to_ecef_rad(lat, lon, h),
+            rotation: ecef_to_enu_rad(lat, lon),
         }
     }
 

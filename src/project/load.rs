@@ -23,7 +23,9 @@ use crate::bundle::problem::{
 use crate::bundle::rotation;
 use crate::bundle::solver::lm::Method;
 use crate::bundle::solver::normals::LinearSolver;
-use crate::geodesy::{ecef_to_geodetic_rad, geodetic_to_ecef_rad};
+use crate::geodesy::{
+    HEIGHT_M, LATITUDE_DEG, LONGITUDE_DEG, ecef_to_geodetic_rad, geodetic_to_ecef_rad,
+};
 
 /// A bad input: the file and what is wrong with it.
 #[derive(Debug, thiserror::Error)]
@@ -412,7 +414,10 @@ fn read_exposures(
         let num = |n: &str| number(row, col(n), n).map_err(|m| invalid(ep, m));
         let ecef = match (num("lat_deg")?, num("lon_deg")?, num("h_m")?) {
             (Some(la), Some(lo), Some(h)) => {
-                if la.abs() > 90.0 || lo.abs() > 360.0 || !(-1.0e4..=1.0e5).contains(&h) {
+                if !(LATITUDE_DEG.contains(&la)
+                    && LONGITUDE_DEG.contains(&lo)
+                    && HEIGHT_M.contains(&h))
+                {
                     return Err(invalid(
                         ep,
                         format!(

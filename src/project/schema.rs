@@ -346,22 +346,23 @@ impl ProjectFile {
     /// The domain of every number of the project file (bundle.md §8), checked once on reading.
     pub(crate) fn validate(&self) -> Result<(), DomainError> {
         if let Some(o) = &self.project.origin {
+            use crate::geodesy::{HEIGHT_M, LATITUDE_DEG, LONGITUDE_DEG};
             check(
                 "[project] origin.lat_deg",
                 o.lat_deg,
-                o.lat_deg.abs() <= 90.0,
+                LATITUDE_DEG.contains(&o.lat_deg),
                 "expected −90 … 90",
             )?;
             check(
                 "[project] origin.lon_deg",
                 o.lon_deg,
-                o.lon_deg.abs() <= 360.0,
+                LONGITUDE_DEG.contains(&o.lon_deg),
                 "expected −360 … 360",
             )?;
             check(
                 "[project] origin.h_m",
                 o.h_m,
-                (-1.0e4..=1.0e5).contains(&o.h_m),
+                HEIGHT_M.contains(&o.h_m),
                 "expected −10 000 … 100 000 m",
             )?;
         }
