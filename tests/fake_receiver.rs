@@ -6,10 +6,10 @@
 mod support;
 
 use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::os::unix::fs::OpenOptionsExt;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -34,28 +34,10 @@ impl Fake {
         let tmp = support::external::temp_dir(&format!("fake-{name}"));
         let dir = tmp.path().to_path_buf();
         let link = dir.join("novatel");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_packmap"))
-            .args(["simulate", "--serve", "--speed", "20", "--link"])
-            .arg(&link)
-            .arg("--tee")
-            .arg(dir.join("tee.gps"))
-            .args(extra)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("spawn packmap simulate --serve");
-        // Wait for the announcement line: the link exists once it is printed. The thread forwards
-        // every announcement (a reappearing line prints another) until the child exits.
-        let stdout = child.stdout.take().expect("stdout");
-        let (tx, announcements) = mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let Ok(line) = line else { break };
-                if tx.send(line).is_err() {
-                    break;
-                }
-            }
-        });
+        // Wait for the announcement line: the link exists once it is printed; a reappearing link
+        // prints another.
+        let (child, announcements) =
+            support::daemon::spawn_fake_receiver(&link, &dir.join("tee.gps"), 20.0, extra);
         let line = announcements
             .recv_timeout(DEADLINE)
             .expect("the fake receiver announces its pseudo-terminal");

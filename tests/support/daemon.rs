@@ -38,6 +38,43 @@ pub fn wait_until(what: &str, deadline: Duration, mut cond: impl FnMut() -> bool
     }
 }
 
+/// `packmap simulate --serve --speed SPEED --link LINK --tee TEE EXTRA…` and a thread forwarding
+/// each line it prints (its "fake receiver on /dev/pts/N" announcements) until it exits.
+pub fn spawn_fake_receiver(
+    link: &Path,
+    tee: &Path,
+    speed: f64,
+    extra: &[&str],
+) -> (Child, mpsc::Receiver<String>) {
+    let mut child = Command::new(bin())
+        .args([
+            "simulate",
+            "--serve",
+            "--speed",
+            &speed.to_string(),
+            "--link",
+        ])
+        .arg(link)
+        .arg("--tee")
+        .arg(tee)
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("spawn packmap simulate --serve");
+    let stdout = child.stdout.take().expect("stdout");
+    let (tx, announcements) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines() {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    (child, announcements)
+}
+
 pub struct Fake {
     pub child: Child,
     pub link: PathBuf,
@@ -52,32 +89,7 @@ impl Fake {
     pub fn start(dir: &Path, speed: f64, extra: &[&str]) -> Fake {
         let link = dir.join("novatel");
         let tee = dir.join("tee.gps");
-        let mut child = Command::new(bin())
-            .args([
-                "simulate",
-                "--serve",
-                "--speed",
-                &speed.to_string(),
-                "--link",
-            ])
-            .arg(&link)
-            .arg("--tee")
-            .arg(&tee)
-            .args(extra)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("spawn packmap simulate --serve");
-        let stdout = child.stdout.take().expect("stdout");
-        let (tx, announcements) = mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let Ok(line) = line else { break };
-                if tx.send(line).is_err() {
-                    break;
-                }
-            }
-        });
+        let (child, announcements) = spawn_fake_receiver(&link, &tee, speed, extra);
         let mut fake = Fake {
             child,
             link,
