@@ -101,8 +101,7 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<()> {
 }
 
 fn run_accel(args: AccelArgs) -> anyhow::Result<()> {
-    let inputs: Vec<&std::path::Path> = args.inputs.iter().map(|p| p.as_path()).collect();
-    super::overwrite::refuse_output_over_input(&args.output, &inputs)?;
+    super::overwrite::refuse_output_over_input(&args.output, &args.inputs)?;
     let layout = match &args.layout {
         Some(path) => read_accel_layout(path)?,
         None => RecordLayout::placeholder_raw(),
@@ -320,13 +319,10 @@ fn project_exposures(
 
 fn run_boresight(args: BoresightArgs) -> anyhow::Result<()> {
     use crate::calibrate::{boresight, boresight_file};
-    let inputs: Vec<&std::path::Path> = args
-        .input
-        .iter()
-        .chain(&args.project)
-        .map(|p| p.as_path())
-        .collect();
-    super::overwrite::refuse_output_over_input(&args.output, &inputs)?;
+    super::overwrite::refuse_output_over_input(
+        &args.output,
+        args.input.iter().chain(&args.project),
+    )?;
     let (input, source) = match (&args.input, &args.project) {
         (_, Some(project)) => (project_exposures(project)?, project.display().to_string()),
         (Some(path), None) => (
@@ -451,9 +447,7 @@ pub(crate) struct CameraArgs {
 
 fn run_camera(args: CameraArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.output {
-        let mut inputs: Vec<&std::path::Path> = args.inputs.iter().map(|p| p.as_path()).collect();
-        inputs.extend(args.project.as_deref());
-        super::overwrite::refuse_output_over_input(out, &inputs)?;
+        super::overwrite::refuse_output_over_input(out, args.inputs.iter().chain(&args.project))?;
     }
     if let Some(project) = &args.project {
         return run_self_calibration(&args, project);

@@ -42,8 +42,7 @@ pub(crate) enum ExportKind {
 pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     match args.what {
         ExportKind::Raw { sessions, output } => {
-            let inputs: Vec<&std::path::Path> = sessions.iter().map(|p| p.as_path()).collect();
-            super::overwrite::refuse_output_over_input(&output, &inputs)?;
+            super::overwrite::refuse_output_over_input(&output, &sessions)?;
             let segments = expand_session_paths(&sessions)?;
             let file = std::fs::File::create(&output)
                 .with_context(|| format!("{}: cannot create", output.display()))?;

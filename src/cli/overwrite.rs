@@ -9,13 +9,17 @@ fn identity(path: &Path) -> Option<(u64, u64)> {
     std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
 }
 
-/// Err when `output` is the same file as one of `inputs` (or, for a directory input, lies in it and
-/// carries a segment's name). `what` names the command's option in the message.
-pub(crate) fn refuse_output_over_input(output: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+/// Err when `output` is the same file as one of `inputs`, or as a file directly inside an input
+/// directory (a segment of an input session).
+pub(crate) fn refuse_output_over_input<P: AsRef<Path>>(
+    output: &Path,
+    inputs: impl IntoIterator<Item = P>,
+) -> anyhow::Result<()> {
     let Some(out) = identity(output) else {
         return Ok(());
     };
     for input in inputs {
+        let input = input.as_ref();
         if identity(input) == Some(out) {
             anyhow::bail!(
                 "{}: the output is the input {}; writing it would destroy the input. Give -o another path",
@@ -55,15 +59,15 @@ mod tests {
         let link = dir.path().join("link.gps");
         std::fs::hard_link(&a, &link).unwrap();
         let other = dir.path().join("out.mcap");
-        assert!(refuse_output_over_input(&other, &[&a]).is_ok());
-        let e = refuse_output_over_input(&a, &[&a]).unwrap_err().to_string();
+        assert!(refuse_output_over_input(&other, [&a]).is_ok());
+        let e = refuse_output_over_input(&a, [&a]).unwrap_err().to_string();
         assert!(e.contains("the output is the input"), "{e}");
-        assert!(refuse_output_over_input(&link, &[&a]).is_err());
+        assert!(refuse_output_over_input(&link, [&a]).is_err());
         let dotted = dir.path().join(".").join("stream.gps");
-        assert!(refuse_output_over_input(&dotted, &[&a]).is_err());
+        assert!(refuse_output_over_input(&dotted, [&a]).is_err());
         let seg = dir.path().join("0001.mcap");
         std::fs::write(&seg, b"x").unwrap();
-        let e = refuse_output_over_input(&seg, &[dir.path()])
+        let e = refuse_output_over_input(&seg, [dir.path()])
             .unwrap_err()
             .to_string();
         assert!(e.contains("a segment of the input session"), "{e}");

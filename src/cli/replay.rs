@@ -39,7 +39,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         }
         None => (Config::default(), crate::config::DEFAULT_TOML.to_string()),
     };
-    super::overwrite::refuse_output_over_input(&args.output, &[&args.file])?;
+    super::overwrite::refuse_output_over_input(&args.output, [&args.file])?;
     let size = std::fs::metadata(&args.file).map(|m| m.len()).unwrap_or(0);
     let bar = (!args.quiet && size >= PROGRESS_MIN_BYTES).then(|| {
         let bar = ProgressBar::new(size);
