@@ -89,11 +89,11 @@ fn exact_inputs_with_compass_observations_stay_within_its_resolution() {
     assert!(worst[2] < 0.002, "up {:.5} m", worst[2]);
 }
 
-/// `packmap plan` (cli.md): the check-point σ of the demo survey from its design alone. Its horizontal
-/// prediction must agree with the demo's 100-seed Monte-Carlo RMSE (0.216 m, README, from
-/// `benches/direct_georef_mc.sh`) within 10 %.
+/// `packmap plan` (cli.md): the check-point σ of the demo survey from its design alone. Its predictions
+/// must agree with the demo's 400-seed Monte-Carlo RMSE (horizontal 0.209 m, vertical 0.124 m, README,
+/// from `benches/direct_georef_mc.sh config/scenarios/demo.toml 400`) within 10 % (issue 12, item 6).
 #[test]
-fn plan_predicts_the_demo_horizontal_rmse_of_the_monte_carlo() {
+fn plan_predicts_the_demo_rmse_of_the_monte_carlo() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
         .args(["plan", "--json", "--scenario"])
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scenarios/demo.toml"))
@@ -108,11 +108,15 @@ fn plan_predicts_the_demo_horizontal_rmse_of_the_monte_carlo() {
     assert_eq!(v["check_points"].as_u64(), Some(13));
     assert_eq!(v["points"].as_array().map(Vec::len), Some(13));
     let h = v["predicted_horizontal_rmse_m"].as_f64().expect("h");
-    let monte_carlo = 0.216;
+    let monte_carlo = 0.209;
     assert!(
         (h - monte_carlo).abs() <= 0.1 * monte_carlo,
-        "plan predicts {h:.3} m, Monte Carlo {monte_carlo} m"
+        "plan predicts {h:.3} m horizontally, Monte Carlo {monte_carlo} m"
     );
     let u = v["predicted_vertical_rmse_m"].as_f64().expect("v");
-    assert!(u.is_finite() && u > 0.0, "{u}");
+    let monte_carlo = 0.124;
+    assert!(
+        (u - monte_carlo).abs() <= 0.1 * monte_carlo,
+        "plan predicts {u:.3} m vertically, Monte Carlo {monte_carlo} m"
+    );
 }

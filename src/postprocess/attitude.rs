@@ -279,10 +279,23 @@ fn average(
             .iter()
             .map(|a| wrap_180(a - circ.mean_deg))
             .collect();
+        // The sample correlation describes the spread only. The floor (the compass' slowly varying error,
+        // which no window shows) is uncorrelated between the axes, so the correlation of the whole σ is
+        // cov_spread / (σ_i σ_j): without this scaling a 1 s window's chance correlation of ±0.5 was
+        // imposed on errors dominated by the floor, and the adjustment trusted combinations of angles
+        // that are no better than the angles (issue 12: up error/σ 1.14 over 100 seeds).
+        let total = |i: usize, j: usize, r: f64| {
+            let denominator = sigma[i] * sigma[j];
+            if denominator > 0.0 {
+                r * spread[i] * spread[j] / denominator
+            } else {
+                0.0
+            }
+        };
         [
-            correlation(&roll, &pitch),
-            correlation(&roll, &unwrapped),
-            correlation(&pitch, &unwrapped),
+            total(0, 1, correlation(&roll, &pitch)),
+            total(0, 2, correlation(&roll, &unwrapped)),
+            total(1, 2, correlation(&pitch, &unwrapped)),
         ]
     });
     (
@@ -432,6 +445,42 @@ mod tests {
         // spread ≈ 1°, so σ_A = √(1² + 1²).
         assert!((v.sigma_deg[2] - (v.spread_deg[2].hypot(1.0))).abs() < 1e-12);
         assert!(r.flags.is_empty(), "{:?}", r.flags);
+    }
+
+    #[test]
+    fn the_spread_correlation_covers_the_spread_not_the_floor() {
+        // Roll and pitch move together within the window (sample correlation 1) with a spread of s;
+        // the floor f is the compass' slowly varying error, independent per axis. The correlation of
+        // the whole σ is then s²/(s² + f²), not 1.
+        let samples: Vec<CompassSample> = (0..30)
+            .map(|k| {
+                let d = if k % 2 == 0 { 0.2 } else { -0.2 };
+                sample(k as f64 / 30.0, 1.0 + d, -2.0 + d, 10.0)
+            })
+            .collect();
+        let s = Settings {
+            warmup_s: 0.0,
+            ..Settings::default()
+        };
+        let v = estimate(&samples, at(0.5), Some(at(0.0)), &s)
+            .value
+            .expect("attitude");
+        let r = v.correlation.expect("correlation");
+        let spread = v.spread_deg[0];
+        assert!(
+            (spread - v.spread_deg[1]).abs() < 1e-12,
+            "{:?}",
+            v.spread_deg
+        );
+        let expected = spread * spread / (spread * spread + 0.5 * 0.5);
+        assert!(
+            (r[0] - expected).abs() < 1e-9,
+            "{} against {expected}",
+            r[0]
+        );
+        assert!((v.sigma_deg[0] - spread.hypot(0.5)).abs() < 1e-12);
+        // A constant azimuth has no spread and so no correlation with anything.
+        assert_eq!([r[1], r[2]], [0.0, 0.0]);
     }
 
     #[test]

@@ -141,7 +141,15 @@ pub(crate) fn photo_row(
             pitch_deg: v.pitch_deg,
             azimuth_deg: azimuth,
             sigma_deg: Some(sigma),
-            correlation: v.correlation,
+            // σ_D is independent of the compass' own errors: it dilutes the azimuth correlations.
+            correlation: v.correlation.map(|r| {
+                let dilution = if sigma[2] > 0.0 {
+                    v.sigma_deg[2] / sigma[2]
+                } else {
+                    0.0
+                };
+                [r[0], r[1] * dilution, r[2] * dilution]
+            }),
             azimuth_true: true,
             declination_deg: d.deg,
             s_declination_deg: d.sigma_deg,

@@ -336,8 +336,14 @@ fn apply_overrides(pf: &ProjectFile, pp: &Path, cameras: &mut [Camera]) -> Resul
         if let Some(e) = ov.lever_arm.as_ref().and_then(|l| l.estimate) {
             cam.estimate_lever_arm = e;
         }
-        if let Some(e) = ov.boresight.as_ref().and_then(|b| b.estimate) {
-            cam.estimate_boresight = e;
+        if let Some(b) = &ov.boresight {
+            if let Some(e) = b.estimate {
+                cam.estimate_boresight = e;
+            }
+            // A project's own prior about the camera file's boresight (validated with the schema).
+            if let Some(s) = b.sigma_deg {
+                cam.boresight_prior = Some((cam.boresight, Vector3::from(s.map(f64::to_radians))));
+            }
         }
     }
     Ok(())

@@ -5,6 +5,7 @@
 // Index loops over photos and points that address several parallel arrays read clearer as indices.
 #![allow(clippy::needless_range_loop)]
 
+pub(crate) mod boresight_result;
 pub mod camera_file;
 pub(crate) mod csv;
 pub mod exposures_columns;
@@ -48,7 +49,7 @@ pub fn adjust_project(
     let loaded = load::load_with_exposures(project, exposures)?;
     let mut net = loaded.net.clone();
     let start = std::time::Instant::now();
-    let adj = crate::bundle::adjust::adjust(&mut net, &loaded.options).map_err(|e| {
+    let mut adj = crate::bundle::adjust::adjust(&mut net, &loaded.options).map_err(|e| {
         if loaded.removals.is_empty() {
             RunError::Adjust(format!("{}: {e}", project.display()))
         } else {
@@ -60,10 +61,21 @@ pub fn adjust_project(
         }
     })?;
     let seconds = start.elapsed().as_secs_f64();
+    let scale = if loaded.options.scale_covariance {
+        adj.solution.sigma0 * adj.solution.sigma0
+    } else {
+        1.0
+    };
+    let boresights = boresight_result::boresight_results(&net, &adj.solution, scale);
+    for b in &boresights {
+        adj.warnings.extend(boresight_result::report_lines(b).1);
+    }
     let summary =
-        output::write(out, &loaded, &net, &adj, seconds).map_err(|source| RunError::Write {
-            path: out.display().to_string(),
-            source,
+        output::write(out, &loaded, &net, &adj, &boresights, seconds).map_err(|source| {
+            RunError::Write {
+                path: out.display().to_string(),
+                source,
+            }
         })?;
     Ok((loaded, adj, summary))
 }

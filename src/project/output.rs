@@ -6,6 +6,7 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::boresight_result::{self, BoresightResult};
 use super::load::Loaded;
 use crate::bundle::adjust::{Adjustment, Datum, describe};
 use crate::bundle::camera::IO_NAMES;
@@ -120,16 +121,22 @@ fn sd(c: &Matrix3<f64>, k: usize) -> f64 {
 }
 
 /// The adjustment's results as the files and the report present them, computed once.
-struct Results {
+struct Results<'a> {
     /// σ̂0² when the covariance is scaled, else 1.
     scale: f64,
     points: Vec<PointResult>,
     check_stats: Option<CheckStatistics>,
     measured: Measured,
     offsets: Vec<OffsetEnu>,
+    boresights: &'a [BoresightResult],
 }
 
-fn results(loaded: &Loaded, net: &Network, adj: &Adjustment) -> Results {
+fn results<'a>(
+    loaded: &Loaded,
+    net: &Network,
+    adj: &Adjustment,
+    boresights: &'a [BoresightResult],
+) -> Results<'a> {
     let sol = &adj.solution;
     let scale = if loaded.options.scale_covariance {
         sol.sigma0 * sol.sigma0
@@ -144,6 +151,7 @@ fn results(loaded: &Loaded, net: &Network, adj: &Adjustment) -> Results {
         measured: measured(net, &points),
         offsets: gnss_offsets_enu(net, sol, scale),
         points,
+        boresights,
     }
 }
 
@@ -153,10 +161,11 @@ pub(crate) fn write(
     loaded: &Loaded,
     net: &Network,
     adj: &Adjustment,
+    boresights: &[BoresightResult],
     seconds: f64,
 ) -> std::io::Result<serde_json::Value> {
     std::fs::create_dir_all(dir)?;
-    let res = results(loaded, net, adj);
+    let res = results(loaded, net, adj, boresights);
     std::fs::write(dir.join("points.csv"), points_csv(net, &res.points))?;
     std::fs::write(
         dir.join("points.geojson"),
@@ -330,6 +339,9 @@ fn summary_json(
     if !offsets.is_empty() {
         summary["gnss_offsets"] = serde_json::json!(offsets);
     }
+    if !res.boresights.is_empty() {
+        summary["boresights"] = serde_json::json!(res.boresights);
+    }
     let m = &res.measured;
     summary["method"] = serde_json::json!(m.method);
     summary["control_points"] = serde_json::json!(m.control_points);
@@ -391,7 +403,7 @@ fn report(loaded: &Loaded, net: &Network, adj: &Adjustment, res: &Results, secon
     report_inputs(&mut r, loaded, adj);
     report_statistics(&mut r, sol, seconds);
     report_cameras(&mut r, net, sol, res);
-    report_attitude_means(&mut r, sol);
+    report_attitude_means(&mut r, net, sol);
     report_points(&mut r, net, &res.points);
     terrestrial_table(&mut r, net, sol);
     report_quality(&mut r, loaded, net, adj, res.check_stats.as_ref());
@@ -571,6 +583,11 @@ fn report_cameras(
                 " (fixed)"
             }
         );
+        for b in res.boresights.iter().filter(|b| b.camera == cam.id) {
+            for line in boresight_result::report_lines(b).0 {
+                let _ = writeln!(r, "{line}");
+            }
+        }
     }
     for o in &res.offsets {
         let (v, s) = (o.enu_m, o.sigma_enu_m);
@@ -582,7 +599,34 @@ fn report_cameras(
     }
 }
 
-fn report_attitude_means(r: &mut String, sol: &crate::bundle::adjust::Solution) {
+/// The advice of a significant attitude-residual mean about `angle` (0 roll, 1 pitch, 2 yaw): loosen
+/// the boresight about that body axis only (roll is about y, pitch about x, yaw about z). Loosening the
+/// tilts as well lets the network swing about the line of stations (issue 12).
+fn boresight_advice(net: &Network, angle: usize) -> String {
+    let axis = [1, 0, 2][angle];
+    let Some(cam) = net.cameras.first() else {
+        return String::new();
+    };
+    let mut sigma = cam
+        .boresight_prior
+        .as_ref()
+        .map_or([0.5, 0.5, 1.0], |(_, s)| {
+            [s.x, s.y, s.z].map(f64::to_degrees)
+        });
+    sigma[axis] = 20.0;
+    format!(
+        "  WARNING: possible boresight change (|z| > 3): the compass–camera rotation differs from \
+         the calibration. Re-estimate it about body {} only, in project.toml: [cameras.{}] \
+         boresight = {{ estimate = true, sigma_deg = [{:.1}, {:.1}, {:.1}] }}; or calibrate it again",
+        ["x", "y", "z"][axis],
+        cam.id,
+        sigma[0],
+        sigma[1],
+        sigma[2]
+    )
+}
+
+fn report_attitude_means(r: &mut String, net: &Network, sol: &crate::bundle::adjust::Solution) {
     // Attitude residual means (§3.3): a mean beyond 3 standard errors suggests a boresight change.
     let att: Vec<_> = sol
         .rows
@@ -609,11 +653,9 @@ fn report_attitude_means(r: &mut String, sol: &crate::bundle::adjust::Solution) 
             // calibrated one; |z| > 3 (α ≈ 0.3 %) is the test of bundle.md §3.3.
             let z = mean / se;
             let warn = if z.abs() > 3.0 {
-                "  WARNING: possible boresight change (|z| > 3): the compass–camera rotation differs \
-                 from the calibration; re-estimate it with boresight.estimate = true and a loose \
-                 boresight sigma_deg (e.g. [5, 5, 10]), or calibrate it again"
+                boresight_advice(net, a)
             } else {
-                ""
+                String::new()
             };
             let _ = writeln!(
                 r,

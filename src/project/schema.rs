@@ -177,7 +177,18 @@ pub(crate) struct CameraOverride {
     #[serde(default)]
     pub(crate) lever_arm: Option<FlagOverride>,
     #[serde(default)]
-    pub(crate) boresight: Option<FlagOverride>,
+    pub(crate) boresight: Option<BoresightOverride>,
+}
+
+/// `[cameras.ID] boresight = { estimate = true, sigma_deg = [0.5, 0.5, 20.0] }`: re-estimate the
+/// compass–camera rotation of this project with its own prior, without editing the calibrated camera
+/// file (a camera knocked on its mount, thesis §6.2.3). `sigma_deg` is about the body's x (right, the
+/// pitch axis), y (forward, roll) and z (up, azimuth), as in the camera file.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct BoresightOverride {
+    pub(crate) estimate: Option<bool>,
+    pub(crate) sigma_deg: Option<[f64; 3]>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -324,7 +335,7 @@ impl Default for QualitySection {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{key} = {value}: {rule}")]
 pub(crate) struct DomainError {
-    pub(crate) key: &'static str,
+    pub(crate) key: std::borrow::Cow<'static, str>,
     pub(crate) value: String,
     pub(crate) rule: &'static str,
 }
@@ -335,7 +346,7 @@ fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), 
         Ok(())
     } else {
         Err(DomainError {
-            key,
+            key: key.into(),
             value: v.to_string(),
             rule,
         })
@@ -432,6 +443,18 @@ impl ProjectFile {
             (0.0..90.0).contains(&m),
             "expected 0 … 90°",
         )?;
+        for (id, c) in &self.cameras {
+            let sigma = c.boresight.as_ref().and_then(|b| b.sigma_deg);
+            for v in sigma.into_iter().flatten() {
+                if !(v.is_finite() && v > 0.0 && v <= 180.0) {
+                    return Err(DomainError {
+                        key: format!("[cameras.{id}] boresight.sigma_deg").into(),
+                        value: v.to_string(),
+                        rule: "expected 0 < σ ≤ 180°",
+                    });
+                }
+            }
+        }
         Ok(())
     }
 }
