@@ -215,9 +215,13 @@ pub(crate) struct LogRequest {
 #[serde(deny_unknown_fields, default)]
 pub struct Sensors {
     /// The antenna phase centre in the camera frame.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub lever_arm_m: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) lever_arm_sigma_m: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub boresight_deg: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) boresight_sigma_deg: [f64; 3],
     pub(crate) antenna_type: String,
     pub(crate) camera: String,
@@ -454,13 +458,17 @@ impl Config {
                 format!("{:?}: expected MARK1 … MARK4", self.mark.input),
             ));
         }
-        if !above(self.attitude.rate_hz, 0.0) {
-            return Err(("attitude.rate_hz", "must be above 0".into()));
+        // The flash-to-exposure offset of a camera: a shutter lag, never seconds.
+        let offset = self.mark.exposure_offset_ms;
+        if !(offset.is_finite() && offset.abs() <= 10_000.0) {
+            return Err((
+                "mark.exposure_offset_ms",
+                format!("{offset} is outside −10000 … 10000 ms"),
+            ));
         }
-        if self.attitude.max_idle_s < 0.0 {
-            return Err(("attitude.max_idle_s", "must not be negative".into()));
-        }
+        check_attitude(&self.attitude)?;
         check_logs(&self.logs)?;
+        check_sensors(&self.sensors)?;
         check_recording(&self.recording)?;
         check_daemon(&self.daemon)
     }
@@ -485,6 +493,12 @@ fn check_serial(serial: &Serial) -> Result<(), Invalid> {
                 "{} is not a rate NovAtel receivers offer ({STANDARD_BAUDS:?})",
                 serial.baud
             ),
+        ));
+    }
+    if serial.discover_bauds.is_empty() {
+        return Err((
+            "serial.discover_bauds",
+            "must list at least one rate to try (e.g. [115200, 9600])".into(),
         ));
     }
     if let Some(bad) = serial
@@ -582,6 +596,58 @@ fn check_compass(compass: &Compass, receiver_port: &str) -> Result<(), Invalid> 
     Ok(())
 }
 
+/// `[attitude]`: a record rate, and finite non-negative times.
+fn check_attitude(a: &Attitude) -> Result<(), Invalid> {
+    if !above(a.rate_hz, 0.0) {
+        return Err(("attitude.rate_hz", format!("{} must be above 0", a.rate_hz)));
+    }
+    for (key, value) in [
+        ("attitude.max_idle_s", a.max_idle_s),
+        ("attitude.sensor_latency_s", a.sensor_latency_s),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err((key, format!("{value} must be a finite number ≥ 0")));
+        }
+    }
+    if !a.tag_bias_s.is_finite() {
+        return Err((
+            "attitude.tag_bias_s",
+            format!("{} is not a finite number", a.tag_bias_s),
+        ));
+    }
+    Ok(())
+}
+
+/// `[sensors]`: a lever arm of a backpack (within 10 m), finite angles, σ ≥ 0.
+fn check_sensors(s: &Sensors) -> Result<(), Invalid> {
+    if let Some(v) = s
+        .lever_arm_m
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= 10.0))
+    {
+        return Err(("sensors.lever_arm_m", format!("{v} is outside −10 … 10 m")));
+    }
+    if let Some(v) = s
+        .boresight_deg
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= 360.0))
+    {
+        return Err((
+            "sensors.boresight_deg",
+            format!("{v} is outside −360 … 360°"),
+        ));
+    }
+    for (key, values) in [
+        ("sensors.lever_arm_sigma_m", s.lever_arm_sigma_m),
+        ("sensors.boresight_sigma_deg", s.boresight_sigma_deg),
+    ] {
+        if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            return Err((key, format!("{v} is not a σ ≥ 0")));
+        }
+    }
+    Ok(())
+}
+
 /// `[[logs]]`: log names the receiver could know, and a period for every ONTIME log.
 fn check_logs(logs: &[LogRequest]) -> Result<(), Invalid> {
     for log in logs {
@@ -591,7 +657,13 @@ fn check_logs(logs: &[LogRequest]) -> Result<(), Invalid> {
                 format!("{:?} is not a log name", log.message),
             ));
         }
-        if log.trigger == Trigger::Ontime && !log.period_s.is_some_and(|p| p > 0.0) {
+        if let Some(o) = log.offset_s.filter(|o| !o.is_finite()) {
+            return Err((
+                "logs.offset_s",
+                format!("{}: {o} is not a finite number", log.message),
+            ));
+        }
+        if log.trigger == Trigger::Ontime && !log.period_s.is_some_and(|p| above(p, 0.0)) {
             return Err((
                 "logs.period_s",
                 format!("{} ONTIME needs a period above 0", log.message),
@@ -610,8 +682,14 @@ fn check_recording(r: &Recording) -> Result<(), Invalid> {
         ("recording.queue_limit_mib", r.queue_limit_mib),
     ] {
         if !above(value, 0.0) {
-            return Err((key, "must be above 0".into()));
+            return Err((key, format!("{value} must be above 0")));
         }
+    }
+    if !(r.min_free_mib.is_finite() && r.min_free_mib >= 0.0) {
+        return Err((
+            "recording.min_free_mib",
+            format!("{} must be a finite number ≥ 0", r.min_free_mib),
+        ));
     }
     if r.flush_interval_ms <= 200.0 {
         // The writer flushes at the interval minus a 200 ms fsync budget (recording.md §2.3).
@@ -648,9 +726,34 @@ fn check_daemon(daemon: &Daemon) -> Result<(), Invalid> {
     Ok(())
 }
 
-/// `value > limit`, false for NaN: a NaN setting is rejected like any other out-of-range one.
+/// An array of exactly N values from a config file. toml 0.8 fills `[f64; 3]` from the first three
+/// elements of a longer array and drops the rest silently (`boresight_deg = [1, 2, 3, 4]` was
+/// accepted), so every fixed-length array of every schema (config, project, camera, scenario,
+/// calibration files) reads through this and names the length it got.
+pub(crate) fn exact<'de, D, T, const N: usize>(d: D) -> Result<[T; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    let values = Vec::<T>::deserialize(d)?;
+    let got = values.len();
+    values.try_into().map_err(|_| {
+        serde::de::Error::invalid_length(got, &format!("an array of exactly {N} values").as_str())
+    })
+}
+
+/// [`exact`] for an optional array (`#[serde(default)]` gives `None` when the key is absent).
+pub(crate) fn exact_opt<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    exact(d).map(Some)
+}
+
+/// `value > limit` and finite: a NaN or infinite setting is rejected like any other out-of-range one.
 fn above(value: f64, limit: f64) -> bool {
-    value > limit
+    value.is_finite() && value > limit
 }
 
 const STANDARD_BAUDS: [u32; 9] = [
@@ -690,6 +793,50 @@ mod tests {
         assert!(text.contains("line 3, column 1"), "{text}");
         assert!(text.contains("unknown field `buad`"), "{text}");
         assert!(text.contains("`baud`"), "{text}");
+    }
+
+    #[test]
+    fn every_number_has_its_domain() {
+        for (text, expected) in [
+            (
+                "[serial]\ndiscover_bauds = []\n",
+                "site.toml: serial.discover_bauds: must list at least one rate to try (e.g. [115200, 9600])",
+            ),
+            (
+                "[mark]\nexposure_offset_ms = nan\n",
+                "site.toml: mark.exposure_offset_ms: NaN is outside −10000 … 10000 ms",
+            ),
+            (
+                "[sensors]\nlever_arm_m = [nan, 0.0, 0.0]\n",
+                "site.toml: sensors.lever_arm_m: NaN is outside −10 … 10 m",
+            ),
+            (
+                "[sensors]\nboresight_sigma_deg = [-1.0, 0.0, 0.0]\n",
+                "site.toml: sensors.boresight_sigma_deg: -1 is not a σ ≥ 0",
+            ),
+            (
+                "[recording]\nmin_free_mib = -1.0\n",
+                "site.toml: recording.min_free_mib: -1 must be a finite number ≥ 0",
+            ),
+            (
+                "[recording]\nrotate_size_mib = inf\n",
+                "site.toml: recording.rotate_size_mib: inf must be above 0",
+            ),
+            (
+                "[attitude]\nmax_idle_s = nan\n",
+                "site.toml: attitude.max_idle_s: NaN must be a finite number ≥ 0",
+            ),
+        ] {
+            let err = Config::parse(text, "site.toml").expect_err(text);
+            assert_eq!(err.to_string(), expected, "{text}");
+        }
+        // A 4-element angle is a schema error with its line.
+        let err = Config::parse(
+            "[sensors]\nboresight_deg = [1.0, 2.0, 3.0, 4.0]\n",
+            "site.toml",
+        )
+        .expect_err("4 angles");
+        assert!(err.to_string().contains("line 2"), "{err}");
     }
 
     #[test]

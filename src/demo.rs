@@ -372,7 +372,7 @@ pub(crate) fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> Result<DemoResult> {
     let project = write_project(&dir, &session)?;
     log("post-processing the recorded session and adjusting the network");
     let mut summary =
-        crate::postprocess::chain::run_with_adjustment(&project, &dir, &mut |_, _, _| {})?;
+        crate::postprocess::chain::run_with_adjustment(&project, &dir, false, &mut |_, _, _| {})?;
     let seconds = start.elapsed().as_secs_f64();
     summary["demo"] = serde_json::json!({
         "session": session.display().to_string(),

@@ -300,13 +300,34 @@ fn an_overflowing_value_is_an_error_not_converged() {
     let tmp = support::external::temp_dir("adjust-overflow");
     let dir = tmp.path().to_path_buf();
     write_project(&dir);
+    // A measurement of 1e308 px is refused where it is read, naming the file, line and field.
     let m = dir.join("measurements.csv");
     let mtext = std::fs::read_to_string(&m).expect("read");
     let mut lines: Vec<String> = mtext.lines().map(String::from).collect();
+    let original = lines[3].clone();
     let mut fields: Vec<String> = lines[3].split(',').map(String::from).collect();
     fields[2] = "1e308".into();
     lines[3] = fields.join(",");
     std::fs::write(&m, lines.join("\n") + "\n").expect("write");
+    let out = adjust(&dir.join("project.toml"), &dir.join("out"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("measurements.csv: line 4: field x_px: 1e308 is outside ±1e6 px"),
+        "{err}"
+    );
+    lines[3] = original;
+    std::fs::write(&m, lines.join("\n") + "\n").expect("write");
+    // A finite camera parameter that overflows inside the adjustment: k1 = 1e300 makes the
+    // distortion of every image point infinite. The guard names the first non-finite value.
+    let camera = dir.join("cameras/dc260.toml");
+    let text = std::fs::read_to_string(&camera).expect("camera");
+    let k1 = text
+        .lines()
+        .find(|l| l.starts_with("k1 = "))
+        .expect("k1 line")
+        .to_string();
+    std::fs::write(&camera, text.replace(&k1, "k1 = 1e300")).expect("camera");
     let out = adjust(&dir.join("project.toml"), &dir.join("out"));
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");

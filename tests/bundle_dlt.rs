@@ -234,9 +234,19 @@ fn photos_without_navigation_data_are_oriented_by_the_dlt() {
     eprintln!("max point difference, without vs with their navigation data: {d_all:.3} m");
     assert!(d_all < 0.05, "{d_all} m");
 
-    // The report lists the DLT as the source, and the dropped photo with its reason.
+    // The dropped photo is an error unless allowed (issue 15): the results are written and the
+    // error names it with its reason.
+    let err = project::adjust_project(&dir.join("project.toml"), None, &dir.join("out"), false)
+        .expect_err("a dropped photo is lost work");
+    let text = err.to_string();
+    assert!(
+        text.contains("1 item dropped:") && text.contains("photo IMG_0099: no initial orientation"),
+        "{text}"
+    );
+    // Allowed, the report lists the DLT as the source, and the dropped photo with its reason.
     let (_, adj, summary) =
-        project::adjust_project(&dir.join("project.toml"), None, &dir.join("out")).expect("adjust");
+        project::adjust_project(&dir.join("project.toml"), None, &dir.join("out"), true)
+            .expect("adjust");
     assert_eq!(adj.solution.termination, adjust::Termination::Converged);
     assert_eq!(summary["photos"], 12);
     let report = std::fs::read_to_string(dir.join("out/report.txt")).expect("report");

@@ -12,7 +12,7 @@ fn rows_match_the_summary_and_numbers_round_trip() {
     packmap::sim::output::simulate_to_dir(&scenario, dir.path()).expect("simulate");
     let mcap = dir.path().join("session.mcap");
     let out = dir.path().join("csv");
-    let written = export_csv(std::slice::from_ref(&mcap), &out).expect("export csv");
+    let (_, written) = export_csv(std::slice::from_ref(&mcap), &out).expect("export csv");
 
     let bytes = std::fs::read(&mcap).expect("mcap");
     let summary = mcap::Summary::read(&bytes)

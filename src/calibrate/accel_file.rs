@@ -36,7 +36,9 @@ use crate::geodesy::gravity::STANDARD_GRAVITY;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AccelCorrection {
+    #[serde(deserialize_with = "crate::config::exact")]
     pub bias_mgal: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub scale_ppm: [f64; 3],
 }
 
@@ -49,9 +51,13 @@ pub(crate) struct AccelProvenance {
     pub(crate) gravity_m_s2: f64,
     pub(crate) unit_g_m_s2: f64,
     pub(crate) iterations: usize,
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_bias_mgal: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_scale_ppm: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) noise_mgal: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) samples: [usize; 6],
     pub(crate) static_periods: usize,
     pub(crate) correlation: Vec<[f64; 6]>,

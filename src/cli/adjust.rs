@@ -18,10 +18,15 @@ pub struct AdjustArgs {
     /// Output directory (created if missing).
     #[arg(short = 'o', long = "output")]
     pub(crate) output: PathBuf,
+    /// Accept photos and points dropped by the initialisation or the cascade (not enough rays, no
+    /// orientation, …). Without it a drop writes the results, lists what was dropped and exits 1.
+    #[arg(long)]
+    pub(crate) allow_drop: bool,
 }
 
 pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
-    let (loaded, adj, summary) = project::adjust_project(&args.project, None, &args.output)?;
+    let (loaded, adj, summary) =
+        project::adjust_project(&args.project, None, &args.output, args.allow_drop)?;
     for w in loaded.warnings.iter().chain(&adj.warnings) {
         eprintln!("packmap: warning: {w}");
     }

@@ -47,15 +47,17 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
             let file = std::fs::File::create(&output)
                 .with_context(|| format!("{}: cannot create", output.display()))?;
             let mut out = BufWriter::new(file);
-            let (reports, bytes) = export_raw(&segments, &mut out, &output)?;
-            for r in &reports {
-                if let Some(why) = &r.truncated {
-                    eprintln!(
-                        "{}: tail truncated ({why}); everything before it exported",
-                        r.path.display()
-                    );
+            let (reports, bytes) = match export_raw(&segments, &mut out, &output) {
+                Ok(done) => done,
+                Err(e) => {
+                    // This run created the output; an export that failed leaves no partial stream
+                    // behind that RTKLIB would read as a complete one.
+                    drop(out);
+                    let _ = std::fs::remove_file(&output);
+                    return Err(e.into());
                 }
-            }
+            };
+            warn_truncated(&reports);
             println!(
                 "{bytes} bytes from {} segments → {}",
                 reports.len(),
@@ -64,11 +66,26 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
         }
         ExportKind::Csv { sessions, output } => {
             let segments = expand_session_paths(&sessions)?;
-            let written = export_csv(&segments, &output)?;
+            super::overwrite::refuse_output_over_input(&output, &sessions)?;
+            let (reports, written) = export_csv(&segments, &output)?;
+            warn_truncated(&reports);
             for (path, rows) in &written {
                 println!("{rows:>8} rows → {}", path.display());
             }
         }
     }
     Ok(())
+}
+
+/// A segment whose tail could not be read (a `.part` cut by power loss) is exported up to the cut.
+fn warn_truncated(reports: &[crate::record::session::SegmentReport]) {
+    for r in reports {
+        if let Some(why) = &r.truncated {
+            eprintln!(
+                "{}: tail truncated ({why}) after {} messages; everything before it exported",
+                r.path.display(),
+                r.messages
+            );
+        }
+    }
 }

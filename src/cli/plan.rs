@@ -110,8 +110,9 @@ fn predict(
     text.push_str("\n[quality]\nscale_covariance = false\nsnooping = false\n");
     std::fs::write(&project, text).with_context(|| format!("writing {}", project.display()))?;
     let out = work.join("out");
-    let summary = crate::postprocess::chain::run_with_adjustment(&project, &out, &mut |_, _, _| {})
-        .context("adjusting the planned survey")?;
+    let summary =
+        crate::postprocess::chain::run_with_adjustment(&project, &out, false, &mut |_, _, _| {})
+            .context("adjusting the planned survey")?;
     let points = out.join("points.csv");
     let mut reader =
         csv::Reader::from_path(&points).with_context(|| format!("reading {}", points.display()))?;

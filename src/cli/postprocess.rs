@@ -26,6 +26,10 @@ pub struct PostprocessArgs {
     /// Stop after `exposures.csv` (no bundle adjustment; e.g. before image measurements exist).
     #[arg(long)]
     pub(crate) no_adjust: bool,
+    /// Accept photos and points dropped by the initialisation or the cascade (not enough rays, no
+    /// orientation, …). Without it a drop writes the results, lists what was dropped and exits 1.
+    #[arg(long)]
+    pub(crate) allow_drop: bool,
 }
 
 pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
@@ -53,6 +57,7 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
         let summary = crate::postprocess::chain::run_with_adjustment(
             &args.project,
             &args.output,
+            args.allow_drop,
             &mut progress,
         );
         bar.finish_and_clear();

@@ -46,6 +46,7 @@ fn io(what: impl Into<String>) -> impl FnOnce(std::io::Error) -> ChainError {
 pub fn run_with_adjustment(
     project: &Path,
     dir: &Path,
+    allow_drop: bool,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<serde_json::Value, ChainError> {
     let post_dir = dir.join("postprocess");
@@ -55,7 +56,9 @@ pub fn run_with_adjustment(
         .map_err(io("post-processing: copying exposures.csv"))?;
 
     let exposures = dir.join("exposures.csv");
-    let (_, adj, mut summary) = crate::project::adjust_project(project, Some(&exposures), dir)?;
+    // Drops are refused after the merged report is written, so the report lists them.
+    let (loaded, adj, mut summary) =
+        crate::project::adjust_project(project, Some(&exposures), dir, true)?;
     if adj.solution.termination == Termination::NoConvergence {
         return Err(ChainError::NoConvergence(adj.solution.iterations.len()));
     }
@@ -79,6 +82,9 @@ pub fn run_with_adjustment(
     .map_err(io(format!("writing {}", dir.join("report.txt").display())))?;
     summary["postprocess"] = post_summary;
     write_summary(dir, &summary)?;
+    if !allow_drop {
+        crate::project::refuse_drops(project, &loaded, &adj, dir)?;
+    }
     Ok(summary)
 }
 

@@ -31,16 +31,30 @@ pub fn export_raw(
             }
             Ok(())
         })?;
-        reports.push(SegmentReport {
-            path: path.clone(),
-            messages,
-            truncated,
-            first: None,
-            last: None,
-        });
+        reports.push(segment_report(path, messages, truncated)?);
     }
     out.flush().map_err(|e| PostError::write(out_name, e))?;
     Ok((reports, bytes))
+}
+
+/// A segment's report; an error when nothing at all could be read from it (random bytes, another
+/// format), which is not a truncated tail with "everything before it exported".
+fn segment_report(path: &Path, messages: u64, truncated: Option<String>) -> Result<SegmentReport> {
+    if messages == 0
+        && let Some(why) = &truncated
+    {
+        return Err(PostError::in_file(
+            path,
+            format!("not a readable MCAP recording ({why}); nothing exported"),
+        ));
+    }
+    Ok(SegmentReport {
+        path: path.to_path_buf(),
+        messages,
+        truncated,
+        first: None,
+        last: None,
+    })
 }
 
 /// A JSON value that keeps the key order of objects (the schema field order of the writer).
@@ -140,14 +154,20 @@ struct TopicRows {
     rows: Vec<Row>,
 }
 
+/// A CSV file written by [`export_csv`] and its row count.
+pub type CsvFile = (PathBuf, usize);
+
 /// One CSV per decoded topic in `dir`, named by the topic without the leading `/` and with `/` → `_`.
 /// Columns `log_time_ns, gps_week, gps_seconds`, then the fields in schema order; rows in GPS-time order,
 /// then sequence (records without GPS time first, by log time). Returns the files written with their
 /// row counts.
-pub fn export_csv(segments: &[PathBuf], dir: &Path) -> Result<Vec<(PathBuf, usize)>> {
+pub fn export_csv(segments: &[PathBuf], dir: &Path) -> Result<(Vec<SegmentReport>, Vec<CsvFile>)> {
     let mut topics: BTreeMap<String, TopicRows> = BTreeMap::new();
+    let mut reports = Vec::new();
     for path in segments {
-        for_each_message::<PostError, _>(path, |m| {
+        let mut messages = 0;
+        let truncated = for_each_message::<PostError, _>(path, |m| {
+            messages += 1;
             if m.topic == record::RAW.topic {
                 return Ok(());
             }
@@ -178,6 +198,7 @@ pub fn export_csv(segments: &[PathBuf], dir: &Path) -> Result<Vec<(PathBuf, usiz
             entry.rows.push((gps, m.log_time, m.sequence, fields));
             Ok(())
         })?;
+        reports.push(segment_report(path, messages, truncated)?);
     }
     std::fs::create_dir_all(dir).map_err(|e| PostError::write(dir, e))?;
     let mut written = Vec::new();
@@ -221,5 +242,5 @@ pub fn export_csv(segments: &[PathBuf], dir: &Path) -> Result<Vec<(PathBuf, usiz
         w.flush().map_err(|e| PostError::write(&path, e))?;
         written.push((path, t.rows.len()));
     }
-    Ok(written)
+    Ok((reports, written))
 }

@@ -184,6 +184,31 @@ fn read_exifs(
     Ok(exif)
 }
 
+/// A pairing that fails on a session whose segment was cut short says so: the marks after the cut
+/// are missing because the recording is, not because the camera missed them.
+fn name_truncation(e: PostError, session: &Session) -> PostError {
+    let cuts: Vec<String> = session
+        .segments
+        .iter()
+        .filter_map(|s| {
+            s.truncated.as_ref().map(|why| {
+                format!(
+                    "{} is truncated after {} messages ({why}): the marks after the cut are not in \
+                     the recording",
+                    s.path.display(),
+                    s.messages
+                )
+            })
+        })
+        .collect();
+    match e {
+        PostError::Refused(message) if !cuts.is_empty() => {
+            PostError::Refused(format!("{message}\n{}", cuts.join("\n")))
+        }
+        other => other,
+    }
+}
+
 /// Photos ↔ marks, by order or by EXIF time (postprocess.md §3).
 fn pair(
     project: &Project,
@@ -313,7 +338,8 @@ pub(crate) fn process(
     );
     let images = photos_of(&project, &marks)?;
     let exif = read_exifs(&project, &images, &mut warnings)?;
-    let pairing = pair(&project, &images, &exif, &marks)?;
+    let pairing =
+        pair(&project, &images, &exif, &marks).map_err(|e| name_truncation(e, &session))?;
     let inputs = RowInputs {
         project: &project,
         session: &session,

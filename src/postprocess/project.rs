@@ -234,8 +234,10 @@ struct PostAttitudeSection {
     #[serde(default = "three")]
     min_samples: usize,
     #[serde(default = "floor")]
+    #[serde(deserialize_with = "crate::config::exact")]
     sigma_floor_deg: [f64; 3],
     #[serde(default = "spread")]
+    #[serde(deserialize_with = "crate::config::exact")]
     max_spread_deg: [f64; 3],
 }
 
@@ -322,13 +324,16 @@ struct SignsSection {
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AccelSection {
+    #[serde(deserialize_with = "crate::config::exact")]
     bias_mgal: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     scale_ppm: [f64; 3],
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MagSection {
+    #[serde(deserialize_with = "crate::config::exact")]
     offset_nt: [f64; 3],
     matrix: [[f64; 3]; 3],
 }

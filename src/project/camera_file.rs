@@ -109,8 +109,10 @@ pub struct EstimateSection {
 #[serde(deny_unknown_fields)]
 pub struct LeverArmSection {
     /// The antenna relative to the perspective centre, camera frame, m.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) xyz_m: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "crate::config::exact_opt")]
     pub(crate) sigma_m: Option<[f64; 3]>,
     #[serde(default)]
     pub(crate) estimate: bool,
@@ -120,8 +122,10 @@ pub struct LeverArmSection {
 #[serde(deny_unknown_fields)]
 pub struct BoresightSection {
     /// R_b^c = R_z(κ)R_y(φ)R_x(ω), degrees.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) omega_phi_kappa_deg: [f64; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "crate::config::exact_opt")]
     pub(crate) sigma_deg: Option<[f64; 3]>,
     #[serde(default)]
     pub(crate) estimate: bool,
@@ -237,6 +241,12 @@ impl CameraFile {
                     format!("[camera] {key} = 0: expected a positive integer"),
                 ));
             }
+        }
+        if let Some(p) = c.pixel_size_um.filter(|p| !(p.is_finite() && *p > 0.0)) {
+            return Err(invalid(
+                path,
+                format!("[camera] pixel_size_um = {p}: expected a positive size in µm"),
+            ));
         }
         let values = self.interior.values();
         if let Some(k) = (0..10).find(|k| !values[*k].is_finite()) {

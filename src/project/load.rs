@@ -60,6 +60,8 @@ pub struct Loaded {
     pub sources: Vec<Source>,
     /// Items that could not be initialised (§6), reported like the cascade.
     pub removals: Vec<Removal>,
+    /// `[quality] allow_drop`: dropped photos and points are accepted.
+    pub(crate) allow_drop: bool,
     /// Input files with their FNV-1a 64 checksums (the report's "inputs with checksums").
     pub(crate) inputs: Vec<(String, String)>,
     /// GPS time of week [s] per photo, from exposures.csv's `gps_tow_s` (the report's time axis).
@@ -307,6 +309,7 @@ pub(crate) fn load_with_exposures(
         warnings,
         sources,
         removals,
+        allow_drop: pf.quality.allow_drop,
         inputs,
         exposure_times,
     })
@@ -806,6 +809,17 @@ fn read_control(cpath: &Path, t: &Table, pf: &ProjectFile) -> Result<PointSet, L
             })
         };
         let xyz = Vector3::new(req("x")?, req("y")?, req("z")?);
+        // ECEF coordinates reach 6.4e6 m; anything beyond 1e8 m is a typo or a unit error.
+        if let Some((n, v)) = ["x", "y", "z"]
+            .into_iter()
+            .zip(xyz.iter())
+            .find(|(_, v)| v.abs() > COORDINATE_LIMIT_M)
+        {
+            return Err(invalid(
+                cpath,
+                format!("line {line}: field {n}: {v:e} is outside ±1e8 m"),
+            ));
+        }
         let role = match row.1[t.col("role").unwrap_or(1)].as_str() {
             "control" => Role::Control,
             "check" => Role::Check,
@@ -862,6 +876,11 @@ fn read_control(cpath: &Path, t: &Table, pf: &ProjectFile) -> Result<PointSet, L
         known,
     })
 }
+
+/// The largest |coordinate| of control.csv, m (ECEF is 6.4e6 m from the centre).
+const COORDINATE_LIMIT_M: f64 = 1e8;
+/// The largest |image coordinate| of measurements.csv, px (the largest sensors are 2e4 px wide).
+const PIXEL_LIMIT: f64 = 1e6;
 
 /// measurements.csv: image points (§3.1); points not yet named become tie points.
 fn read_measurements(
@@ -929,11 +948,20 @@ fn read_measurements(
                 )
             })?,
         );
-        let sigma = num("sigma_px")?.unwrap_or(pf.observations.image.sigma_px);
-        if sigma.is_nan() || sigma <= 0.0 {
+        if let Some((n, v)) = [("x_px", uv.x), ("y_px", uv.y)]
+            .into_iter()
+            .find(|(_, v)| v.abs() > PIXEL_LIMIT)
+        {
             return Err(invalid(
                 mp,
-                format!("line {line}: field sigma_px: expected σ > 0, found {sigma}"),
+                format!("line {line}: field {n}: {v:e} is outside ±1e6 px"),
+            ));
+        }
+        let sigma = num("sigma_px")?.unwrap_or(pf.observations.image.sigma_px);
+        if !(1e-6..=1e3).contains(&sigma) {
+            return Err(invalid(
+                mp,
+                format!("line {line}: field sigma_px: {sigma} is outside 1e-6 … 1000 px"),
             ));
         }
         if let Some((l0, uv0)) = pairs.get(&(photo, point)) {

@@ -28,16 +28,27 @@ pub enum RunError {
         path: String,
         source: std::io::Error,
     },
+    /// Photos or points were dropped and the user did not allow it; the results are written.
+    #[error(
+        "{project}: {list}\nthe results without them are in {out}; to accept the loss, pass --allow-drop or set [quality] allow_drop = true"
+    )]
+    Dropped {
+        project: String,
+        list: String,
+        out: String,
+    },
 }
 
 /// The adjustment stage as one call: load the project (with an optional exposures file in place of
 /// `[inputs] exposures`), adjust, and write the result files into `out`. Returns the summary JSON and the
-/// adjustment. This is what `packmap adjust` runs and what `packmap postprocess` calls after writing
+/// adjustment. A photo or point dropped on the way is an error after the files are written, unless
+/// `allow_drop` (`--allow-drop`) or the project's `[quality] allow_drop` accepts it (issue 15). This is what `packmap adjust` runs and what `packmap postprocess` calls after writing
 /// its exposures.csv.
 pub fn adjust_project(
     project: &Path,
     exposures: Option<&Path>,
     out: &Path,
+    allow_drop: bool,
 ) -> Result<
     (
         load::Loaded,
@@ -77,5 +88,34 @@ pub fn adjust_project(
                 source,
             }
         })?;
+    if allow_drop {
+        return Ok((loaded, adj, summary));
+    }
+    refuse_drops(project, &loaded, &adj, out)?;
     Ok((loaded, adj, summary))
+}
+
+/// `Err` naming every photo and point the initialisation or the cascade dropped, unless the project's
+/// `[quality] allow_drop` accepts them. The results are already written to `out`.
+pub fn refuse_drops(
+    project: &Path,
+    loaded: &load::Loaded,
+    adj: &crate::bundle::adjust::Adjustment,
+    out: &Path,
+) -> Result<(), RunError> {
+    let dropped: Vec<_> = loaded
+        .removals
+        .iter()
+        .chain(&adj.removals)
+        .filter(|r| r.what.starts_with("photo") || r.what.starts_with("point"))
+        .cloned()
+        .collect();
+    if dropped.is_empty() || loaded.allow_drop {
+        return Ok(());
+    }
+    Err(RunError::Dropped {
+        project: project.display().to_string(),
+        list: crate::bundle::cascade::removal_lines(&dropped),
+        out: out.display().to_string(),
+    })
 }

@@ -293,18 +293,21 @@ fn summary_json(
     seconds: f64,
 ) -> serde_json::Value {
     let sol = &adj.solution;
-    let dropped_points = adj
+    let dropped: Vec<_> = loaded
         .removals
         .iter()
-        .chain(&loaded.removals)
+        .chain(&adj.removals)
+        .filter(|r| r.what.starts_with("point") || r.what.starts_with("photo"))
+        .collect();
+    let dropped_points = dropped
+        .iter()
         .filter(|r| r.what.starts_with("point"))
         .count();
-    let dropped_photos = adj
-        .removals
+    let dropped_photos = dropped.len() - dropped_points;
+    let dropped_list: Vec<_> = dropped
         .iter()
-        .chain(&loaded.removals)
-        .filter(|r| r.what.starts_with("photo"))
-        .count();
+        .map(|r| serde_json::json!({"what": r.what, "reason": r.reason}))
+        .collect();
     let datum = match loaded.options.datum {
         Datum::Auto => "auto".to_string(),
         Datum::Inner(rows) => {
@@ -323,6 +326,7 @@ fn summary_json(
         "rejected_observations": adj.rejections,
         "dropped_points": dropped_points,
         "dropped_photos": dropped_photos,
+        "dropped": dropped_list,
         "datum": datum,
         "linear_solver": sol.linear_solver.as_str(),
         "frame": loaded.frame_name,

@@ -105,9 +105,11 @@ pub(crate) struct GpsSection {
     #[serde(default = "one")]
     pub(crate) sigma_scale: f64,
     #[serde(default = "gps_floor")]
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_floor_m: [f64; 3],
     /// Prior σ (E, N, U) [m] of the session's GNSS offset (bundle.md §3.2); absent: no offset.
     #[serde(default)]
+    #[serde(deserialize_with = "crate::config::exact_opt")]
     pub(crate) offset_sigma_m: Option<[f64; 3]>,
 }
 
@@ -135,6 +137,7 @@ pub(crate) struct AttitudeSection {
     #[serde(default = "one")]
     pub(crate) sigma_scale: f64,
     #[serde(default = "att_floor")]
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_floor_deg: [f64; 3],
 }
 
@@ -188,6 +191,7 @@ pub(crate) struct CameraOverride {
 #[serde(deny_unknown_fields)]
 pub(crate) struct BoresightOverride {
     pub(crate) estimate: Option<bool>,
+    #[serde(default, deserialize_with = "crate::config::exact_opt")]
     pub(crate) sigma_deg: Option<[f64; 3]>,
 }
 
@@ -297,6 +301,10 @@ pub(crate) struct QualitySection {
     pub(crate) scale_covariance: bool,
     #[serde(default)]
     pub(crate) drop_unknown_references: bool,
+    /// Accept photos and points dropped by the initialisation or the cascade (bundle.md §6). Without
+    /// it (and without `--allow-drop`) a drop writes the results and then fails: work was lost.
+    #[serde(default)]
+    pub(crate) allow_drop: bool,
 }
 
 fn alpha0() -> f64 {
@@ -327,6 +335,7 @@ impl Default for QualitySection {
             global_test_alpha: alpha(),
             scale_covariance: true,
             drop_unknown_references: false,
+            allow_drop: false,
         }
     }
 }

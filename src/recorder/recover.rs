@@ -316,9 +316,10 @@ pub(crate) fn find_parts(path: &Path) -> io::Result<Vec<PathBuf>> {
     } else if path.exists() {
         found.push(path.to_path_buf());
     } else {
+        // The caller names the path; the error says only what is wrong with it.
         return Err(io::Error::new(
             io::ErrorKind::NotFound,
-            format!("{}: no such file or directory", path.display()),
+            "no such file or directory",
         ));
     }
     found.sort();

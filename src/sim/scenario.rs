@@ -133,15 +133,20 @@ impl<'de> Deserialize<'de> for Camera {
 #[serde(deny_unknown_fields)]
 pub struct Sensors {
     /// Antenna relative to the perspective centre, camera frame, m (bundle.md §2.3).
+    #[serde(deserialize_with = "crate::config::exact")]
     pub lever_arm_m: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) lever_arm_sigma_m: [f64; 3],
     /// R_b^c as (ω, φ, κ), deg; (−90, 0, 180) = P_b^c, "aligned".
+    #[serde(deserialize_with = "crate::config::exact")]
     pub boresight_deg: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) boresight_sigma_deg: [f64; 3],
     /// Optional: the camera knocked on its mount after the boresight calibration (thesis §6.2.3,
     /// Tables 6.14/6.15: a 9° azimuth offset), as a rotation vector about the body axes, deg. The truth
     /// is `R_b^c·exp([knock]×)`; the camera file keeps the calibrated `boresight_deg` (default none).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) boresight_knock_deg: [f64; 3],
     pub(crate) antenna_type: String,
 }
@@ -150,12 +155,15 @@ pub struct Sensors {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct GnssNoise {
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_m: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) bias_m: [f64; 3],
     /// Optional: σ (E, N, U) of a random offset drawn once per seed and added to `bias_m`, the GNSS
     /// error that survives a session (multipath, antenna phase centre; thesis Tables 6.10–6.12 means of
     /// 2–7 cm). The simulated project then estimates a session offset with this prior σ (default none).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) bias_sigma_m: [f64; 3],
     pub(crate) position_type: String,
     pub(crate) sats_tracked: u8,
@@ -169,6 +177,7 @@ pub(crate) struct GnssNoise {
 pub struct Compass {
     pub(crate) rate_hz: f64,
     /// σ roll, pitch, azimuth of each record's own (white) noise, deg.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_deg: [f64; 3],
     /// σ roll, pitch, azimuth of a slowly varying error, deg (optional, default none): a first-order
     /// Gauss–Markov process with correlation time `drift_time_s`. A 1 s average at an exposure keeps
@@ -176,6 +185,7 @@ pub struct Compass {
     /// differences (Tables 6.13–6.15: ~0.5° roll and pitch, ~1° azimuth) are of this kind
     /// (magnetic disturbances, the walker's accelerations), not sample noise.
     #[serde(default)]
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) drift_sigma_deg: [f64; 3],
     /// Correlation time of the drift, s (optional, default 3).
     #[serde(default = "default_drift_time_s")]
@@ -304,8 +314,10 @@ pub(crate) struct Point {
     /// `control` or `check`.
     pub role: String,
     /// East, north, up in the local-level frame at the site origin, m.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) enu_m: [f64; 3],
     /// σ written into control.csv, m.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) sigma_m: [f64; 3],
 }
 
@@ -314,6 +326,7 @@ pub(crate) struct Point {
 pub(crate) struct Station {
     pub(crate) photo: String,
     /// Perspective centre, local level at the site origin, m.
+    #[serde(deserialize_with = "crate::config::exact")]
     pub(crate) enu_m: [f64; 3],
     /// Body (compass) attitude: roll, pitch, true azimuth, deg (attitude.md §2.4).
     pub(crate) roll_deg: f64,

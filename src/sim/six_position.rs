@@ -44,9 +44,12 @@ pub struct SixPositionScenario {
     pub samples_per_period: usize,
     /// White noise σ per axis, mGal.
     pub noise_mgal: f64,
+    #[serde(deserialize_with = "crate::config::exact")]
     pub bias_mgal: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
     pub scale_ppm: [f64; 3],
     /// k2 in 1e−6 s²/m (attitude.md §4.2).
+    #[serde(deserialize_with = "crate::config::exact")]
     pub second_order: [f64; 3],
     pub max_tilt_deg: f64,
     /// Duration of each hand-held turn between positions, s.
