@@ -507,7 +507,22 @@ fn every_misused_command_is_refused_with_what_happened() {
             "--threads".into(),
             "100000".into(),
         ],
-        expect: vec!["--threads 100000".into()],
+        // Clamped to the cores with a note; the missing file is then the error.
+        expect: vec![
+            "note: --threads 100000: this machine has".into(),
+            p("problem.txt"),
+        ],
+        reject: vec![],
+    });
+    cases.push(CommandCase {
+        name: "bal --threads 0",
+        args: vec![
+            "bal".into(),
+            p("problem.txt"),
+            "--threads".into(),
+            "0".into(),
+        ],
+        expect: vec!["--threads 0: allowed is 1 to".into()],
         reject: vec![],
     });
     // Random bytes are no recording: nothing exported is an error, not "everything before it".

@@ -111,21 +111,34 @@ fn malformed_file_names_line_and_token() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// More threads than cores are clamped to the cores with a note (issue 15): the solve runs, with
+/// the same result. Zero threads are refused before the file is read.
 #[test]
-fn more_threads_than_cores_is_refused_before_reading_the_file() {
+fn more_threads_than_cores_are_clamped_with_a_note() {
+    let Some(path) = data("dubrovnik-3-7-pre.txt") else {
+        return;
+    };
     let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .args(["bal", "no-such-problem.txt", "--threads", "100000"])
+        .arg("bal")
+        .arg(&path)
+        .args(["--json", "--threads", "100000"])
         .output()
         .expect("run packmap");
-    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
     assert!(
-        err.contains("--threads 100000: allowed is 1 to "),
-        "stderr: {err}"
+        err.contains("note: --threads 100000: this machine has"),
+        "{err}"
     );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert_eq!(v["threads"].as_u64(), Some(cores as u64), "{v}");
+    assert_eq!(v["termination"], "converged");
     let zero = Command::new(env!("CARGO_BIN_EXE_packmap"))
         .args(["bal", "no-such-problem.txt", "--threads", "0"])
         .output()
         .expect("run packmap");
     assert_eq!(zero.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&zero.stderr);
+    assert!(err.contains("--threads 0: allowed is 1 to"), "{err}");
 }

@@ -17,8 +17,8 @@ pub struct BalArgs {
     /// Print one JSON object (cli.md) instead of the text summary.
     #[arg(long)]
     pub(crate) json: bool,
-    /// Worker threads for evaluation and the Schur complement, 1 to the number of cores (default:
-    /// available cores, at most 2). More threads than cores only slow the solve.
+    /// Worker threads for evaluation and the Schur complement (default: available cores, at most 2).
+    /// More than the cores are clamped to the cores, with a note: they only slow the solve.
     #[arg(long)]
     pub(crate) threads: Option<usize>,
     /// Maximum number of LM iterations.
@@ -35,10 +35,15 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
         .unwrap_or(1);
     let threads = match args.threads {
         None => cores.min(2),
-        Some(t) if (1..=cores).contains(&t) => t,
-        Some(t) => anyhow::bail!(
-            "--threads {t}: allowed is 1 to {cores}, the number of cores of this machine"
-        ),
+        Some(0) => anyhow::bail!("--threads 0: allowed is 1 to {cores}, the cores of this machine"),
+        Some(t) if t <= cores => t,
+        Some(t) => {
+            // Clamped, not refused: a script written on a bigger machine still runs (issue 15).
+            eprintln!(
+                "packmap: note: --threads {t}: this machine has {cores} cores; using {cores} (more only slow the solve)"
+            );
+            cores
+        }
     };
     let text = std::fs::read_to_string(&args.file)
         .with_context(|| format!("reading {}", args.file.display()))?;
