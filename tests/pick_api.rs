@@ -12,20 +12,7 @@ use serde_json::json;
 use support::pick::{Client, fixture, raw};
 
 fn start(dir: &std::path::Path) -> (server::Running, Client, support::pick::Fixture) {
-    let f = fixture(dir);
-    let state = AppState::load(&Settings {
-        project: f.project.clone(),
-        sigma_floor_px: 0.1,
-        ..Settings::default()
-    })
-    .expect("load the fixture project");
-    let running = server::spawn(state, "127.0.0.1:0".parse().expect("addr")).expect("spawn");
-    let client = Client {
-        addr: running.addr,
-        token: running.token.clone(),
-    };
-    client.wait_ready();
-    (running, client, f)
+    support::pick::start(dir, server::connection::Limits::default())
 }
 
 #[test]

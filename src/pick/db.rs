@@ -105,7 +105,7 @@ pub struct HistoryEntry {
 }
 
 /// What an import did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct ImportSummary {
     pub(crate) added: usize,
     pub(crate) replaced: usize,
@@ -113,6 +113,19 @@ pub struct ImportSummary {
     /// Photos named in the file that the database did not know (kept, without a file).
     pub(crate) unknown_photos: usize,
 }
+
+impl ImportSummary {
+    /// The sum of two chunks' summaries.
+    pub(crate) fn add(&mut self, other: ImportSummary) {
+        self.added += other.added;
+        self.replaced += other.replaced;
+        self.unchanged += other.unchanged;
+        self.unknown_photos += other.unknown_photos;
+    }
+}
+
+/// Per-image measurement counts (`GET /api/project`), without reading every measurement.
+pub(crate) type ImageCounts = std::collections::BTreeMap<String, usize>;
 
 const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS images (
@@ -180,16 +193,16 @@ pub(crate) fn now_utc() -> String {
 }
 
 fn check_position(x: f64, y: f64, sigma: Option<f64>) -> Result<()> {
-    if !(x.is_finite() && y.is_finite()) {
+    if !(x.abs() <= measurements_csv::PIXEL_LIMIT && y.abs() <= measurements_csv::PIXEL_LIMIT) {
         return Err(DbError::Invalid(format!(
-            "position ({x}, {y}): expected finite pixel coordinates"
+            "position ({x}, {y}): expected finite pixel coordinates within ±1e6"
         )));
     }
     if let Some(s) = sigma
-        && !(s.is_finite() && s > 0.0)
+        && !measurements_csv::SIGMA_PX.contains(&s)
     {
         return Err(DbError::Invalid(format!(
-            "sigma {s}: expected a positive number of pixels"
+            "sigma {s}: expected 1e-6 … 1000 px"
         )));
     }
     Ok(())
@@ -199,8 +212,10 @@ fn check_name(what: &str, name: &str) -> Result<()> {
     if valid_name(name) {
         Ok(())
     } else {
+        let shown: String = name.chars().take(40).collect();
         Err(DbError::Invalid(format!(
-            "{what} name {name:?}: expected a non-empty name without commas, quotes or line breaks"
+            "{what} name {shown:?}: {}",
+            measurements_csv::NAME_RULE
         )))
     }
 }
@@ -408,11 +423,14 @@ impl Database {
         Ok(())
     }
 
-    pub(crate) fn points(&self) -> Result<Vec<Point>> {
+    /// At most `limit` points from `offset`, by name (the picker pages its point list).
+    pub(crate) fn points_page(&self, offset: usize, limit: usize) -> Result<Vec<Point>> {
         let mut st = self
             .conn
-            .prepare("SELECT id, name, role FROM points ORDER BY name")?;
-        let rows = st.query_map([], |r| {
+            .prepare("SELECT id, name, role FROM points ORDER BY name LIMIT ?1 OFFSET ?2")?;
+        let limit = i64::try_from(limit).unwrap_or(i64::MAX);
+        let offset = i64::try_from(offset).unwrap_or(i64::MAX);
+        let rows = st.query_map([limit, offset], |r| {
             Ok(Point {
                 id: r.get(0)?,
                 name: r.get(1)?,
@@ -420,6 +438,28 @@ impl Database {
             })
         })?;
         Ok(rows.collect::<rusqlite::Result<_>>()?)
+    }
+
+    /// The number of points.
+    pub(crate) fn point_count(&self) -> Result<usize> {
+        let n: i64 = self
+            .conn
+            .query_row("SELECT COUNT(*) FROM points", [], |r| r.get(0))?;
+        Ok(usize::try_from(n).unwrap_or(0))
+    }
+
+    /// Measurements per image name, counted by SQLite.
+    pub(crate) fn measurement_counts(&self) -> Result<ImageCounts> {
+        let mut st = self.conn.prepare(
+            "SELECT i.name, COUNT(*) FROM measurements m JOIN images i ON i.id = m.image_id GROUP BY i.name",
+        )?;
+        let rows = st.query_map([], |r| Ok((r.get::<_, String>(0)?, r.get::<_, i64>(1)?)))?;
+        let mut out = ImageCounts::new();
+        for row in rows {
+            let (name, n) = row?;
+            out.insert(name, usize::try_from(n).unwrap_or(0));
+        }
+        Ok(out)
     }
 
     /// All measurements, or those of one image, ordered by image and point.
@@ -529,14 +569,14 @@ impl Database {
     /// Imports a `measurements.csv` in one transaction: all of it or, on any error, nothing.
     pub fn import_csv(&mut self, text: &str, source_name: &str) -> Result<ImportSummary> {
         let rows = measurements_csv::parse(text, source_name)?;
+        self.import_rows(&rows)
+    }
+
+    /// Imports parsed rows in one transaction (the server calls it per bounded chunk).
+    pub(crate) fn import_rows(&mut self, rows: &[Row]) -> Result<ImportSummary> {
         let tx = self.conn.transaction()?;
-        let mut s = ImportSummary {
-            added: 0,
-            replaced: 0,
-            unchanged: 0,
-            unknown_photos: 0,
-        };
-        for r in &rows {
+        let mut s = ImportSummary::default();
+        for r in rows {
             let known: Option<i64> = tx
                 .query_row("SELECT id FROM images WHERE name = ?1", [&r.photo], |q| {
                     q.get(0)
@@ -635,7 +675,11 @@ mod tests {
         let e = db
             .measure("IMG_0001", "6", f64::NAN, 1.0, None, Method::Manual)
             .expect_err("nan");
-        assert!(e.to_string().contains("finite"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("finite pixel coordinates within ±1e6"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -21,14 +21,33 @@ pub struct CsvError {
     pub(crate) message: String,
 }
 
-/// A name usable as a CSV field without quoting: non-empty, no comma, quote, or line break, no
-/// surrounding blanks.
+/// The longest photo or point name, in characters: file names and target labels are far shorter;
+/// the limit keeps a 100,000-character name out of the database and every listing.
+pub(crate) const MAX_NAME_CHARS: usize = 256;
+
+/// The largest |pixel coordinate| and the σ range of a measurement, px (as `packmap adjust` reads
+/// measurements.csv).
+pub(crate) const PIXEL_LIMIT: f64 = 1e6;
+pub(crate) const SIGMA_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e3;
+
+/// Unicode bidirectional formatting characters: a name with U+202E displays reversed in the picker
+/// and in a text editor, so that "IMG_0012" and a name that looks like it can differ (CVE-2021-42574).
+fn is_bidi_control(c: char) -> bool {
+    matches!(c, '\u{061C}' | '\u{200E}' | '\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
+}
+
+/// A name usable as a CSV field without quoting: non-empty, at most [`MAX_NAME_CHARS`], no comma,
+/// quote, line break, control or bidi character, no surrounding blanks.
 pub(crate) fn valid_name(s: &str) -> bool {
     !s.is_empty()
+        && s.chars().count() <= MAX_NAME_CHARS
         && s.trim() == s
         && !s.contains([',', '"', '\n', '\r'])
-        && s.chars().all(|c| !c.is_control())
+        && s.chars().all(|c| !c.is_control() && !is_bidi_control(c))
 }
+
+/// What [`valid_name`] allows, for error messages.
+pub(crate) const NAME_RULE: &str = "expected a non-empty name of at most 256 characters without commas, quotes, line breaks, control or bidi characters";
 
 /// Parses the file (through the project's CSV reader). `source_name` names it in errors. Blank lines
 /// and `#` comments are skipped.
@@ -79,22 +98,25 @@ fn row(f: &[String], with_sigma: bool, fail: impl Fn(String) -> CsvError) -> Res
     }
     for (k, what) in [(0, "photo"), (1, "point")] {
         if !valid_name(&f[k]) {
-            return Err(fail(format!(
-                "{what} {:?}: expected a non-empty name",
-                f[k]
-            )));
+            let shown: String = f[k].chars().take(40).collect();
+            return Err(fail(format!("{what} {shown:?}: {NAME_RULE}")));
         }
     }
     let num = |k: usize, what: &str| -> Result<f64, CsvError> {
         f[k].parse::<f64>()
             .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| fail(format!("{what} {:?}: expected a finite number", f[k])))
+            .filter(|v| v.abs() <= PIXEL_LIMIT)
+            .ok_or_else(|| {
+                fail(format!(
+                    "{what} {:?}: expected a number within ±1e6 px",
+                    f[k]
+                ))
+            })
     };
     let sigma_px = if with_sigma && !f[4].is_empty() {
         let s = num(4, "sigma_px")?;
-        if s <= 0.0 {
-            return Err(fail(format!("sigma_px {s}: expected a positive number")));
+        if !SIGMA_PX.contains(&s) {
+            return Err(fail(format!("sigma_px {s}: expected 1e-6 … 1000 px")));
         }
         Some(s)
     } else {
@@ -182,7 +204,7 @@ mod tests {
         assert_eq!(e.line, 2);
         assert!(
             e.to_string()
-                .contains("x_px \"zz\": expected a finite number"),
+                .contains("x_px \"zz\": expected a number within ±1e6 px"),
             "{e}"
         );
         let e = parse("photo,x\n", "m.csv").expect_err("bad header");
@@ -191,7 +213,12 @@ mod tests {
             "{e}"
         );
         let e = parse("photo,point,x_px,y_px,sigma_px\nA,1,2,3,-1\n", "m.csv").expect_err("σ");
-        assert!(e.to_string().contains("positive"), "{e}");
+        assert!(e.to_string().contains("expected 1e-6 … 1000 px"), "{e}");
+        let long = format!("photo,point,x_px,y_px\nA,{},1,1\n", "p".repeat(257));
+        let e = parse(&long, "m.csv").expect_err("long name");
+        assert!(e.to_string().contains("at most 256 characters"), "{e}");
+        let e = parse("photo,point,x_px,y_px\nA,1\u{202E}2,1,1\n", "m.csv").expect_err("bidi");
+        assert!(e.to_string().contains("bidi"), "{e}");
     }
 
     proptest::proptest! {

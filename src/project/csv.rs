@@ -40,27 +40,53 @@ pub(crate) fn to_text(header: &str, rows: impl IntoIterator<Item = Vec<String>>)
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }
 
-/// The 1-based line a record starts on, from the byte where the `csv` crate began reading it: that is
-/// before any comment and blank lines it skipped, so those are stepped over here.
-fn line_of(text: &str, offset: u64) -> usize {
-    let mut at = usize::try_from(offset)
-        .unwrap_or(usize::MAX)
-        .min(text.len());
-    let bytes = text.as_bytes();
-    loop {
-        let end = bytes[at..]
-            .iter()
-            .position(|b| *b == b'\n')
-            .map_or(bytes.len(), |k| at + k);
-        let line = String::from_utf8_lossy(&bytes[at..end]);
-        let line = line.trim_start_matches('\u{feff}');
-        let skipped = line.trim().is_empty() || line.starts_with('#');
-        if !skipped || end >= bytes.len() {
-            break;
+/// The 1-based lines records start on, from the bytes where the `csv` crate began reading them: that
+/// is before any comment and blank lines it skipped, so those are stepped over here. Records come in
+/// file order, so the newlines are counted once, from the previous record on (counting from the
+/// start for every record made a 250,000-row file take minutes).
+struct Lines<'a> {
+    bytes: &'a [u8],
+    /// A byte offset already counted, and the line it is on.
+    at: usize,
+    line: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn new(text: &'a str) -> Self {
+        Lines {
+            bytes: text.as_bytes(),
+            at: 0,
+            line: 1,
         }
-        at = end + 1;
     }
-    1 + bytes[..at].iter().filter(|b| **b == b'\n').count()
+
+    fn of(&mut self, offset: u64) -> usize {
+        let bytes = self.bytes;
+        let mut at = usize::try_from(offset)
+            .unwrap_or(usize::MAX)
+            .min(bytes.len());
+        loop {
+            let end = bytes[at..]
+                .iter()
+                .position(|b| *b == b'\n')
+                .map_or(bytes.len(), |k| at + k);
+            let line = String::from_utf8_lossy(&bytes[at..end]);
+            let line = line.trim_start_matches('\u{feff}');
+            let skipped = line.trim().is_empty() || line.starts_with('#');
+            if !skipped || end >= bytes.len() {
+                break;
+            }
+            at = end + 1;
+        }
+        if at < self.at {
+            // Not in file order (never from `records`): count from the start.
+            self.at = 0;
+            self.line = 1;
+        }
+        self.line += bytes[self.at..at].iter().filter(|b| **b == b'\n').count();
+        self.at = at;
+        self.line
+    }
 }
 
 /// A CSV file that cannot be used: the line (1-based) and what is wrong there.
@@ -74,15 +100,16 @@ pub(crate) struct CsvError {
 /// Every non-blank record of a CSV text with the line it starts on (header included).
 pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError> {
     let mut out = Vec::new();
+    let mut lines = Lines::new(text);
     for record in reader(text).records() {
         let record = record.map_err(|e| CsvError {
-            line: e.position().map_or(1, |p| line_of(text, p.byte())),
+            line: e.position().map_or(1, |p| lines.of(p.byte())),
             message: e.to_string(),
         })?;
         if record.iter().all(str::is_empty) {
             continue;
         }
-        let line = record.position().map_or(1, |p| line_of(text, p.byte()));
+        let line = record.position().map_or(1, |p| lines.of(p.byte()));
         out.push((line, record.iter().map(str::to_string).collect()));
     }
     Ok(out)

@@ -257,3 +257,27 @@ pub fn fixture(dir: &Path) -> Fixture {
         targets,
     }
 }
+
+/// The fixture project served on a loopback port with `limits`, once it answers: the server (stops
+/// when dropped), a client with its token, and the fixture.
+pub fn start(
+    dir: &Path,
+    limits: packmap::pick::server::connection::Limits,
+) -> (packmap::pick::server::Running, Client, Fixture) {
+    use packmap::pick::server::{self, state::AppState, state::Settings};
+    let f = fixture(dir);
+    let state = AppState::load(&Settings {
+        project: f.project.clone(),
+        sigma_floor_px: 0.1,
+        ..Settings::default()
+    })
+    .expect("load the fixture project");
+    let running =
+        server::spawn_with(state, "127.0.0.1:0".parse().expect("addr"), limits).expect("spawn");
+    let client = Client {
+        addr: running.addr,
+        token: running.token.clone(),
+    };
+    client.wait_ready();
+    (running, client, f)
+}

@@ -178,6 +178,12 @@ function drawBack() {
 // ---- data -------------------------------------------------------------------------------------
 async function loadProject() {
   S.project = await api('/api/project');
+  // The point list comes in pages (GET /api/points?offset=N) so that no response is unbounded.
+  for (let next = S.project.points_next; next != null; ) {
+    const page = await api('/api/points?offset=' + next);
+    S.project.points.push(...page.points);
+    next = page.next;
+  }
   S.images = S.project.images;
   $('project').textContent = S.project.name;
   const list = $('images');

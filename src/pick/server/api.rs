@@ -74,16 +74,12 @@ async fn blocking<T: Send + 'static>(
 }
 
 /// `GET /api/project`: the photos, points and which geometry aids are available.
-pub(crate) async fn project(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
-    let points = db(&s)?.points()?;
-    let counts: BTreeMap<String, usize> =
-        db(&s)?
-            .measurements(None)?
-            .into_iter()
-            .fold(BTreeMap::new(), |mut m, x| {
-                *m.entry(x.image).or_insert(0) += 1;
-                m
-            });
+pub(crate) async fn project(
+    State(s): State<Shared>,
+    Query(page): Query<PageQuery>,
+) -> ApiResult<Json<serde_json::Value>> {
+    let (points, next, total) = points_page(&s, &page)?;
+    let counts = db(&s)?.measurement_counts()?;
     let images: Vec<serde_json::Value> = s
         .photos
         .iter()
@@ -100,6 +96,8 @@ pub(crate) async fn project(State(s): State<Shared>) -> ApiResult<Json<serde_jso
         "name": s.project.name,
         "images": images,
         "points": points,
+        "points_total": total,
+        "points_next": next,
         "orientations": s.orientation_source.as_ref().map(|p| p.display().to_string()),
         "object_points": s.object_points_source.as_ref().map(|p| p.display().to_string()),
         "export_path": s.export_path.display().to_string(),
@@ -330,9 +328,42 @@ pub(crate) async fn history(
     Ok(Json(json!(h)))
 }
 
-/// `GET /api/points`: names and roles (the viewer's autocomplete).
-pub(crate) async fn points(State(s): State<Shared>) -> ApiResult<Json<serde_json::Value>> {
-    Ok(Json(json!(db(&s)?.points()?)))
+/// The most points one response carries (`GET /api/project`, `GET /api/points`): a project's point
+/// list after a large import must not make one response of 100 MB.
+pub(crate) const POINTS_PAGE: usize = 5000;
+
+/// `?offset=N&limit=M` of a paged list (limit at most [`POINTS_PAGE`]). Other parameters are
+/// ignored: the page's own URL carries `?token=`.
+#[derive(Debug, Default, Deserialize)]
+pub(crate) struct PageQuery {
+    #[serde(default)]
+    pub(crate) offset: usize,
+    pub(crate) limit: Option<usize>,
+}
+
+/// One page of points, the offset of the next page (`None` at the end) and the total.
+fn points_page(
+    s: &AppState,
+    page: &PageQuery,
+) -> ApiResult<(Vec<crate::pick::db::Point>, Option<usize>, usize)> {
+    let limit = page.limit.unwrap_or(POINTS_PAGE).clamp(1, POINTS_PAGE);
+    let db = db(s)?;
+    let total = db.point_count()?;
+    let points = db.points_page(page.offset, limit)?;
+    let end = page.offset.saturating_add(points.len());
+    Ok((points, (end < total).then_some(end), total))
+}
+
+/// `GET /api/points[?offset=N&limit=M]`: names and roles (the viewer's autocomplete), paged:
+/// `{"points": [...], "next": offset or null, "total": n}`.
+pub(crate) async fn points(
+    State(s): State<Shared>,
+    Query(page): Query<PageQuery>,
+) -> ApiResult<Json<serde_json::Value>> {
+    let (points, next, total) = points_page(&s, &page)?;
+    Ok(Json(
+        json!({"points": points, "next": next, "total": total}),
+    ))
 }
 
 /// `GET /api/export.csv`: the `measurements.csv` text.
@@ -410,9 +441,37 @@ pub(crate) async fn import(
             ));
         }
     };
-    let summary = db(&s)?.import_csv(&text, &name)?;
+    // Parsing and the database work run off the server's one async thread, and the database lock is
+    // taken per chunk of rows, so other requests are served between chunks (issue 15: one 61 MB
+    // import used to block every request for 170 s).
+    let shared = s.clone();
+    let summary = blocking(move || {
+        let rows = crate::pick::measurements_csv::parse(&text, &name)
+            .map_err(|e| unprocessable(e.to_string()))?;
+        if rows.len() > MAX_IMPORT_ROWS {
+            return Err(ApiError(
+                StatusCode::PAYLOAD_TOO_LARGE,
+                format!(
+                    "{name}: {} rows; at most {MAX_IMPORT_ROWS} per import: split the file",
+                    rows.len()
+                ),
+            ));
+        }
+        let mut total = crate::pick::db::ImportSummary::default();
+        for chunk in rows.chunks(IMPORT_CHUNK_ROWS) {
+            total.add(db(&shared)?.import_rows(chunk)?);
+        }
+        Ok(total)
+    })
+    .await?;
     Ok(Json(json!(summary)))
 }
+
+/// The most rows one `POST /api/import` takes: 250,000 measurements are a block of 10,000 photos
+/// with 25 targets each.
+pub(crate) const MAX_IMPORT_ROWS: usize = 250_000;
+/// Rows per database transaction of an import.
+const IMPORT_CHUNK_ROWS: usize = 2_000;
 
 #[derive(Debug, Deserialize)]
 pub(crate) struct EpipolarQuery {

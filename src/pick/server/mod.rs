@@ -4,6 +4,7 @@
 
 pub(crate) mod api;
 pub(crate) mod assets;
+pub mod connection;
 pub(crate) mod security;
 pub mod state;
 pub(crate) mod token;
@@ -45,8 +46,9 @@ pub(crate) fn router(state: Arc<AppState>, guard: Guard) -> Router {
                 "not found: the picker serves /, /app.js, /style.css and /api/…\n",
             )
         })
-        // A measurements.csv of a large block is a few MB; the default 2 MB would refuse it.
-        .layer(DefaultBodyLimit::max(64 << 20))
+        // A measurements.csv of a large block is a few MB (the default 2 MB would refuse it); 32 MB
+        // holds the most rows an import takes (api::MAX_IMPORT_ROWS).
+        .layer(DefaultBodyLimit::max(32 << 20))
         .layer(axum::middleware::from_fn_with_state(
             Arc::new(guard),
             security::guard,
@@ -100,6 +102,15 @@ impl Drop for Running {
 
 /// Binds `addr` (loopback only, port 0 for any) and serves `state` on a new thread.
 pub fn spawn(state: AppState, addr: SocketAddr) -> Result<Running, StartError> {
+    spawn_with(state, addr, connection::Limits::default())
+}
+
+/// [`spawn`] with other connection limits (tests use a short idle limit).
+pub fn spawn_with(
+    state: AppState,
+    addr: SocketAddr,
+    limits: connection::Limits,
+) -> Result<Running, StartError> {
     let listener = security::bind_loopback(addr)?;
     let addr = listener.local_addr().map_err(StartError::Io)?;
     let token = token::generate().map_err(StartError::Io)?;
@@ -116,7 +127,10 @@ pub fn spawn(state: AppState, addr: SocketAddr) -> Result<Running, StartError> {
                 .enable_all()
                 .build()?;
             rt.block_on(async move {
-                let listener = tokio::net::TcpListener::from_std(listener)?;
+                let listener = connection::BoundedListener::new(
+                    tokio::net::TcpListener::from_std(listener)?,
+                    limits,
+                );
                 axum::serve(listener, app)
                     .with_graceful_shutdown(async move {
                         let _ = stopped.await;
