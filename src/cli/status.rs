@@ -45,12 +45,27 @@ pub fn run(args: StatusArgs) -> anyhow::Result<()> {
         Err(e) => return Err(e.into()),
     };
     let shown = status.shown_state();
+    // The daemon rewrites status.json every status_interval_ms (1 s by default); a live daemon's
+    // file 10 s old means it cannot write there (issue 15: `recording` was shown while the disk
+    // was full).
+    let stale = status.stale_s(crate::record::clock::now_unix_ns(), 10.0);
+    let stale_note = stale.map(|s| {
+        format!(
+            "status.json not updated for {s:.0} s although the daemon (pid {}) runs: the disk of {} may be full, or the daemon is stuck; this state may be out of date",
+            status.pid,
+            state_dir.display()
+        )
+    });
     if args.json {
         let mut value = serde_json::to_value(&status)?;
         value["state"] = serde_json::Value::String(shown);
+        value["stale_s"] = serde_json::json!(stale);
         println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
         print!("{}", status_file::render(&status, &shown));
+        if let Some(note) = stale_note {
+            println!("{:<10} {note}", "warning");
+        }
     }
     Ok(())
 }

@@ -95,6 +95,18 @@ impl StatusFile {
         })
     }
 
+    /// Seconds since a live daemon last wrote this file, when that is longer than `limit_s`: the
+    /// daemon writes it every `status_interval_ms`, so a stale file means it cannot (the state
+    /// directory's disk is full) or is stuck. `None` for a stopped daemon or a fresh file.
+    pub(crate) fn stale_s(&self, now_unix_ns: u64, limit_s: f64) -> Option<f64> {
+        let live = !matches!(self.state.as_str(), "stopped" | "failed" | "killed");
+        if !live || self.updated_unix_ns == 0 || !pid_alive(self.pid) {
+            return None;
+        }
+        let age = now_unix_ns.saturating_sub(self.updated_unix_ns) as f64 * 1e-9;
+        (age > limit_s).then_some(age)
+    }
+
     /// The state as `packmap status` shows it: a dead daemon's `recording` is `killed`, any other
     /// live state of a dead daemon is `stopped` (§3.4).
     pub(crate) fn shown_state(&self) -> String {

@@ -535,7 +535,10 @@ impl Writer {
         }
         if let Some(part) = self.abandoned.take() {
             match recover_part(&part) {
-                Ok(outcome) => tracing::info!("{}", outcome.line()),
+                Ok(outcome) => {
+                    tracing::info!("{}", outcome.line());
+                    self.note_recovered(&part, &outcome);
+                }
                 Err(err) => {
                     tracing::error!("{err}");
                     self.abandoned = Some(part);
@@ -544,6 +547,33 @@ impl Writer {
             }
         }
         self.try_open_segment();
+    }
+
+    /// session.json after the abandoned `.part` was recovered on resume: its entry names the
+    /// finished file, `recovered`, with the messages it holds (issue 15: it stayed `abandoned,
+    /// messages 0` although the file was recovered).
+    fn note_recovered(&mut self, part: &std::path::Path, outcome: &super::recover::Outcome) {
+        let super::recover::Outcome::Recovered {
+            finished, salvage, ..
+        } = outcome
+        else {
+            return;
+        };
+        let name = |p: &std::path::Path| {
+            p.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        };
+        let (part_file, finished_file) = (name(part), name(finished));
+        let (messages, raw_bytes) = (salvage.messages, salvage.raw_bytes);
+        let _ = self.session.update(|s| {
+            let e = s.segment_mut(&part_file);
+            e.file = finished_file;
+            e.state = "recovered".into();
+            e.messages = messages;
+            e.raw_bytes = raw_bytes;
+            e.recovered_messages = Some(messages);
+        });
     }
 
     fn close_segment(&mut self, why: &str) -> Option<String> {
