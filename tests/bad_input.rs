@@ -360,6 +360,11 @@ fn adjust_cases() -> Vec<Case> {
             &["measurements.csv", "x_px"],
         ),
         c(
+            "a duplicated column in exposures.csv",
+            vec![Replace("exposures.csv", ",se_m,", ",sn_m,")],
+            &["exposures.csv", "sn_m"],
+        ),
+        c(
             "a duplicated column in control.csv",
             vec![Header("control.csv", "point,role,x,y,z,sx,sy,sx")],
             &["control.csv", "sx"],
