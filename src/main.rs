@@ -9,7 +9,8 @@ use clap::{Parser, Subcommand};
 #[command(
     name = "packmap",
     version,
-    about = "Backpack mobile mapping: log, replay, post-process, adjust"
+    about = "Backpack mobile mapping: log, replay, post-process, adjust",
+    after_help = "Examples:\n  packmap demo -o /tmp/demo                      the whole chain on a simulated survey\n  packmap log --port /dev/ttyUSB0 --state-dir /tmp/packmap   record a receiver\n  packmap postprocess --project survey/project.toml -o out   session → coordinates\n\n`packmap COMMAND --help` gives each command's options and an example."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -17,34 +18,22 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
+/// One subcommand per job; each one's help (first line, description, example) is the doc comment of
+/// its arguments struct in `cli/`.
 enum Command {
-    /// The bundle adjustment alone, from an exposures file.
     Adjust(packmap::cli::adjust::AdjustArgs),
-    /// Solve a Bundle Adjustment in the Large problem; print costs, iterations, time.
     Bal(packmap::cli::bal::BalArgs),
-    /// Calibrations: accelerometers (six-position), boresight and lever arm, camera.
     Calibrate(packmap::cli::calibrate::CalibrateArgs),
-    /// Decode a raw receiver byte stream; summary per message; `--records` prints NDJSON.
     Decode(packmap::cli::decode::DecodeArgs),
-    /// Session(s) + trajectory + images → exposures.csv (and the adjustment's outputs).
     Postprocess(packmap::cli::postprocess::PostprocessArgs),
-    /// The recording daemon in the foreground (what systemd runs).
     Log(packmap::cli::log::LogArgs),
-    /// The running (or last) session: receiver, fix, marks, compass rate, bytes, errors, file.
     Status(packmap::cli::status::StatusArgs),
-    /// Turn unfinished `*.mcap.part` segments into valid `.mcap` files.
     Recover(packmap::cli::recover::RecoverArgs),
-    /// Export a session: the receiver byte stream (`raw`) or one CSV per topic (`csv`).
     Export(packmap::cli::export::ExportArgs),
-    /// A recorded byte stream → MCAP through the daemon's own decode path.
     Replay(packmap::cli::replay::ReplayArgs),
-    /// A simulated survey written to files, or a fake receiver on a pseudo-terminal (`--serve`).
     Simulate(packmap::cli::simulate::SimulateArgs),
-    /// The whole chain on the embedded demo scenario: fake receiver → daemon → post-process → report.
     Demo(packmap::cli::demo::DemoArgs),
-    /// Pre-analysis: the check-point σ a planned survey will have, from geometry and sensor σ alone.
     Plan(packmap::cli::plan::PlanArgs),
-    /// Measure image points in a browser (a local point picker on 127.0.0.1).
     Pick(packmap::cli::pick::PickArgs),
 }
 

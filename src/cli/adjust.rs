@@ -12,7 +12,8 @@ use crate::project;
 /// Example: `packmap adjust --project survey/project.toml -o survey/adjusted`
 #[derive(Debug, clap::Args)]
 pub struct AdjustArgs {
-    /// The project file (TOML, bundle.md §8); paths in it are relative to it.
+    /// The project file (TOML: [project], [inputs] with the exposures, measurements, control and camera
+    /// files, [observations], [quality]); paths in it are relative to it.
     #[arg(long)]
     pub(crate) project: PathBuf,
     /// Output directory (created if missing).
@@ -41,6 +42,9 @@ pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
         adj.rejections.len(),
         args.output.display()
     );
+    if let Some(w) = super::global_test_warning(&summary) {
+        eprintln!("packmap: warning: {w}");
+    }
     if adj.solution.termination == Termination::NoConvergence {
         anyhow::bail!(
             "{}: no convergence after {} iterations (outputs written to {})",

@@ -14,7 +14,7 @@ use crate::bundle::bal::{self, BalOptions};
 pub struct BalArgs {
     /// The BAL problem file (text).
     pub(crate) file: PathBuf,
-    /// Print one JSON object (cli.md) instead of the text summary.
+    /// Print one JSON object (for scripts) instead of the text summary.
     #[arg(long)]
     pub(crate) json: bool,
     /// Worker threads for evaluation and the Schur complement (default: available cores, at most 2).

@@ -17,6 +17,8 @@ use packmap_drivers::attitude::dmc_table::RecordLayout;
 use packmap_drivers::attitude::reassembly::PassFamily;
 
 /// Calibrations: accelerometers (six-position), boresight and lever arm, camera.
+///
+/// Example: `packmap calibrate camera --project field/project.toml --estimate c,xo,yo,k1,k2 -o winter.toml`
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
     #[command(subcommand)]
@@ -269,7 +271,7 @@ pub(crate) fn accel_report(
 /// The lever arm is a = R_M^c·(p_antenna − r_c), averaged. The output file holds [boresight] and
 /// [lever_arm] in the camera file's form (bundle.md §2.3).
 ///
-/// Or, with --project, a target-field project (bundle.md §8: exposures.csv with GPS and compass,
+/// Or, with --project, a target-field project (as `packmap adjust` reads it: exposures.csv with GPS and compass,
 /// measurements.csv, control.csv with the targets, camera file): it is adjusted on its targets alone
 /// (the GPS and compass observations are set aside, the lever arm is zero), and each adjusted exposure is
 /// paired with its compass attitude and GPS antenna position.
@@ -418,7 +420,7 @@ pub(crate) fn boresight_report(
 /// Each input is a camera file (bundle.md §2.3), e.g. one written by a self-calibration.
 ///
 /// With --project: self-calibration on a target field (bundle.md §2.2; thesis §6.1.1). The project
-/// (bundle.md §8) is adjusted on its targets with the camera's interior orientation estimated (--estimate),
+/// (as `packmap adjust` reads it) is adjusted on its targets with the camera's interior orientation estimated (--estimate),
 /// GPS and compass observations set aside; the camera file is written with the estimated [interior] and
 /// its σ as [interior.sigma].
 ///

@@ -27,7 +27,7 @@ use crate::records_from_logs::stream::RecordStream;
 pub struct DecodeArgs {
     /// The byte stream as the receiver sent it (e.g. a `.gps` capture or `packmap export raw` output).
     pub(crate) file: PathBuf,
-    /// Print the summary as one JSON object (cli.md) instead of text.
+    /// Print the summary as one JSON object (for scripts) instead of text.
     #[arg(long)]
     pub(crate) json: bool,
     /// Print one JSON object per item (frame, response, prompt, unknown run) on stdout, in stream

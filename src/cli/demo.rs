@@ -46,6 +46,9 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         verdict(v, TARGET_VERTICAL_M),
         num("predicted_vertical_rmse_m")
     );
+    if let Some(w) = super::global_test_warning(s) {
+        println!("{w}");
+    }
     println!(
         "report: {} ({:.1} s)",
         result.dir.join("report.html").display(),

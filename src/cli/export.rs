@@ -10,6 +10,8 @@ use crate::postprocess::export::{export_csv, export_raw};
 use crate::record::session::expand_session_paths;
 
 /// Export a session: the receiver byte stream, or one CSV per decoded topic.
+///
+/// Example: `packmap export raw sessions/20260612T081500Z -o stream.gps`
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     #[command(subcommand)]
@@ -25,6 +27,7 @@ pub(crate) enum ExportKind {
         /// `.mcap` segments or session directories (all segments, `.part` included).
         #[arg(required = true)]
         sessions: Vec<PathBuf>,
+        /// The byte stream to write (created or replaced; never one of the inputs).
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
     },
@@ -32,8 +35,10 @@ pub(crate) enum ExportKind {
     ///
     /// Example: `packmap export csv session.mcap -o csv/`
     Csv {
+        /// `.mcap` segments or session directories (all segments, `.part` included).
         #[arg(required = true)]
         sessions: Vec<PathBuf>,
+        /// The directory for the CSV files (created if missing).
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
     },

@@ -15,7 +15,8 @@ use crate::pick::server::{self, state::AppState, state::Settings};
 /// `packmap adjust`.
 #[derive(Debug, clap::Args)]
 pub struct PickArgs {
-    /// The project file (bundle.md §8); the database `NAME.pick.sqlite` is kept beside it.
+    /// The project file (TOML, as `packmap adjust` reads it); the database `NAME.pick.sqlite` is kept
+    /// beside it.
     #[arg(long)]
     pub(crate) project: PathBuf,
     /// TCP port on 127.0.0.1 (0 = any free port).

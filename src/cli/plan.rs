@@ -22,7 +22,7 @@ pub struct PlanArgs {
     /// A simulation scenario (`packmap simulate --scenario`): geometry, sensors and their σ.
     #[arg(long)]
     pub(crate) scenario: PathBuf,
-    /// Print one JSON object (cli.md) instead of a table.
+    /// Print one JSON object (for scripts) instead of a table.
     #[arg(long)]
     pub(crate) json: bool,
 }

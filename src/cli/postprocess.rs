@@ -14,7 +14,8 @@ use crate::postprocess::pipeline;
 /// Example: `packmap simulate -o sim && packmap postprocess --project sim/project.toml -o out`
 #[derive(Debug, clap::Args)]
 pub struct PostprocessArgs {
-    /// The project file (bundle.md §8; the `[postprocess]` tables of postprocess.md §1.5).
+    /// The project file (TOML, as `packmap adjust` reads it, with its [postprocess] tables: sessions,
+    /// images, mark input, trajectory); paths in it are relative to it.
     #[arg(long)]
     pub(crate) project: PathBuf,
     /// The output directory (created if missing).
@@ -72,6 +73,9 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
             number("vertical_rmse_m"),
             args.output.join("report.html").display()
         );
+        if let Some(w) = super::global_test_warning(&summary) {
+            eprintln!("packmap: warning: {w}");
+        }
         return Ok(());
     }
     let run = pipeline::run(&args.project, &args.output, &mut progress);

@@ -254,25 +254,30 @@ fn attitude(o: &mut String, run: &Run) {
     let _ = writeln!(o, "== Attitude");
     let _ = writeln!(
         o,
-        "method {:?}, window {} s ({:?}), floor {:?}°, warm-up {} s ({:?}), first compass record {}",
-        p.attitude.method,
+        "method {}, window {} s ({}), floor {} {} {}°, warm-up {} s ({}), first compass record {}",
+        format!("{:?}", p.attitude.method).to_lowercase(),
         p.attitude.window_s,
-        p.attitude.placement,
-        p.attitude.sigma_floor_deg,
+        format!("{:?}", p.attitude.placement).to_lowercase(),
+        p.attitude.sigma_floor_deg[0],
+        p.attitude.sigma_floor_deg[1],
+        p.attitude.sigma_floor_deg[2],
         p.attitude.warmup_s,
-        p.attitude.warmup_policy,
+        format!("{:?}", p.attitude.warmup_policy).to_lowercase(),
         t_opt(run.session.first_compass)
     );
     let _ = writeln!(
         o,
-        "boresight ω φ κ {:?}° (camera {}); ω φ κ σ linearised; not normal (thesis 3.3)",
-        p.camera.boresight_opk_deg, p.camera.id
+        "boresight ω φ κ {:.3} {:.3} {:.3}° (camera {}); ω φ κ σ linearised; not normal (thesis 3.3)",
+        p.camera.boresight_opk_deg[0],
+        p.camera.boresight_opk_deg[1],
+        p.camera.boresight_opk_deg[2],
+        p.camera.id
     );
     for (row, d) in run.rows.iter().zip(&run.declinations) {
         if let (Some(a), Some(d)) = (&row.attitude, d) {
             let _ = writeln!(
                 o,
-                "{}: roll {:.3} pitch {:.3} azimuth {:.3} (D {:.3} ± {:.3}{}), σ {:?}, {} samples",
+                "{}: roll {:.3} pitch {:.3} azimuth {:.3} (D {:.3} ± {:.3}{}), {}, {} samples",
                 row.photo,
                 a.roll_deg,
                 a.pitch_deg,
@@ -280,11 +285,11 @@ fn attitude(o: &mut String, run: &Run) {
                 d.deg,
                 d.sigma_deg,
                 if d.warning { ", WMM warning zone" } else { "" },
-                a.sigma_deg.map(|s| [
-                    (s[0] * 1000.0).round() / 1000.0,
-                    (s[1] * 1000.0).round() / 1000.0,
-                    (s[2] * 1000.0).round() / 1000.0
-                ]),
+                a.sigma_deg
+                    .map_or("σ none (initial value only)".to_string(), |s| format!(
+                        "σ {:.3} {:.3} {:.3}°",
+                        s[0], s[1], s[2]
+                    )),
                 a.samples
             );
         }

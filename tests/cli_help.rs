@@ -1,0 +1,62 @@
+//! Every command's `--help` carries an example (cli.md), every option a description, and no help
+//! text sends the user to a spec file that does not ship with the binary (issue 18).
+
+use std::process::Command;
+
+const COMMANDS: &[&[&str]] = &[
+    &[],
+    &["adjust"],
+    &["bal"],
+    &["calibrate"],
+    &["calibrate", "accel"],
+    &["calibrate", "boresight"],
+    &["calibrate", "camera"],
+    &["decode"],
+    &["postprocess"],
+    &["log"],
+    &["status"],
+    &["recover"],
+    &["export"],
+    &["export", "raw"],
+    &["export", "csv"],
+    &["replay"],
+    &["simulate"],
+    &["demo"],
+    &["plan"],
+    &["pick"],
+];
+
+fn help(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .args(args)
+        .arg("--help")
+        .output()
+        .expect("run packmap --help");
+    assert!(out.status.success(), "{args:?}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn every_help_page_has_an_example_and_described_options() {
+    let mut problems = Vec::new();
+    for args in COMMANDS {
+        let text = help(args);
+        if !text.contains("Example") {
+            problems.push(format!("{args:?}: no example"));
+        }
+        if text.contains("bundle.md §8") || text.contains("(cli.md)") {
+            problems.push(format!("{args:?}: cites a spec file that does not ship"));
+        }
+        // In the long form an option's description follows its line; an empty one is a blank line
+        // right after an option line.
+        let lines: Vec<&str> = text.lines().collect();
+        for w in lines.windows(2) {
+            let first = w[0].trim();
+            let option = first.starts_with('-') && !first.contains("  ");
+            if option && w[1].trim().is_empty() {
+                problems.push(format!("{args:?}: {} has no description", w[0].trim()));
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
