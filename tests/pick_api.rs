@@ -399,3 +399,58 @@ fn guard_refuses_foreign_requests_and_interfaces() {
     let e = server::spawn(state, any).err().expect("refused");
     assert!(e.to_string().contains("loopback"), "{e}");
 }
+
+/// A new database starts from the project's measurements.csv (issue 18): the measurements already
+/// made are listed without "Import project CSV". An existing database is not re-imported.
+#[test]
+fn a_new_database_starts_from_the_projects_measurements() {
+    let tmp = support::external::temp_dir("pick-existing");
+    let f = fixture(tmp.path());
+    std::fs::write(
+        f.dir.join("measurements.csv"),
+        "photo,point,x_px,y_px,sigma_px\nIMG_0002,10,12.5,20.25,0.5\nIMG_0002,2,30,40,0.5\n",
+    )
+    .expect("measurements.csv");
+    let load = || {
+        AppState::load(&Settings {
+            project: f.project.clone(),
+            sigma_floor_px: 0.1,
+            ..Settings::default()
+        })
+        .expect("load the fixture project")
+    };
+    let running = server::spawn(load(), "127.0.0.1:0".parse().expect("addr")).expect("spawn");
+    let client = Client {
+        addr: running.addr,
+        token: running.token.clone(),
+    };
+    client.wait_ready();
+    let listed = client.get("/api/measurements?image=IMG_0002").json();
+    assert_eq!(listed.as_array().map(Vec::len), Some(2), "{listed}");
+    let project = client.get("/api/project").json();
+    let img = project["images"]
+        .as_array()
+        .expect("images")
+        .iter()
+        .find(|i| i["name"] == "IMG_0002")
+        .expect("IMG_0002")
+        .clone();
+    assert_eq!(img["measurements"], 2, "{project}");
+    // Delete one in the picker; a restart keeps the database as it is.
+    let id = listed[0]["id"].as_i64().expect("id");
+    assert_eq!(
+        client
+            .send("DELETE", &format!("/api/measurements/{id}"), None, b"")
+            .status,
+        200
+    );
+    running.stop().expect("stop");
+    let again = server::spawn(load(), "127.0.0.1:0".parse().expect("addr")).expect("spawn");
+    let client = Client {
+        addr: again.addr,
+        token: again.token.clone(),
+    };
+    client.wait_ready();
+    let listed = client.get("/api/measurements?image=IMG_0002").json();
+    assert_eq!(listed.as_array().map(Vec::len), Some(1), "{listed}");
+}

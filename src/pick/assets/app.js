@@ -176,6 +176,8 @@ function drawBack() {
 }
 
 // ---- data -------------------------------------------------------------------------------------
+const NATURAL = new Intl.Collator(undefined, { numeric: true, sensitivity: 'base' });
+
 async function loadProject() {
   S.project = await api('/api/project');
   // The point list comes in pages (GET /api/points?offset=N) so that no response is unbounded.
@@ -184,7 +186,9 @@ async function loadProject() {
     S.project.points.push(...page.points);
     next = page.next;
   }
-  S.images = S.project.images;
+  // Names sort as a person reads them: IMG_2 before IMG_10, point 2 before point 10.
+  S.images = S.project.images.slice().sort((a, b) => NATURAL.compare(a.name, b.name));
+  S.project.points.sort((a, b) => NATURAL.compare(a.name, b.name));
   $('project').textContent = S.project.name;
   const list = $('images');
   list.innerHTML = '';
@@ -210,6 +214,7 @@ async function loadProject() {
 async function refresh() {
   if (!S.current) return;
   S.measurements = await api('/api/measurements?image=' + encodeURIComponent(S.current.name));
+  S.measurements.sort((a, b) => NATURAL.compare(a.point, b.point));
   const tbody = $('measurements').querySelector('tbody');
   tbody.innerHTML = '';
   for (const m of S.measurements) {

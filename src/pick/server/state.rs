@@ -118,6 +118,9 @@ impl AppState {
             path: db_path.clone(),
             source,
         };
+        // A database created now starts from the project's measurements.csv, so the measurements
+        // already made are on screen without an import (issue 18).
+        let new_database = !db_path.exists();
         let mut db = Database::open(&db_path).map_err(db_err)?;
         let mut photos = Vec::new();
         for (name, path) in files {
@@ -187,6 +190,19 @@ impl AppState {
             .measurements
             .clone()
             .unwrap_or_else(|| project.dir.join("measurements.csv"));
+        if new_database && export_path.is_file() {
+            let csv_err = |source| LoadError::Database {
+                path: export_path.clone(),
+                source,
+            };
+            let text = std::fs::read_to_string(&export_path).map_err(|e| {
+                csv_err(crate::pick::db::DbError::Invalid(format!(
+                    "cannot read: {e}"
+                )))
+            })?;
+            db.import_csv(&text, &export_path.display().to_string())
+                .map_err(csv_err)?;
+        }
         Ok(AppState {
             photos,
             db: Mutex::new(db),
