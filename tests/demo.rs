@@ -86,6 +86,12 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
         assert!(html.contains(aria), "report.html lacks the plot {aria:?}");
     }
     assert!(html.contains("<ellipse"), "error ellipses drawn");
+    // The plan view is drawn in the project's own (local-level) coordinates, as points.csv gives
+    // them, and its axes say so (issue 18: they were shifted by the centroid).
+    assert!(
+        html.contains("x, east [m]") && html.contains("y, north [m]"),
+        "plan view axes"
+    );
     // Self-contained: nothing fetched from elsewhere.
     for external in ["<script", "<link", "src=\"http", "href=\"http", "@import"] {
         assert!(

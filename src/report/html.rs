@@ -117,8 +117,8 @@ fn plan_view(d: &ReportData) -> (String, f64) {
     }
     (
         p.finish(
-            "east [m]",
-            "north [m]",
+            d.plan_axes.0,
+            d.plan_axes.1,
             "plan view of the network with error ellipses",
         ),
         exaggeration,

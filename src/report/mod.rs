@@ -14,6 +14,7 @@ use nalgebra::{Matrix2, Matrix3, Vector3};
 
 use crate::bundle::adjust::Adjustment;
 use crate::bundle::camera::{XO, YO};
+use crate::bundle::frames::MappingFrame;
 use crate::bundle::observations::Kind;
 use crate::bundle::problem::{Network, Role};
 use crate::bundle::rotation;
@@ -72,6 +73,8 @@ pub(crate) struct ReportData {
     pub(crate) standardised: Vec<f64>,
     pub(crate) cameras: Vec<CameraDistortion>,
     pub(crate) warnings: Vec<String>,
+    /// The plan view's axis labels: what its coordinates are.
+    pub(crate) plan_axes: (&'static str, &'static str),
 }
 
 /// What the project hands the report besides the network and the adjustment: the report renders
@@ -114,7 +117,25 @@ pub(crate) fn gather(
     };
     let (lat, lon, _) = ecef_to_geodetic_rad(&centre);
     let r_enu: Matrix3<f64> = ecef_to_enu_rad(lat, lon);
-    let to_enu = |x: &Vector3<f64>| r_enu * (net.frame.to_ecef(x) - centre);
+    // A local-level project is drawn in its own coordinates, so the plan view's axes read as
+    // points.csv does; an ECEF project east and north of the points' centroid (issue 18: the axes
+    // said "east [m]" but were shifted by the centroid).
+    let local = matches!(net.frame, MappingFrame::LocalLevel { .. });
+    let to_enu = |x: &Vector3<f64>| {
+        if local {
+            *x
+        } else {
+            r_enu * (net.frame.to_ecef(x) - centre)
+        }
+    };
+    let plan_axes = if local {
+        ("x, east [m]", "y, north [m]")
+    } else {
+        (
+            "east of the points' centroid [m]",
+            "north of the points' centroid [m]",
+        )
+    };
 
     let points = point_cofactors
         .iter()
@@ -223,6 +244,7 @@ pub(crate) fn gather(
             .chain(&adj.warnings)
             .cloned()
             .collect(),
+        plan_axes,
     }
 }
 
