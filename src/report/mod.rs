@@ -92,6 +92,18 @@ pub(crate) struct ReportInputs<'a> {
     pub(crate) warnings: &'a [String],
 }
 
+/// The plan view's axis labels: the project's own coordinates, or east/north of the centroid.
+fn plan_axes(local_level: bool) -> (&'static str, &'static str) {
+    if local_level {
+        ("x, east [m]", "y, north [m]")
+    } else {
+        (
+            "east of the points' centroid [m]",
+            "north of the points' centroid [m]",
+        )
+    }
+}
+
 /// Collect the report's data. `scale` is the factor applied to the cofactors (σ0² or 1).
 pub(crate) fn gather(
     inputs: &ReportInputs,
@@ -128,14 +140,7 @@ pub(crate) fn gather(
             r_enu * (net.frame.to_ecef(x) - centre)
         }
     };
-    let plan_axes = if local {
-        ("x, east [m]", "y, north [m]")
-    } else {
-        (
-            "east of the points' centroid [m]",
-            "north of the points' centroid [m]",
-        )
-    };
+    let plan_axes = plan_axes(local);
 
     let points = point_cofactors
         .iter()
