@@ -11,6 +11,13 @@ pub struct Removal {
     pub reason: String,
 }
 
+impl Removal {
+    /// A photo or a point: measured work that the result no longer contains (issue 15).
+    pub(crate) fn loses_work(&self) -> bool {
+        self.what.starts_with("photo") || self.what.starts_with("point")
+    }
+}
+
 /// Removals for an error message: the count first, then one per line (a list of hundreds stays
 /// readable, issue 15).
 pub(crate) fn removal_lines(removals: &[Removal]) -> String {

@@ -25,10 +25,9 @@ pub struct CsvError {
 /// the limit keeps a 100,000-character name out of the database and every listing.
 pub(crate) const MAX_NAME_CHARS: usize = 256;
 
-/// The largest |pixel coordinate| and the σ range of a measurement, px (as `packmap adjust` reads
-/// measurements.csv).
-pub(crate) const PIXEL_LIMIT: f64 = 1e6;
-pub(crate) const SIGMA_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e3;
+/// The largest |pixel coordinate| and the σ range of a measurement: the project's own domains, so
+/// the picker accepts exactly what `packmap adjust` reads.
+pub(crate) use crate::project::schema::{IMAGE_SIGMA_PX as SIGMA_PX, PIXEL_LIMIT};
 
 /// Unicode bidirectional formatting characters: a name with U+202E displays reversed in the picker
 /// and in a text editor, so that "IMG_0012" and a name that looks like it can differ (CVE-2021-42574).

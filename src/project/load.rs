@@ -879,8 +879,6 @@ fn read_control(cpath: &Path, t: &Table, pf: &ProjectFile) -> Result<PointSet, L
 
 /// The largest |coordinate| of control.csv, m (ECEF is 6.4e6 m from the centre).
 const COORDINATE_LIMIT_M: f64 = 1e8;
-/// The largest |image coordinate| of measurements.csv, px (the largest sensors are 2e4 px wide).
-const PIXEL_LIMIT: f64 = 1e6;
 
 /// measurements.csv: image points (§3.1); points not yet named become tie points.
 fn read_measurements(
@@ -950,7 +948,7 @@ fn read_measurements(
         );
         if let Some((n, v)) = [("x_px", uv.x), ("y_px", uv.y)]
             .into_iter()
-            .find(|(_, v)| v.abs() > PIXEL_LIMIT)
+            .find(|(_, v)| v.abs() > super::schema::PIXEL_LIMIT)
         {
             return Err(invalid(
                 mp,
@@ -958,7 +956,7 @@ fn read_measurements(
             ));
         }
         let sigma = num("sigma_px")?.unwrap_or(pf.observations.image.sigma_px);
-        if !(1e-6..=1e3).contains(&sigma) {
+        if !super::schema::IMAGE_SIGMA_PX.contains(&sigma) {
             return Err(invalid(
                 mp,
                 format!("line {line}: field sigma_px: {sigma} is outside 1e-6 … 1000 px"),

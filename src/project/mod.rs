@@ -107,7 +107,7 @@ pub fn refuse_drops(
         .removals
         .iter()
         .chain(&adj.removals)
-        .filter(|r| r.what.starts_with("photo") || r.what.starts_with("point"))
+        .filter(|r| r.loses_work())
         .cloned()
         .collect();
     if dropped.is_empty() || loaded.allow_drop {

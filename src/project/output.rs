@@ -297,7 +297,7 @@ fn summary_json(
         .removals
         .iter()
         .chain(&adj.removals)
-        .filter(|r| r.what.starts_with("point") || r.what.starts_with("photo"))
+        .filter(|r| r.loses_work())
         .collect();
     let dropped_points = dropped
         .iter()

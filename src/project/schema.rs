@@ -340,6 +340,11 @@ impl Default for QualitySection {
     }
 }
 
+/// The domain of an image measurement's σ, px: `image.sigma_px`, measurements.csv and the picker.
+pub(crate) const IMAGE_SIGMA_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e3;
+/// The largest |image coordinate|, px (the largest sensors are 2e4 px wide).
+pub(crate) const PIXEL_LIMIT: f64 = 1e6;
+
 /// A value of the project file outside its domain: the key and what is allowed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{key} = {value}: {rule}")]
@@ -391,7 +396,7 @@ impl ProjectFile {
         check(
             "[observations.image] sigma_px",
             s,
-            (1e-6..=1e3).contains(&s),
+            IMAGE_SIGMA_PX.contains(&s),
             "expected 1e-6 … 1000 px",
         )?;
         let g = &ob.gps;

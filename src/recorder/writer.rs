@@ -559,11 +559,7 @@ impl Writer {
         else {
             return;
         };
-        let name = |p: &std::path::Path| {
-            p.file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default()
-        };
+        let name = super::recover::file_name;
         let (part_file, finished_file) = (name(part), name(finished));
         let (messages, raw_bytes) = (salvage.messages, salvage.raw_bytes);
         let _ = self.session.update(|s| {
