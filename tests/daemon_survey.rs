@@ -53,22 +53,24 @@ fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
 
     // The scenario is over when all 12 marks are in and the tee has stopped growing; then the
     // daemon has everything once its byte count equals the tee's.
+    // Mid-survey the compass rate `status` shows is the stream's (issue 17: 18 Hz was shown for
+    // a 30 Hz compass). Read at the 6th mark, compared with the recorded records below.
+    daemon.wait_status("the 6th mark", |s| s["marks"].as_u64() >= Some(6));
+    let live_rate = daemon.status().expect("status.json")["attitude_hz"]
+        .as_f64()
+        .expect("attitude_hz");
+
+    // The scenario is over when the fake says so; then the daemon has everything once its byte
+    // count equals the tee's.
     daemon.wait_status("the 12 marks", |s| s["marks"] == 12);
-    let mut last = (fake.tee_len(), Instant::now());
     wait_until(
-        "the fake to go idle and the daemon to catch up",
+        "the fake to announce the end and the daemon to catch up",
         DEADLINE,
         || {
-            let len = fake.tee_len();
-            if len != last.0 {
-                last = (len, Instant::now());
-                return false;
-            }
-            last.1.elapsed() > Duration::from_secs(1)
-                && daemon.status_field(|s| s["bytes"].as_u64() == Some(len))
+            fake.stderr_text().contains("scenario ended: ")
+                && daemon.status_field(|s| s["bytes"].as_u64() == Some(fake.tee_len()))
         },
     );
-
     let term = Instant::now();
     daemon.signal(Signal::SIGTERM);
     let (status, took) = daemon.wait_exit(term);
@@ -114,6 +116,39 @@ fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
         .map(|m| m["mark_number"].as_u64().unwrap())
         .collect();
     assert_eq!(numbers, (1..=12).collect::<Vec<_>>());
+
+    // The rate of the recorded compass records, on their receiver time, is what status showed.
+    let times: Vec<f64> = records_of(&segments, "/attitude/record")
+        .iter()
+        .filter(|r| r["valid"] == true)
+        .filter_map(|r| r["gps_seconds"].as_f64())
+        .collect();
+    let span = times.last().unwrap() - times.first().unwrap();
+    let recorded_rate = (times.len() - 1) as f64 / span;
+    assert!(
+        (recorded_rate - 30.0).abs() < 0.3,
+        "the scenario's compass runs at 30 Hz; recorded {recorded_rate:.2} Hz"
+    );
+    assert!(
+        (live_rate - recorded_rate).abs() < 0.02 * recorded_rate,
+        "status showed {live_rate:.2} Hz while the recorded rate is {recorded_rate:.2} Hz"
+    );
+
+    // The journal's last word: a summary and the next step; plain text in a file.
+    let stderr = daemon.stderr_text();
+    let summary = stderr
+        .lines()
+        .find(|l| l.contains(" ended (stopped): "))
+        .unwrap_or_else(|| panic!("no end-of-session summary in:\n{stderr}"));
+    assert!(summary.contains("12 marks (0 without a fix)"), "{summary}");
+    assert!(
+        summary.contains(&format!("{} bytes", tee.len())),
+        "{summary}"
+    );
+    assert!(summary.contains("next: packmap project new "), "{summary}");
+    assert!(!stderr.contains('\x1b'), "no colour codes in a log file");
+    // status.json itself says stopped, not only `packmap status` (issue 17).
+    assert_eq!(daemon.status().expect("status.json")["state"], "stopped");
 
     // The same bytes through `packmap replay`: the decoded topics count the same.
     let replayed = dir.join("replayed.mcap");

@@ -9,7 +9,9 @@ use crate::project;
 /// Run the bundle adjustment of a project and write summary.json, points.csv, points.geojson,
 /// orientations.csv and report.txt.
 ///
-/// Example: `packmap adjust --project survey/project.toml -o survey/adjusted`
+/// Examples: `packmap adjust --project survey/project.toml -o survey/adjusted`; `packmap adjust
+/// --project survey/project.toml --from survey/out -o survey/adjusted` (the exposures `packmap
+/// postprocess -o survey/out` wrote)
 #[derive(Debug, clap::Args)]
 pub struct AdjustArgs {
     /// The project file (TOML: [project], [inputs] with the exposures, measurements, control and camera
@@ -19,6 +21,12 @@ pub struct AdjustArgs {
     /// Output directory (created if missing).
     #[arg(short = 'o', long = "output")]
     pub(crate) output: PathBuf,
+    /// A `packmap postprocess` output directory: its exposures.csv instead of the project's.
+    #[arg(long, value_name = "DIR", conflicts_with = "exposures")]
+    pub(crate) from: Option<PathBuf>,
+    /// An exposures file instead of the project's `[inputs] exposures`.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) exposures: Option<PathBuf>,
     /// Accept photos and points dropped by the initialisation or the cascade (not enough rays, no
     /// orientation, …). Without it a drop writes the results, lists what was dropped and exits 1.
     #[arg(long)]
@@ -26,8 +34,28 @@ pub struct AdjustArgs {
 }
 
 pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
-    let (loaded, adj, summary) =
-        project::adjust_project(&args.project, None, &args.output, args.allow_drop)?;
+    let exposures = match (&args.from, &args.exposures) {
+        (Some(dir), _) => {
+            let file = dir.join("exposures.csv");
+            if !file.is_file() {
+                anyhow::bail!(
+                    "{}: no exposures.csv in this directory; it is written by `packmap postprocess --project {} -o {}`",
+                    dir.display(),
+                    args.project.display(),
+                    dir.display()
+                );
+            }
+            Some(file)
+        }
+        (None, e) => e.clone(),
+    };
+    let (loaded, adj, summary) = project::adjust_project(
+        &args.project,
+        exposures.as_deref(),
+        &args.output,
+        args.allow_drop,
+    )?;
+    println!("exposures: {}", loaded.exposures_path.display());
     for w in loaded.warnings.iter().chain(&adj.warnings) {
         eprintln!("packmap: warning: {w}");
     }

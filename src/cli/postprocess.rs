@@ -63,6 +63,7 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
         );
         bar.finish_and_clear();
         let summary = summary?;
+        print_inputs(&summary["postprocess"], &args.output);
         let number = |key: &str| summary[key].as_f64().unwrap_or(f64::NAN);
         println!(
             "{} photos, {} points, σ0 {:.3}, check-point RMSE horizontal {:.3} m, vertical {:.3} m → {}",
@@ -82,6 +83,7 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let run = run?;
     let summary = crate::postprocess::report::summary(&run);
+    print_inputs(&summary, &args.output);
     println!(
         "{} exposures ({} flagged), {} marks, {} images without mark, {} marks without image → {}",
         summary["exposures"],
@@ -91,5 +93,24 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
         summary["unmatched_marks"],
         args.output.join("exposures.csv").display()
     );
+    println!(
+        "next: packmap adjust --project {} --from {} -o ADJUSTED (once the image measurements are in)",
+        args.project.display(),
+        args.output.display()
+    );
     Ok(())
+}
+
+/// What post-processing read and wrote (issue 17: a project that pointed at the simulated session
+/// processed it without saying so).
+fn print_inputs(summary: &serde_json::Value, out: &std::path::Path) {
+    let sessions: Vec<&str> = summary["sessions"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|s| s.as_str()).collect())
+        .unwrap_or_default();
+    println!("sessions: {}", sessions.join(", "));
+    if let Some(t) = summary["trajectory"].as_str() {
+        println!("trajectory: {t}");
+    }
+    println!("exposures: {}", out.join("exposures.csv").display());
 }

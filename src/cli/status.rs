@@ -2,7 +2,8 @@
 //! session at a glance. A dead daemon's `recording` shows as `killed`, other states as `stopped`.
 //! Exit 1 only when there is neither a status file nor a session.
 
-use std::path::PathBuf;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
@@ -12,7 +13,8 @@ use crate::recorder::status_file::{self, StatusFile};
 
 /// Show the recorder's state: receiver, fix, marks, compass rate, bytes, errors, file.
 ///
-/// Example: `packmap status --state-dir /var/lib/packmap --json`
+/// Examples: `packmap status --state-dir /var/lib/packmap --json`; `packmap status --watch` (refreshes
+/// every second until Ctrl-C)
 #[derive(Debug, clap::Args)]
 pub struct StatusArgs {
     /// The daemon's state directory; default as `packmap log` resolves it.
@@ -21,17 +23,50 @@ pub struct StatusArgs {
     /// One JSON object instead of text.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Refresh in place every SECONDS (default 1) until interrupted.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "1",
+          value_parser = watch_interval)]
+    pub(crate) watch: Option<f64>,
+}
+
+fn watch_interval(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.1..=3600.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "{text:?}: the refresh interval is seconds from 0.1 to 3600"
+        )),
+    }
 }
 
 pub fn run(args: StatusArgs) -> anyhow::Result<()> {
-    let state_dir = match args.state_dir {
-        Some(d) => d,
+    let state_dir = match &args.state_dir {
+        Some(d) => d.clone(),
         None => Config::load_for_daemon(None)?.0.resolved_state_dir(),
     };
-    let status = match StatusFile::read(&state_dir) {
+    let Some(interval) = args.watch else {
+        print!("{}", snapshot(&state_dir, args.json)?);
+        return Ok(());
+    };
+    let terminal = std::io::stdout().is_terminal();
+    loop {
+        let text = snapshot(&state_dir, args.json)?;
+        if terminal {
+            // Home and clear to the end: the block is redrawn in place.
+            print!("\x1b[H\x1b[J{text}");
+        } else {
+            println!("{text}");
+        }
+        std::io::stdout().flush()?;
+        std::thread::sleep(std::time::Duration::from_secs_f64(interval));
+    }
+}
+
+/// One rendering of the state (text or JSON), as of now.
+fn snapshot(state_dir: &Path, json: bool) -> anyhow::Result<String> {
+    let status = match StatusFile::read(state_dir) {
         Ok(s) => s,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            match status_file::last_session_dir(&state_dir) {
+            match status_file::last_session_dir(state_dir) {
                 Some(dir) => {
                     let session = SessionFile::read(&dir)?;
                     status_file::from_session(&session, &dir)
@@ -44,28 +79,29 @@ pub fn run(args: StatusArgs) -> anyhow::Result<()> {
         }
         Err(e) => return Err(e.into()),
     };
+    let now = crate::record::clock::now_unix_ns();
     let shown = status.shown_state();
     // The daemon rewrites status.json every status_interval_ms (1 s by default); a live daemon's
     // file 10 s old means it cannot write there (issue 15: `recording` was shown while the disk
     // was full).
-    let stale = status.stale_s(crate::record::clock::now_unix_ns(), 10.0);
-    let stale_note = stale.map(|s| {
-        format!(
-            "status.json not updated for {s:.0} s although the daemon (pid {}) runs: the disk of {} may be full, or the daemon is stuck; this state may be out of date",
-            status.pid,
-            state_dir.display()
-        )
-    });
-    if args.json {
+    let stale = status.stale_s(now, 10.0);
+    if json {
+        let live = !matches!(shown.as_str(), "stopped" | "failed" | "killed");
         let mut value = serde_json::to_value(&status)?;
         value["state"] = serde_json::Value::String(shown);
         value["stale_s"] = serde_json::json!(stale);
-        println!("{}", serde_json::to_string_pretty(&value)?);
-    } else {
-        print!("{}", status_file::render(&status, &shown));
-        if let Some(note) = stale_note {
-            println!("{:<10} {note}", "warning");
-        }
+        value["last_fix_age_s"] = serde_json::json!(status_file::fix_age_s(&status, now, live));
+        value["attitude_window_s"] = serde_json::json!(crate::recorder::live::RATE_WINDOW_S);
+        return Ok(format!("{}\n", serde_json::to_string_pretty(&value)?));
     }
-    Ok(())
+    let mut text = status_file::render(&status, &shown, now);
+    if let Some(s) = stale {
+        text.push_str(&format!(
+            "{:<10} status.json not updated for {s:.0} s although the daemon (pid {}) runs: the disk of {} may be full, or the daemon is stuck; this state may be out of date\n",
+            "warning",
+            status.pid,
+            state_dir.display()
+        ));
+    }
+    Ok(text)
 }

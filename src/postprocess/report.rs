@@ -6,7 +6,7 @@ use std::fmt::Write;
 
 use super::matching::format_offset;
 use super::pipeline::Run;
-use super::project::MatchMode;
+use super::project::{MatchMode, TrajectorySource};
 use crate::geodesy::gpstime::GpsTime;
 
 fn t_opt(t: Option<GpsTime>) -> String {
@@ -21,7 +21,20 @@ pub(crate) fn summary(run: &Run) -> serde_json::Value {
             *by_flag.entry(f).or_default() += 1;
         }
     }
+    let trajectory = match &run.project.trajectory {
+        TrajectorySource::Rtklib(p) => format!("RTKLIB solution {}", p.display()),
+        TrajectorySource::Csv(p, _) => format!("CSV trajectory {}", p.display()),
+        TrajectorySource::Receiver(logs) => {
+            format!(
+                "the receiver's own {} (no post-processed GNSS)",
+                logs.join("/")
+            )
+        }
+        TrajectorySource::Markpos => "the receiver's MARKPOS (no post-processed GNSS)".into(),
+    };
     serde_json::json!({
+        "sessions": run.project.sessions.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        "trajectory": trajectory,
         "exposures": run.rows.len(),
         "marks": run.marks.len(),
         "unmatched_images": run.pairing.mark_of_image.iter().filter(|m| m.is_none()).count(),

@@ -66,6 +66,8 @@ pub struct Loaded {
     pub(crate) inputs: Vec<(String, String)>,
     /// GPS time of week [s] per photo, from exposures.csv's `gps_tow_s` (the report's time axis).
     pub(crate) exposure_times: HashMap<String, f64>,
+    /// The exposures file that was read.
+    pub(crate) exposures_path: PathBuf,
 }
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
@@ -207,6 +209,18 @@ pub(crate) fn load_with_exposures(
     apply_overrides(&pf, pp, &mut cameras)?;
     // Exposures.
     let ep = exposures.map_or_else(|| at(&pf.inputs.exposures), Path::to_path_buf);
+    if exposures.is_none() && !ep.exists() {
+        // Issue 17: a bare "No such file" left the user guessing that postprocess writes it.
+        return Err(invalid(
+            &ep,
+            format!(
+                "no such exposures file ([inputs] exposures of {}); `packmap postprocess --project {} -o OUT` writes OUT/exposures.csv and adjusts it, or `packmap adjust --project {} --from OUT -o ADJUSTED` adjusts it again",
+                pp.display(),
+                pp.display(),
+                pp.display()
+            ),
+        ));
+    }
     let ex = table(&ep, &mut inputs)?;
     ex.check_columns(EXPOSURE_COLUMNS, &["photo"])
         .map_err(|m| invalid(&ep, m))?;
@@ -312,6 +326,7 @@ pub(crate) fn load_with_exposures(
         allow_drop: pf.quality.allow_drop,
         inputs,
         exposure_times,
+        exposures_path: ep,
     })
 }
 

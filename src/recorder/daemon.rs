@@ -677,6 +677,12 @@ impl Daemon {
         running.operator.state = state.as_str().to_string();
         running.operator.link_up = false;
         self.write_status(&mut running);
+        tracing::info!(
+            "{}",
+            running
+                .operator
+                .session_summary(&running.pipeline.live, &running.session)
+        );
         if report.is_some() {
             running.writer.join();
         }

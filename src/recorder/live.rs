@@ -40,8 +40,12 @@ pub(crate) struct LastMark {
     pub(crate) with_fix: bool,
 }
 
-/// Compass records within this window give the rate.
-const RATE_WINDOW_NS: u64 = 5_000_000_000;
+/// Compass records within this window of receiver time give the rate (`status` states it).
+pub(crate) const RATE_WINDOW_S: f64 = 5.0;
+/// No compass record released for this long is a silent compass. Longer than the window by the
+/// ≈2 s the compass timing fit holds records back (attitude.md §2), so a steady compass never
+/// looks silent.
+const SILENT_AFTER_NS: u64 = 8_000_000_000;
 
 #[derive(Debug, Default)]
 pub(crate) struct Live {
@@ -55,7 +59,11 @@ pub(crate) struct Live {
     pub(crate) responses: u64,
     pub(crate) model: Option<String>,
     pub(crate) last_bytes_ns: u64,
-    attitude_times: VecDeque<u64>,
+    /// Receiver time (GPS seconds of week, or host seconds where the record has none) of the
+    /// valid compass records in the last `RATE_WINDOW_S`.
+    attitude_times: VecDeque<f64>,
+    /// Host time at which the newest valid compass record was released.
+    last_attitude_release_ns: u64,
     host_minus_gps: VecDeque<f64>,
 }
 
@@ -104,15 +112,7 @@ impl Live {
             Record::Attitude(a) => {
                 self.attitude_records += 1;
                 if a.valid {
-                    let t = a.time.host_time_ns;
-                    self.attitude_times.push_back(t);
-                    while self
-                        .attitude_times
-                        .front()
-                        .is_some_and(|&f| f + RATE_WINDOW_NS < t)
-                    {
-                        self.attitude_times.pop_front();
-                    }
+                    self.attitude_valid(&a.time, crate::record::clock::now_unix_ns());
                 }
             }
             Record::ReceiverVersion(v) => {
@@ -140,15 +140,76 @@ impl Live {
         Some(v[v.len() / 2])
     }
 
-    /// Valid compass records per second over the last 5 s, as of `now_ns`.
-    pub(crate) fn attitude_hz(&mut self, now_ns: u64) -> f64 {
+    /// A valid compass record released at host time `now_ns`. The rate is taken on the records'
+    /// own receiver time: the timing fit releases them up to ≈2 s late and in bunches, so
+    /// counting them against the wall clock showed 18 Hz for a 30 Hz compass (issue 17).
+    fn attitude_valid(&mut self, time: &crate::record::TimeFields, now_ns: u64) {
+        let t = match (time.gps_week, time.gps_seconds) {
+            (Some(week), Some(s)) if time.receiver_time_valid() => f64::from(week) * 604_800.0 + s,
+            _ => time.host_time_ns as f64 * 1e-9,
+        };
+        if self
+            .attitude_times
+            .back()
+            .is_some_and(|&last| t < last - 1.0)
+        {
+            // Time went back (a new session clock, a week roll misread): start the window again.
+            self.attitude_times.clear();
+        }
+        let newest = self.attitude_times.back().map_or(t, |&b| b.max(t));
+        self.attitude_times.push_back(t);
         while self
             .attitude_times
             .front()
-            .is_some_and(|&f| f + RATE_WINDOW_NS < now_ns)
+            .is_some_and(|&f| f <= newest - RATE_WINDOW_S)
         {
             self.attitude_times.pop_front();
         }
-        self.attitude_times.len() as f64 / (RATE_WINDOW_NS as f64 / 1e9)
+        self.last_attitude_release_ns = now_ns;
+    }
+
+    /// Valid compass records per second of receiver time over the last `RATE_WINDOW_S` of
+    /// records: (n − 1) intervals over the span they cover; 0 when none was released for 8 s.
+    pub(crate) fn attitude_hz(&mut self, now_ns: u64) -> f64 {
+        if now_ns.saturating_sub(self.last_attitude_release_ns) > SILENT_AFTER_NS {
+            self.attitude_times.clear();
+        }
+        let n = self.attitude_times.len();
+        let (Some(first), Some(last)) = (self.attitude_times.front(), self.attitude_times.back())
+        else {
+            return 0.0;
+        };
+        let span = last - first;
+        if n < 2 || span <= 0.0 {
+            return 0.0;
+        }
+        (n - 1) as f64 / span
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::TimeFields;
+
+    fn at(s: f64) -> TimeFields {
+        TimeFields::receiver(2421, s, "FINESTEERING", Some(180), 0)
+    }
+
+    #[test]
+    fn rate_is_measured_on_receiver_time_not_release_time() {
+        let mut live = Live::default();
+        let now = 1_000_000_000_000;
+        // 30 Hz for 10 s, released in bunches of 30 at one host instant, 2 s late.
+        for i in 0..300 {
+            live.attitude_valid(
+                &at(100.0 + f64::from(i) / 30.0),
+                now + (i / 30) as u64 * 1_000_000_000,
+            );
+        }
+        let hz = live.attitude_hz(now + 10_000_000_000);
+        assert!((hz - 30.0).abs() < 1e-3, "{hz}");
+        // Nothing for 8 s: silent.
+        assert_eq!(live.attitude_hz(now + 18_000_000_001), 0.0);
     }
 }

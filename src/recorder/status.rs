@@ -22,7 +22,7 @@ use crate::record::clock::{self, now_unix_ns};
 /// TIMEB within 3 s, PASSCOM within 5 s).
 const WARN_GRACE: Duration = Duration::from_secs(10);
 /// A fix older than this is no fix (BESTPOS comes at 1 Hz or faster).
-const FIX_STALE_NS: u64 = 5_000_000_000;
+pub(crate) const FIX_STALE_NS: u64 = 5_000_000_000;
 /// Receiver silence without systemd's watchdog (§3.3: WatchdogSec/2, else 10 s).
 const DEFAULT_SILENCE: Duration = Duration::from_secs(10);
 
@@ -157,6 +157,11 @@ impl Operator {
 
     fn warnings(&self, marks_without_fix: u64) -> Vec<String> {
         let mut out = self.setup_warnings.clone();
+        if !self.recording() {
+            // A stopped or reconnecting daemon's live conditions are no longer true (issue 17:
+            // status.json said "silent" after SIGTERM).
+            return out;
+        }
         if self.silent {
             out.push("receiver silent".into());
         }
@@ -175,7 +180,7 @@ impl Operator {
     fn shown_state(&self, disk_full: bool) -> String {
         if disk_full {
             "disk_full".into()
-        } else if self.silent {
+        } else if self.silent && self.recording() {
             "silent".into()
         } else {
             self.state.clone()
@@ -235,6 +240,31 @@ impl Operator {
             updated_utc: clock::utc_text(now),
             updated_unix_ns: now,
         }
+    }
+
+    /// The journal's last word on a session (issue 17): what it holds, and the next command.
+    pub(crate) fn session_summary(
+        &self,
+        live: &super::live::Live,
+        session: &SessionHandle,
+    ) -> String {
+        let snapshot = session.snapshot();
+        let duration = self.started.elapsed().as_secs_f64();
+        format!(
+            "session {} ended ({}): {:.0} s, {} bytes, {} marks ({} without a fix), {} fixes, {} \
+             compass records, {} gaps; next: packmap project new {} --images PHOTO_DIR \
+             --trajectory TRAJECTORY.pos -o project.toml",
+            self.session,
+            self.state,
+            duration,
+            live.bytes_total,
+            live.marks,
+            live.marks_without_fix,
+            live.fixes,
+            live.attitude_records,
+            snapshot.gaps.len(),
+            self.session_dir
+        )
     }
 
     /// `/packmap/stats` (§1.5).

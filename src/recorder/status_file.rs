@@ -185,8 +185,41 @@ pub(crate) fn from_session(session: &SessionFile, dir: &Path) -> StatusFile {
     }
 }
 
-/// The human form of `packmap status`.
-pub(crate) fn render(status: &StatusFile, shown_state: &str) -> String {
+/// Seconds from the last BESTPOS to `now_ns` (a live daemon) or to the file's last update.
+pub(crate) fn fix_age_s(status: &StatusFile, now_ns: u64, live: bool) -> Option<f64> {
+    let f = status.last_fix.as_ref()?;
+    let until = if live { now_ns } else { status.updated_unix_ns };
+    (until > 0 && f.host_time_ns > 0).then(|| until.saturating_sub(f.host_time_ns) as f64 * 1e-9)
+}
+
+/// The fix line: the current fix, or, when it is stale or not a fix, the last one and its age, so
+/// `NARROW_INT 14 sats` never stands beside "no GNSS fix" unexplained (issue 17).
+fn fix_text(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
+    let Some(f) = &status.last_fix else {
+        return "none yet".into();
+    };
+    let live = !matches!(shown_state, "stopped" | "failed" | "killed");
+    let age = fix_age_s(status, now_ns, live);
+    let what = format!(
+        "{} {} sats ({}) {:.7} {:.7} {:.2} m",
+        f.position_type,
+        f.sats.map_or("?".into(), |s| s.to_string()),
+        f.solution_status,
+        f.latitude_deg,
+        f.longitude_deg,
+        f.height_msl_m
+    );
+    let stale = age.is_some_and(|a| a * 1e9 >= super::status::FIX_STALE_NS as f64);
+    match age {
+        Some(a) if !live => format!("last {what}, {a:.0} s before the stop"),
+        Some(a) if stale || !f.is_fix() => format!("none now: last {what}, {a:.0} s ago"),
+        Some(a) => format!("{what}, {a:.1} s ago"),
+        None => what,
+    }
+}
+
+/// The human form of `packmap status`; `now_ns` dates the last fix.
+pub(crate) fn render(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
     let mut out = String::new();
     let mut line = |k: &str, v: String| out.push_str(&format!("{k:<10} {v}\n"));
     line("state", format!("{shown_state} (pid {})", status.pid));
@@ -210,26 +243,12 @@ pub(crate) fn render(status: &StatusFile, shown_state: &str) -> String {
             if status.serial.link_up { "up" } else { "down" }
         ),
     );
-    line(
-        "fix",
-        match &status.last_fix {
-            Some(f) => format!(
-                "{} {} sats ({}) {:.7} {:.7} {:.2} m",
-                f.position_type,
-                f.sats.map_or("?".into(), |s| s.to_string()),
-                f.solution_status,
-                f.latitude_deg,
-                f.longitude_deg,
-                f.height_msl_m
-            ),
-            None => "none yet".into(),
-        },
-    );
+    line("fix", fix_text(status, shown_state, now_ns));
     line(
         "marks",
         match &status.last_mark {
             Some(m) => format!(
-                "{} (last: {} #{} at GPS {} {:.3}{})",
+                "{} in this session (last: {} #{} at GPS {} {:.3}{})",
                 status.marks,
                 m.mark_input,
                 m.mark_number,
@@ -237,14 +256,16 @@ pub(crate) fn render(status: &StatusFile, shown_state: &str) -> String {
                 m.gps_seconds.unwrap_or(f64::NAN),
                 if m.with_fix { "" } else { ", without fix" }
             ),
-            None => format!("{}", status.marks),
+            None => format!("{} in this session", status.marks),
         },
     );
     line(
         "compass",
         format!(
-            "{:.1} Hz ({} records)",
-            status.attitude_hz, status.attitude_records
+            "{:.1} Hz over the last {:.0} s of receiver time ({} records)",
+            status.attitude_hz,
+            super::live::RATE_WINDOW_S,
+            status.attitude_records
         ),
     );
     line(

@@ -191,6 +191,8 @@ struct Session<'a> {
     /// `--stream`: bytes of the file already queued.
     stream_sent: usize,
     corrupt_rng: Rng,
+    /// The end of the scenario has been announced.
+    ended: bool,
 }
 
 impl Session<'_> {
@@ -330,6 +332,27 @@ impl Session<'_> {
         Ok(())
     }
 
+    /// Say once, on stderr, that everything is sent and the line now idles (issue 17: the fake never
+    /// said so, and a user could not tell a finished scenario from a stuck one).
+    fn announce_end(&mut self) {
+        let over = match &self.options.stream {
+            Some(stream) => self.clock_start.is_some() && self.stream_sent == stream.len(),
+            None => self.rx.scenario_over(),
+        };
+        if self.ended || !over || !self.pending.is_empty() {
+            return;
+        }
+        self.ended = true;
+        let sim_s = self
+            .clock_start
+            .map_or(0.0, |c| c.elapsed().as_secs_f64() * self.options.speed);
+        eprintln!(
+            "scenario ended: {} bytes sent over {sim_s:.1} s of receiver time; the line stays open, \
+             idle (SIGTERM or Ctrl-C stops the fake receiver)",
+            self.written
+        );
+    }
+
     fn baud(&self) -> u32 {
         self.options
             .baud
@@ -402,6 +425,7 @@ async fn serve_async(survey: &Survey, options: &ServeOptions) -> Result<(), Serv
         written: 0,
         stream_sent: 0,
         corrupt_rng: Rng::new(survey.scenario.scenario.seed, rng::STREAM_CORRUPT),
+        ended: false,
     };
     let mut pty = Some(open_pty(options.link.as_deref(), session.baud())?);
     announce(pty.as_ref(), options.link.as_deref());
@@ -422,6 +446,7 @@ async fn serve_async(survey: &Survey, options: &ServeOptions) -> Result<(), Serv
             announce(pty.as_ref(), options.link.as_deref());
         }
         session.due()?;
+        session.announce_end();
         if pty.is_none() {
             // Unplugged: whatever the receiver sends meanwhile goes nowhere.
             session.pending.clear();

@@ -59,7 +59,7 @@ pub fn spawn_fake_receiver(
         .arg(tee)
         .args(extra)
         .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
+        .stderr(fake_stderr(link))
         .spawn()
         .expect("spawn packmap simulate --serve");
     let stdout = child.stdout.take().expect("stdout");
@@ -73,6 +73,12 @@ pub fn spawn_fake_receiver(
         }
     });
     (child, announcements)
+}
+
+/// The fake receiver's stderr goes to `fake.stderr` beside its link (its "scenario ended" line).
+fn fake_stderr(link: &Path) -> Stdio {
+    let path = link.with_file_name("fake.stderr");
+    std::fs::File::create(&path).map_or_else(|_| Stdio::inherit(), Stdio::from)
 }
 
 pub struct Fake {
@@ -109,6 +115,11 @@ impl Fake {
             .expect("the fake receiver announces its pseudo-terminal");
         assert!(line.starts_with("fake receiver on /dev/"), "{line:?}");
         self.announced += 1;
+    }
+
+    /// What the fake receiver has written to stderr so far.
+    pub fn stderr_text(&self) -> String {
+        std::fs::read_to_string(self.link.with_file_name("fake.stderr")).unwrap_or_default()
     }
 
     pub fn tee_bytes(&self) -> Vec<u8> {

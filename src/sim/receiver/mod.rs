@@ -187,6 +187,11 @@ impl<'a> FakeReceiver<'a> {
         Ok(())
     }
 
+    /// Every requested log has sent its last frame: the scenario is over, the line idles.
+    pub(crate) fn scenario_over(&self) -> bool {
+        !self.active.is_empty() && self.next_due().is_none()
+    }
+
     /// Time of the next frame of any requested log.
     pub(crate) fn next_due(&self) -> Option<GpsSeconds> {
         self.active
