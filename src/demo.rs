@@ -280,73 +280,29 @@ fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
     })
 }
 
-/// The simulator's project rewritten for the demo directory: inputs from `sim/`, the session the
-/// daemon recorded, exposures from the post-processing output.
+/// The project for the recorded session, made the way a user makes one (`packmap project new
+/// SESSION --images sim/images.txt --trajectory sim/trajectory.pos --like sim/project.toml`): the
+/// simulator's settings, inputs from `sim/`, exposures from the post-processing output.
 fn write_project(dir: &Path, session: &Path) -> Result<PathBuf> {
-    const STAGE: &str = "project";
-    let sim_project = dir.join("sim/project.toml");
-    let text = std::fs::read_to_string(&sim_project)
-        .map_err(io(format!("{STAGE}: reading {}", sim_project.display())))?;
-    let mut doc: toml::Table = text.parse().map_err(|e| {
-        DemoError::Stage(format!("{STAGE}: parsing {}: {e}", sim_project.display()))
-    })?;
-    let rel = |p: &str| format!("sim/{p}");
-    let session_rel = session
-        .strip_prefix(dir)
-        .unwrap_or(session)
-        .display()
-        .to_string();
-    let str_of = |v: &toml::Value| v.as_str().map(str::to_string);
-    if let Some(inputs) = doc.get_mut("inputs").and_then(|v| v.as_table_mut()) {
-        inputs.insert("exposures".into(), "exposures.csv".into());
-        for key in ["measurements", "control", "terrestrial"] {
-            if let Some(p) = inputs.get(key).and_then(str_of) {
-                inputs.insert(key.into(), rel(&p).into());
-            }
-        }
-        if let Some(cams) = inputs.get_mut("cameras").and_then(|v| v.as_array_mut()) {
-            for c in cams.iter_mut() {
-                if let Some(p) = str_of(c) {
-                    *c = rel(&p).into();
-                }
-            }
-        }
-    } else {
-        return Err(DemoError::Stage(format!(
-            "{STAGE}: {} has no [inputs]",
-            sim_project.display()
-        )));
-    }
-    let Some(pp) = doc.get_mut("postprocess").and_then(|v| v.as_table_mut()) else {
-        return Err(DemoError::Stage(format!(
-            "{STAGE}: {} has no [postprocess]",
-            sim_project.display()
-        )));
+    use crate::postprocess::new_project::{NewProject, TrajectoryInput, create};
+    let sim = dir.join("sim");
+    let request = NewProject {
+        sessions: vec![session.to_path_buf()],
+        images: Some(sim.join("images.txt")),
+        trajectory: TrajectoryInput::Rtklib(sim.join("trajectory.pos")),
+        camera: None,
+        measurements: None,
+        control: None,
+        like: Some(sim.join("project.toml")),
+        mark_input: None,
+        exposure_offset: None,
+        postprocess_dir: dir.to_path_buf(),
+        output: dir.join("project.toml"),
+        // The demo owns its directory and remakes its project on every run.
+        force: true,
     };
-    pp.insert(
-        "sessions".into(),
-        toml::Value::Array(vec![session_rel.into()]),
-    );
-    if let Some(p) = pp.get("images").and_then(str_of) {
-        pp.insert("images".into(), rel(&p).into());
-    }
-    if let Some(tr) = pp.get_mut("trajectory").and_then(|v| v.as_table_mut())
-        && let Some(p) = tr.get("file").and_then(str_of)
-    {
-        tr.insert("file".into(), rel(&p).into());
-    }
-    let path = dir.join("project.toml");
-    let body = toml::to_string(&doc)
-        .map_err(|e| DemoError::Stage(format!("{STAGE}: serialising the demo project: {e}")))?;
-    std::fs::write(
-        &path,
-        format!(
-            "# written by packmap demo: the simulator's project with the session recorded by \
-             packmap log\n{body}"
-        ),
-    )
-    .map_err(io(format!("writing {}", path.display())))?;
-    Ok(path)
+    let created = create(&request).map_err(|e| DemoError::Stage(format!("project new: {e}")))?;
+    Ok(created.project)
 }
 
 /// Run the whole chain into `dir`.

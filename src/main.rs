@@ -35,6 +35,7 @@ enum Command {
     Demo(packmap::cli::demo::DemoArgs),
     Plan(packmap::cli::plan::PlanArgs),
     Pick(packmap::cli::pick::PickArgs),
+    Project(packmap::cli::project::ProjectArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,6 +55,7 @@ fn main() -> ExitCode {
         Command::Pick(args) => packmap::cli::pick::run(args),
         Command::Demo(args) => packmap::cli::demo::run(args),
         Command::Plan(args) => packmap::cli::plan::run(args),
+        Command::Project(args) => packmap::cli::project::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

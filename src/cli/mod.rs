@@ -11,6 +11,7 @@ pub(crate) mod overwrite;
 pub mod pick;
 pub mod plan;
 pub mod postprocess;
+pub mod project;
 pub mod recover;
 pub mod replay;
 pub mod simulate;

@@ -64,14 +64,25 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
         bar.finish_and_clear();
         let summary = summary?;
         print_inputs(&summary["postprocess"], &args.output);
-        let number = |key: &str| summary[key].as_f64().unwrap_or(f64::NAN);
+        let number = |key: &str| {
+            summary[key]
+                .as_f64()
+                .map_or("-".into(), |v| format!("{v:.3}"))
+        };
+        let checks = match (
+            summary["horizontal_rmse_m"].as_f64(),
+            summary["vertical_rmse_m"].as_f64(),
+        ) {
+            (Some(h), Some(v)) => {
+                format!("check-point RMSE horizontal {h:.3} m, vertical {v:.3} m")
+            }
+            _ => "no check points".to_string(),
+        };
         println!(
-            "{} photos, {} points, σ0 {:.3}, check-point RMSE horizontal {:.3} m, vertical {:.3} m → {}",
+            "{} photos, {} points, σ0 {}, {checks} → {}",
             summary["photos"],
             summary["points"],
             number("sigma0"),
-            number("horizontal_rmse_m"),
-            number("vertical_rmse_m"),
             args.output.join("report.html").display()
         );
         if let Some(w) = super::global_test_warning(&summary) {

@@ -18,6 +18,7 @@ pub(crate) mod images;
 pub mod interpolate;
 pub(crate) mod leap;
 pub(crate) mod matching;
+pub mod new_project;
 pub(crate) mod orientation;
 pub(crate) mod photo_row;
 pub mod pipeline;
