@@ -108,6 +108,7 @@ fn a_full_disk_is_shown_and_the_recovered_segment_is_listed() {
     let state = dir.join("state");
     let Some(tmpfs) = Tmpfs::mount(&state, "4m") else {
         eprintln!("skipping: cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)");
+        support::external::log_skip("cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)");
         return;
     };
     let fake = Fake::start(&dir, 1.0, &[]);

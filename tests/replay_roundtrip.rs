@@ -183,29 +183,25 @@ fn simulate_then_replay() {
         "replaying session.mcap changed its decoded topics"
     );
 
-    // The independent reader, when CI provides it.
-    match std::env::var_os("PACKMAP_PYTHON") {
-        Some(python) => {
-            let script =
-                PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_sim_mcap.py");
-            for file in ["session.mcap", "replayed.mcap"] {
-                let out = Command::new(&python)
-                    .arg(&script)
-                    .arg(dir.join(file))
-                    .arg(&dir)
-                    .output()
-                    .expect("python");
-                assert!(
-                    out.status.success(),
-                    "{file}: {}{}",
-                    String::from_utf8_lossy(&out.stdout),
-                    String::from_utf8_lossy(&out.stderr)
-                );
-            }
+    // The independent reader: `$PACKMAP_PYTHON` or `.venv` (a skip is listed at the end of the
+    // run, and fails under CI).
+    if let Some(python) = support::daemon::python() {
+        let script =
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_sim_mcap.py");
+        for file in ["session.mcap", "replayed.mcap"] {
+            let out = Command::new(&python)
+                .arg(&script)
+                .arg(dir.join(file))
+                .arg(&dir)
+                .output()
+                .expect("python");
+            assert!(
+                out.status.success(),
+                "{file}: {}{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
         }
-        None => eprintln!(
-            "PACKMAP_PYTHON not set: the Python mcap check is left to tests/python/check_sim.sh"
-        ),
     }
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -33,6 +33,47 @@ pub fn missing(what: &str) {
         panic!("{what} (PACKMAP_REQUIRE_DATA=1 or CI: nothing a test needs may be missing)");
     }
     println!("skipping: {what}");
+    log_skip(what);
+}
+
+/// Where this run's skipped checks are listed: one file per `cargo test` run (the test binaries'
+/// common parent is cargo), read and printed by `tests/zz_skipped_checks.rs` at the end of the run,
+/// because a passing test's output is never shown.
+pub fn skip_log() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("packmap-skips")
+        .join(format!("{}.txt", std::os::unix::process::parent_id()))
+}
+
+/// Add a skipped check to this run's list (best effort: the list is a report, not a result).
+pub fn log_skip(what: &str) {
+    use std::io::Write;
+    let path = skip_log();
+    let test = std::thread::current().name().unwrap_or("?").to_string();
+    let binary = std::env::args()
+        .next()
+        .and_then(|a| {
+            Path::new(&a)
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+        })
+        .unwrap_or_default();
+    let binary = binary
+        .rsplit_once('-')
+        .map_or(binary.as_str(), |(b, _)| b)
+        .to_string();
+    if let Some(dir) = path.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    if let Ok(mut f) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+    {
+        // One write per line: O_APPEND keeps lines of parallel tests whole.
+        let line = format!("{binary}::{test}: {}\n", what.replace('\n', " "));
+        let _ = f.write_all(line.as_bytes());
+    }
 }
 
 /// The workspace root: the nearest ancestor of this crate's manifest directory holding `.ci/`.

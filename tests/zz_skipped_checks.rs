@@ -1,0 +1,27 @@
+//! The last test binary of a `cargo test` run (binaries run in name order): it prints the checks
+//! the earlier binaries of this run skipped because a shared capture or an external tool was
+//! missing, and why. A passing test's own "skipping: …" line is never shown, so without this a
+//! green run on a machine without `.venv` or convbin would look like a full one (issue 17).
+//! Under `PACKMAP_REQUIRE_DATA=1` (CI) a skip fails its test instead, and this list is empty.
+//!
+//! `harness = false` (Cargo.toml): cargo shows this binary's output, not libtest's capture.
+
+mod support;
+
+fn main() {
+    let log = support::external::skip_log();
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    let _ = std::fs::remove_file(&log);
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    if lines.is_empty() {
+        println!("packmap tests: no check was skipped in this run");
+        return;
+    }
+    println!(
+        "packmap tests: {} check(s) were SKIPPED in this run (PACKMAP_REQUIRE_DATA=1 makes them fail):",
+        lines.len()
+    );
+    for l in &lines {
+        println!("  {l}");
+    }
+}
