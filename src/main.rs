@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 #[derive(Parser)]
 #[command(
@@ -35,6 +35,8 @@ enum Command {
     Demo(packmap::cli::demo::DemoArgs),
     Plan(packmap::cli::plan::PlanArgs),
     Pick(packmap::cli::pick::PickArgs),
+    #[command(hide = true)]
+    GenerateDocs(packmap::cli::generate::GenerateArgs),
     Project(packmap::cli::project::ProjectArgs),
 }
 
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => packmap::cli::replay::run(args),
         Command::Simulate(args) => packmap::cli::simulate::run(args),
         Command::Pick(args) => packmap::cli::pick::run(args),
+        Command::GenerateDocs(args) => packmap::cli::generate::run(args, Cli::command()),
         Command::Demo(args) => packmap::cli::demo::run(args),
         Command::Plan(args) => packmap::cli::plan::run(args),
         Command::Project(args) => packmap::cli::project::run(args),

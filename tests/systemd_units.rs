@@ -157,3 +157,37 @@ fn udev_rule_shape() {
         );
     }
 }
+
+/// Issue 17: `systemctl start` (and the package's install) must not wait for a receiver. The daemon
+/// sends READY=1 before it waits for the port (tests/daemon_notify.rs), so start-up is bounded by a
+/// short timeout; a unit still sized for the set-up (180 s) would hide a regression to the old READY.
+#[test]
+fn start_up_timeout_is_short_and_the_documentation_is_packaged() {
+    let text = std::fs::read_to_string(repo().join("systemd/packmap.service")).unwrap();
+    let value = |key: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix(key).map(str::trim))
+            .unwrap_or_else(|| panic!("no {key} in the unit"))
+            .to_string()
+    };
+    assert_eq!(value("Type="), "notify");
+    let timeout = value("TimeoutStartSec=");
+    let seconds: u64 = timeout
+        .strip_suffix('s')
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("TimeoutStartSec={timeout}: expected N s"));
+    assert!(
+        (5..=30).contains(&seconds),
+        "TimeoutStartSec={timeout}: at most 30 s"
+    );
+    // Documentation= names the README the Debian package installs (Cargo.toml's assets).
+    assert_eq!(
+        value("Documentation="),
+        "file:///usr/share/doc/packmap/README.md"
+    );
+    let manifest = std::fs::read_to_string(repo().join("Cargo.toml")).unwrap();
+    assert!(
+        manifest.contains(r#"["README.md", "usr/share/doc/packmap/", "644"]"#),
+        "Cargo.toml's [package.metadata.deb] assets do not install README.md"
+    );
+}

@@ -6,6 +6,7 @@ pub mod calibrate;
 pub mod decode;
 pub mod demo;
 pub mod export;
+pub mod generate;
 pub mod log;
 pub(crate) mod overwrite;
 pub mod pick;

@@ -1,7 +1,11 @@
 //! `packmap log`: the daemon's lifecycle (recording.md §3.2–§3.4).
 //!
-//! Prepare (lock, recover), wait for the port, start the session, find the baud rate and set the
-//! receiver up, `READY=1`, then one task selects over the port, the status ticker and the signals.
+//! Prepare (lock, recover), `READY=1`, wait for the port, start the session, find the baud rate and
+//! set the receiver up (told by `STATUS=` and the journal), then one task selects over the port, the
+//! status ticker and the signals. `READY=1` means "the daemon owns its state directory and is
+//! waiting for, or recording from, the receiver": `systemctl start` (and the package's install)
+//! returns within the unit's short `TimeoutStartSec=` whether or not a receiver is plugged in, and
+//! from then on the watchdog is served while the port is awaited and the receiver set up.
 //! A disconnect records a gap and reconnects with backoff into the same session and segment;
 //! SIGTERM/SIGINT drain the queue and finish the segment; SIGHUP rotates.
 
@@ -41,6 +45,9 @@ use crate::record::clock::{self, now_unix_ns};
 const MIB: f64 = (1u64 << 20) as f64;
 /// How long shutdown waits for the writer to drain and finish (the 2 s budget, §3.3).
 const DRAIN_BUDGET: Duration = Duration::from_millis(1700);
+/// Start-up time allowed to recover one leftover segment (`EXTEND_TIMEOUT_USEC=`): a 512 MiB
+/// segment at 2 MB/s.
+const RECOVERY_ALLOWANCE: Duration = Duration::from_secs(300);
 
 pub(crate) struct DaemonOptions {
     pub(crate) config: Config,
@@ -49,7 +56,11 @@ pub(crate) struct DaemonOptions {
 }
 
 /// Recover every `.part` under `STATE_DIR/sessions` (§2.4 "At start"); one report line each.
-pub(crate) fn recover_state_dir(state_dir: &Path) -> Vec<String> {
+/// `before_each` is told each segment before its recovery starts.
+pub(crate) fn recover_state_dir(
+    state_dir: &Path,
+    before_each: &mut dyn FnMut(&Path),
+) -> Vec<String> {
     let sessions = state_dir.join("sessions");
     let mut lines = Vec::new();
     if !sessions.is_dir() {
@@ -59,6 +70,7 @@ pub(crate) fn recover_state_dir(state_dir: &Path) -> Vec<String> {
         return lines;
     };
     for part in parts {
+        before_each(&part);
         match recover_segment(&part) {
             Ok((outcome, session_error)) => {
                 lines.push(outcome.line());
@@ -143,8 +155,12 @@ pub(crate) fn run(options: DaemonOptions) -> Result<(), DaemonError> {
         let _context = runtime.enter();
         Signals::new()?
     };
+    let mut notifier = Notifier::from_env(config.daemon.watchdog);
     let lock = StateLock::acquire(&state_dir)?;
-    for line in recover_state_dir(&state_dir) {
+    // Recovering a large segment after a crash may outlast the unit's short start timeout, which
+    // exists for waiting on a port, not for this: each segment gets its own allowance.
+    let mut extend = |part: &Path| notifier.extend_start(RECOVERY_ALLOWANCE, part);
+    for line in recover_state_dir(&state_dir, &mut extend) {
         println!("{line}");
         tracing::info!("{line}");
     }
@@ -155,7 +171,7 @@ pub(crate) fn run(options: DaemonOptions) -> Result<(), DaemonError> {
         config_origin: options.config_origin,
         state_dir,
         steps,
-        notifier: Notifier::from_env(config.daemon.watchdog),
+        notifier,
         log_target,
         progress: Rc::new(Cell::new(now_unix_ns() / 1_000_000)),
         config,
@@ -197,25 +213,23 @@ enum Ended {
 
 impl Daemon {
     async fn main(mut self, mut signals: Signals) -> Result<(), DaemonError> {
-        if !self.wait_for_port(&mut signals).await {
+        let path = self.config.serial.path.clone();
+        // Ready once the state directory is ours (lock taken, leftovers recovered): waiting for a
+        // receiver that may never be plugged in must not hold `systemctl start`.
+        self.notifier.ready(&format!("waiting for {path}"));
+        let mut ticker = tokio::time::interval(self.tick_interval());
+        ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        if !self.wait_for_port(&mut signals, &mut ticker).await {
             tracing::info!("stopped before the port appeared; nothing recorded");
             return Ok(());
         }
         let mut running = self.start_session()?;
         self.set_state(&mut running, State::Configuring);
-        let connected = {
-            let fut = link::connect(
-                &self.config,
-                &self.steps,
-                &mut running.pipeline,
-                "setup",
-                &self.progress,
-            );
-            tokio::select! {
-                r = fut => Some(r),
-                _ = signals.stop() => None,
-            }
-        };
+        self.notifier
+            .status(&format!("setting up the receiver on {path}"), false);
+        let connected = self
+            .connect_serving_watchdog(&mut running, "setup", &mut signals, &mut ticker)
+            .await;
         // The cable went (or the port vanished) during start-up: a disconnect (§3.3), not a set-up
         // failure.
         let lost = match &connected {
@@ -229,7 +243,6 @@ impl Daemon {
                 return Ok(());
             }
             (Some(_), Some(reason)) => {
-                let mut ticker = tokio::time::interval(self.tick_interval());
                 match self
                     .reconnect(&mut running, &reason, &mut signals, &mut ticker)
                     .await
@@ -253,12 +266,14 @@ impl Daemon {
                 c
             }
         };
-        self.notifier.ready();
-        tracing::info!(
-            "set-up done: recording from {} at {} baud",
-            self.config.serial.path,
+        // The moment the receiver is set up goes to `STATUS=` and the journal; READY=1 was sent
+        // before the port was awaited.
+        let done = format!(
+            "set-up done: recording from {path} at {} baud",
             connected.baud
         );
+        self.notifier.status(&done, true);
+        tracing::info!("{done}");
         match self.record(&mut running, connected, &mut signals).await {
             Ended::Stop => {
                 self.shutdown(running, State::Stopped).await;
@@ -271,8 +286,13 @@ impl Daemon {
         }
     }
 
-    /// §3.2 step 2: wait while the port is absent or busy. False when stopped meanwhile.
-    async fn wait_for_port(&mut self, signals: &mut Signals) -> bool {
+    /// §3.2 step 2: wait while the port is absent or busy, serving the watchdog (each open attempt
+    /// is progress). False when stopped meanwhile.
+    async fn wait_for_port(
+        &mut self,
+        signals: &mut Signals,
+        ticker: &mut tokio::time::Interval,
+    ) -> bool {
         let path = self.config.serial.path.clone();
         let mut backoff = Backoff::new(
             Duration::from_millis(self.config.serial.reopen_min_ms),
@@ -295,9 +315,13 @@ impl Daemon {
                 }
             }
             self.progress.set(now_unix_ns() / 1_000_000);
-            tokio::select! {
-                _ = tokio::time::sleep(backoff.next_delay()) => {}
-                _ = signals.stop() => return false,
+            let wake = tokio::time::Instant::now() + backoff.next_delay();
+            loop {
+                tokio::select! {
+                    _ = tokio::time::sleep_until(wake) => break,
+                    _ = ticker.tick() => self.ping_during_setup(None),
+                    _ = signals.stop() => return false,
+                }
             }
         }
     }
@@ -486,15 +510,16 @@ impl Daemon {
         }
     }
 
-    /// While a set-up or reconnect exchange owns the pipeline only the watchdog is served: each set-up
-    /// step or reopen attempt counts as progress (§3.3), so a long reconnect (baud discovery, a slow
-    /// receiver) is not taken for a hung daemon and restarted, which would end the session.
-    fn ping_during_setup(&self, writer: &WriterShared) {
+    /// While the port is awaited (no writer yet) or a set-up or reconnect exchange owns the pipeline
+    /// only the watchdog is served: each set-up step or reopen attempt counts as progress (§3.3), so
+    /// a long reconnect (baud discovery, a slow receiver) is not taken for a hung daemon and
+    /// restarted, which would end the session.
+    fn ping_during_setup(&self, writer: Option<&WriterShared>) {
         if let Some(period) = self.notifier.watchdog() {
             let now_ms = now_unix_ns() / 1_000_000;
-            let writer_ms = writer
-                .heartbeat_ms
-                .load(std::sync::atomic::Ordering::Acquire);
+            let writer_ms = writer.map_or(now_ms, |w| {
+                w.heartbeat_ms.load(std::sync::atomic::Ordering::Acquire)
+            });
             if watchdog_healthy(period, now_ms, writer_ms, self.progress.get()) {
                 self.notifier.ping();
             }
@@ -598,24 +623,9 @@ impl Daemon {
                 tracing::debug!("reopen {path}: {err}");
                 continue;
             }
-            let result = {
-                let writer = running.writer.shared.clone();
-                let fut = link::connect(
-                    &self.config,
-                    &self.steps,
-                    &mut running.pipeline,
-                    "reconnect",
-                    &self.progress,
-                );
-                tokio::pin!(fut);
-                loop {
-                    tokio::select! {
-                        r = &mut fut => break Some(r),
-                        _ = ticker.tick() => self.ping_during_setup(&writer),
-                        _ = signals.stop() => break None,
-                    }
-                }
-            };
+            let result = self
+                .connect_serving_watchdog(running, "reconnect", signals, ticker)
+                .await;
             match result {
                 None => return None,
                 Some(Ok(connected)) => {
@@ -634,6 +644,33 @@ impl Daemon {
                         _ => tracing::warn!("reconnect failed: {err}; retrying"),
                     }
                 }
+            }
+        }
+    }
+
+    /// Discovery and set-up (`phase` "setup" or "reconnect") with the watchdog served meanwhile.
+    /// None when stopped.
+    async fn connect_serving_watchdog(
+        &self,
+        running: &mut Running,
+        phase: &'static str,
+        signals: &mut Signals,
+        ticker: &mut tokio::time::Interval,
+    ) -> Option<Result<Connected, ConnectError>> {
+        let writer = running.writer.shared.clone();
+        let fut = link::connect(
+            &self.config,
+            &self.steps,
+            &mut running.pipeline,
+            phase,
+            &self.progress,
+        );
+        tokio::pin!(fut);
+        loop {
+            tokio::select! {
+                r = &mut fut => return Some(r),
+                _ = ticker.tick() => self.ping_during_setup(Some(&writer)),
+                _ = signals.stop() => return None,
             }
         }
     }

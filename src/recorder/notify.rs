@@ -1,7 +1,10 @@
-//! systemd notification (recording.md §3.3): `READY=1` only after set-up, `STATUS=` lines,
-//! `STOPPING=1`, and the watchdog, pinged only while the writer loops and bytes arrive — so a reader
-//! hung on an open port gets the daemon restarted, while an unplugged cable (reopen attempts count
-//! as progress) costs no session. A no-op without `NOTIFY_SOCKET`.
+//! systemd notification (recording.md §3.3): `READY=1` once the daemon owns its state directory,
+//! before it waits for the port (issue 17: a backpack without its receiver must not hold
+//! `systemctl start` or the package's install), with `STATUS=waiting for /dev/novatel`; the set-up
+//! and then the recording are told by `STATUS=` lines (and the journal); `STOPPING=1`; and the
+//! watchdog, pinged only while the writer loops and bytes arrive — so a reader hung on an open port
+//! gets the daemon restarted, while waiting for the port, an unplugged cable (open attempts count as
+//! progress) or a long set-up (each step counts) costs no session. A no-op without `NOTIFY_SOCKET`.
 
 use std::time::Duration;
 
@@ -52,8 +55,23 @@ impl Notifier {
         }
     }
 
-    pub(crate) fn ready(&self) {
-        self.send(&[NotifyState::Ready]);
+    /// `READY=1` with its `STATUS=` in the same message, so that `systemctl status` never shows a
+    /// started unit without saying what it does.
+    pub(crate) fn ready(&mut self, status: &str) {
+        self.send(&[NotifyState::Ready, NotifyState::Status(status)]);
+        self.last_status = status.to_string();
+    }
+
+    /// `EXTEND_TIMEOUT_USEC=` with a `STATUS=` naming the work, before READY=1: start-up work that
+    /// may outlast `TimeoutStartSec=` (recovering a leftover segment) gets `allowance` more.
+    pub(crate) fn extend_start(&mut self, allowance: Duration, what: &std::path::Path) {
+        let usec = u32::try_from(allowance.as_micros()).unwrap_or(u32::MAX);
+        let status = format!("recovering {}", what.display());
+        self.send(&[
+            NotifyState::ExtendTimeoutUsec(usec),
+            NotifyState::Status(&status),
+        ]);
+        self.last_status = status;
     }
 
     pub(crate) fn stopping(&self) {
