@@ -13,10 +13,15 @@ fn data(name: &str) -> Option<PathBuf> {
 }
 
 fn run_json(path: &PathBuf) -> serde_json::Value {
+    run_json_with(path, &[])
+}
+
+fn run_json_with(path: &PathBuf, extra: &[&str]) -> serde_json::Value {
     let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
         .arg("bal")
         .arg(path)
         .arg("--json")
+        .args(extra)
         .output()
         .expect("run packmap");
     assert!(
@@ -57,6 +62,27 @@ fn problem_49_7776_initial_and_final_cost() {
     ] {
         assert!(!v[key].is_null(), "missing {key}");
     }
+}
+
+/// The sparse reduced camera system (issue 14) reaches the dense one's minimum on Ladybug, in the
+/// same iterations; `auto` chooses it for 49 cameras.
+#[test]
+fn sparse_and_dense_schur_reach_the_same_minimum() {
+    let Some(path) = data("problem-49-7776-pre.txt") else {
+        return;
+    };
+    let dense = run_json_with(&path, &["--linear-solver", "dense_schur"]);
+    let sparse = run_json_with(&path, &["--linear-solver", "sparse_schur"]);
+    assert_eq!(dense["linear_solver"], "dense_schur");
+    assert_eq!(sparse["linear_solver"], "sparse_schur");
+    let (d, s) = (
+        dense["final_cost"].as_f64().unwrap(),
+        sparse["final_cost"].as_f64().unwrap(),
+    );
+    assert!(((d - s) / d).abs() < 1e-8, "dense {d}, sparse {s}");
+    assert_eq!(dense["iterations"], sparse["iterations"]);
+    assert_eq!(sparse["termination"], "converged");
+    assert_eq!(run_json(&path)["linear_solver"], "sparse_schur");
 }
 
 #[test]

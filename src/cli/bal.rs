@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 
-use crate::bundle::bal::{self, BalOptions};
+use crate::bundle::bal::{self, BalLinearSolver, BalOptions};
 
 /// Solve a Bundle Adjustment in the Large problem; print costs, iterations, time.
 ///
@@ -27,6 +27,21 @@ pub struct BalArgs {
     /// Print the per-iteration trace (text mode).
     #[arg(long)]
     pub(crate) trace: bool,
+    /// The reduced camera system: `dense_schur` (few cameras), `sparse_schur` (its camera-pair
+    /// blocks, supernodal Cholesky; memory as its non-zeros), or `auto` (sparse from 32 cameras).
+    #[arg(long, default_value = "auto", value_parser = linear_solver)]
+    pub(crate) linear_solver: BalLinearSolver,
+}
+
+fn linear_solver(text: &str) -> Result<BalLinearSolver, String> {
+    match text {
+        "auto" => Ok(BalLinearSolver::Auto),
+        "dense_schur" => Ok(BalLinearSolver::DenseSchur),
+        "sparse_schur" => Ok(BalLinearSolver::SparseSchur),
+        _ => Err(format!(
+            "{text:?}: expected auto, dense_schur or sparse_schur"
+        )),
+    }
 }
 
 pub fn run(args: BalArgs) -> anyhow::Result<()> {
@@ -52,8 +67,10 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
     let options = BalOptions {
         threads,
         max_iterations: args.max_iterations,
+        linear_solver: args.linear_solver,
         ..BalOptions::default()
     };
+    let linear = args.linear_solver.resolve(problem.cameras.len()).as_str();
     let (cams, pts, obs) = (
         problem.cameras.len(),
         problem.points.len(),
@@ -74,7 +91,7 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
             "termination": summary.termination.as_str(),
             "behind_camera_initial": summary.behind_camera_initial,
             "behind_camera_final": summary.behind_camera_final,
-            "linear_solver": "dense_schur",
+            "linear_solver": linear,
             "threads": threads,
             "initial_gradient_max_norm": summary.initial_gradient_max_norm,
         });
@@ -113,7 +130,7 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
             "gradient |g|inf  {:.4e} at the start",
             summary.initial_gradient_max_norm
         );
-        println!("linear solver    dense_schur, {threads} thread(s)");
+        println!("linear solver    {linear}, {threads} thread(s)");
         println!("seconds          {seconds:.3}");
     }
     if let bal::Termination::Failed(why) = &summary.termination {

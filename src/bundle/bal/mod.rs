@@ -3,10 +3,13 @@
 pub(crate) mod model;
 pub(crate) mod parse;
 pub(crate) mod solve;
+mod sparse_schur;
 mod workers;
 
 pub use parse::{BalParseError, parse};
-pub use solve::{BalOptions, BalSummary, Termination, gradient_norms, initial_cost, solve};
+pub use solve::{
+    BalLinearSolver, BalOptions, BalSummary, Termination, gradient_norms, initial_cost, solve,
+};
 pub use workers::WorkerFailure;
 
 /// One image observation: camera, point, measured (x, y) in the BAL image frame.

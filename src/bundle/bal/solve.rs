@@ -6,6 +6,7 @@
 
 use super::BalProblem;
 use super::model::{Linearised, linearise, residual};
+use super::sparse_schur::{CameraBlocks, Elimination};
 use super::workers::{WorkerFailure, Workers};
 use crate::bundle::solver::cholesky::Cholesky;
 use crate::bundle::solver::lm::{Method, TrustRegion, scaled_damping_diagonal};
@@ -18,6 +19,7 @@ pub struct BalOptions {
     pub(crate) gradient_tolerance: f64,
     pub(crate) parameter_tolerance: f64,
     pub(crate) threads: usize,
+    pub(crate) linear_solver: BalLinearSolver,
     /// Unit tests only: the worker that panics on purpose, to prove a lost share fails the solve.
     #[cfg(test)]
     pub(crate) panic_in_worker: Option<usize>,
@@ -31,8 +33,43 @@ impl Default for BalOptions {
             gradient_tolerance: 1e-10,
             parameter_tolerance: 1e-8,
             threads: 1,
+            linear_solver: BalLinearSolver::Auto,
             #[cfg(test)]
             panic_in_worker: None,
+        }
+    }
+}
+
+/// How the reduced camera system is solved (Ceres' names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BalLinearSolver {
+    /// `dense_schur` below `SPARSE_FROM_CAMERAS` cameras, else `sparse_schur`.
+    Auto,
+    /// The 9n × 9n reduced system, dense: fastest for few cameras, O(n²) memory.
+    DenseSchur,
+    /// The reduced system on its camera-pair blocks, supernodal Cholesky: O(non-zeros) memory.
+    SparseSchur,
+}
+
+/// `auto` goes sparse from this many cameras: on Ladybug (49 cameras) sparse already took 0.88 s
+/// against dense 1.36 s (`benches/bal_scaling.sh` measures both paths).
+pub(crate) const SPARSE_FROM_CAMERAS: usize = 32;
+
+impl BalLinearSolver {
+    /// The solver `auto` resolves to for `cameras`.
+    pub fn resolve(self, cameras: usize) -> BalLinearSolver {
+        match self {
+            BalLinearSolver::Auto if cameras >= SPARSE_FROM_CAMERAS => BalLinearSolver::SparseSchur,
+            BalLinearSolver::Auto => BalLinearSolver::DenseSchur,
+            other => other,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BalLinearSolver::Auto => "auto",
+            BalLinearSolver::DenseSchur => "dense_schur",
+            BalLinearSolver::SparseSchur => "sparse_schur",
         }
     }
 }
@@ -114,6 +151,10 @@ struct State<'a> {
     gp: Vec<[f64; 3]>,
     /// Per (sorted) observation: `W = JcᵀJp` (9×3 row-major).
     w: Vec<[f64; 27]>,
+    /// Per (sorted) observation: its camera.
+    camera_of: Vec<usize>,
+    /// The sparse reduced system's blocks (`sparse_schur`); `None`: dense.
+    blocks: Option<CameraBlocks>,
 }
 
 fn cost_of(
@@ -139,11 +180,21 @@ fn cost_of(
 }
 
 impl<'a> State<'a> {
-    fn new(p: &'a BalProblem, workers: Workers) -> Self {
+    fn new(p: &'a BalProblem, workers: Workers, linear: BalLinearSolver) -> Self {
         let n = p.observations.len();
+        let lay = layout(p);
+        let camera_of: Vec<usize> = lay
+            .order
+            .iter()
+            .map(|&i| p.observations[i].camera)
+            .collect();
+        let blocks = (linear.resolve(p.cameras.len()) == BalLinearSolver::SparseSchur)
+            .then(|| CameraBlocks::new(p.cameras.len(), &camera_of, &lay.point_start));
         State {
             p,
-            lay: layout(p),
+            lay,
+            camera_of,
+            blocks,
             workers,
             lin: vec![Linearised::default(); n],
             u: vec![[0.0; 81]; p.cameras.len()],
@@ -252,7 +303,6 @@ impl<'a> State<'a> {
     fn solve(&self, mu: f64) -> Result<Option<BalStep>, WorkerFailure> {
         let p = self.p;
         let nc = p.cameras.len();
-        let n = 9 * nc;
         let np = p.points.len();
         // Damped point blocks, inverted (3×3, by the adjugate of a positive definite matrix).
         let mut vinv = vec![[0.0f64; 9]; np];
@@ -266,6 +316,66 @@ impl<'a> State<'a> {
             };
             vinv[j] = inverse;
         }
+        let order = &self.lay.order;
+        let ps = &self.lay.point_start;
+        let rhs = match &self.blocks {
+            Some(blocks) => blocks.solve(
+                &Elimination {
+                    camera_of: &self.camera_of,
+                    point_start: ps,
+                    w: &self.w,
+                    vinv: &vinv,
+                    gp: &self.gp,
+                    u: &self.u,
+                    gc: &self.gc,
+                    mu,
+                },
+                self.workers,
+            )?,
+            None => self.dense_reduced(&vinv, mu)?,
+        };
+        let Some(rhs) = rhs else {
+            return Ok(None);
+        };
+        let dc: Vec<[f64; 9]> = (0..nc)
+            .map(|c| std::array::from_fn(|r| rhs[c * 9 + r]))
+            .collect();
+        let mut dp = vec![[0.0; 3]; np];
+        for j in 0..np {
+            let mut t = [-self.gp[j][0], -self.gp[j][1], -self.gp[j][2]];
+            for a in ps[j]..ps[j + 1] {
+                let ca = p.observations[order[a]].camera;
+                let w = &self.w[a];
+                for r in 0..9 {
+                    let d = dc[ca][r];
+                    t[0] -= w[r * 3] * d;
+                    t[1] -= w[r * 3 + 1] * d;
+                    t[2] -= w[r * 3 + 2] * d;
+                }
+            }
+            let vi = &vinv[j];
+            dp[j] = std::array::from_fn(|a| {
+                vi[a * 3] * t[0] + vi[a * 3 + 1] * t[1] + vi[a * 3 + 2] * t[2]
+            });
+        }
+        if dc
+            .iter()
+            .flatten()
+            .chain(dp.iter().flatten())
+            .any(|x| !x.is_finite())
+        {
+            return Ok(None);
+        }
+        Ok(Some((dc, dp)))
+    }
+
+    /// The dense reduced camera system `S δc = −g̃`, solved: δc (9 per camera), or `None` when S
+    /// is not positive definite.
+    fn dense_reduced(&self, vinv: &[[f64; 9]], mu: f64) -> Result<Option<Vec<f64>>, WorkerFailure> {
+        let p = self.p;
+        let nc = p.cameras.len();
+        let n = 9 * nc;
+        let np = p.points.len();
         // Small problems run on one thread: the split would cost more than it saves.
         let workers = if np < 1024 {
             Workers {
@@ -368,36 +478,7 @@ impl<'a> State<'a> {
             return Ok(None);
         };
         ch.solve_in_place(&mut rhs);
-        let dc: Vec<[f64; 9]> = (0..nc)
-            .map(|c| std::array::from_fn(|r| rhs[c * 9 + r]))
-            .collect();
-        let mut dp = vec![[0.0; 3]; np];
-        for j in 0..np {
-            let mut t = [-self.gp[j][0], -self.gp[j][1], -self.gp[j][2]];
-            for a in ps[j]..ps[j + 1] {
-                let ca = p.observations[order[a]].camera;
-                let w = &self.w[a];
-                for r in 0..9 {
-                    let d = dc[ca][r];
-                    t[0] -= w[r * 3] * d;
-                    t[1] -= w[r * 3 + 1] * d;
-                    t[2] -= w[r * 3 + 2] * d;
-                }
-            }
-            let vi = &vinv[j];
-            dp[j] = std::array::from_fn(|a| {
-                vi[a * 3] * t[0] + vi[a * 3 + 1] * t[1] + vi[a * 3 + 2] * t[2]
-            });
-        }
-        if dc
-            .iter()
-            .flatten()
-            .chain(dp.iter().flatten())
-            .any(|x| !x.is_finite())
-        {
-            return Ok(None);
-        }
-        Ok(Some((dc, dp)))
+        Ok(Some(rhs))
     }
 
     /// Predicted decrease `−(gᵀδ + ½‖Jδ‖²)` of the linear model.
@@ -455,7 +536,7 @@ pub fn initial_cost(p: &BalProblem) -> Result<(f64, usize), WorkerFailure> {
 
 /// The gradient `Jᵀr` at the problem's parameters: (max norm, 2-norm) — the §10.7 Jacobian check.
 pub fn gradient_norms(p: &BalProblem) -> Result<(f64, f64), WorkerFailure> {
-    let mut st = State::new(p, Workers::one());
+    let mut st = State::new(p, Workers::one(), BalLinearSolver::DenseSchur);
     st.linearise(&p.cameras, &p.points)?;
     Ok(st.gradient_max_and_norm())
 }
@@ -514,7 +595,7 @@ fn iterate(
         summary.termination = Termination::Failed("the initial cost is not finite".into());
         return Ok(None);
     }
-    let mut st = State::new(problem, workers);
+    let mut st = State::new(problem, workers, opt.linear_solver);
     st.linearise(&cams, &pts)?;
     let (g_max, g_norm) = st.gradient_max_and_norm();
     summary.initial_gradient_max_norm = g_max;
@@ -670,16 +751,38 @@ mod tests {
     #[test]
     fn schur_step_equals_the_dense_damped_solve() {
         let p = small();
-        let mut st = State::new(&p, Workers::one());
+        let mut st = State::new(&p, Workers::one(), BalLinearSolver::DenseSchur);
         st.linearise(&p.cameras, &p.points).unwrap();
         let mu = 1e-4;
         let (dc, dp) = st.solve(mu).unwrap().expect("solves");
+        // The sparse reduced system, on one thread and on two, gives the dense path's step.
+        for threads in [1, 2] {
+            let workers = Workers {
+                threads,
+                panic_in: None,
+            };
+            let mut sp = State::new(&p, workers, BalLinearSolver::SparseSchur);
+            assert!(sp.blocks.is_some());
+            sp.linearise(&p.cameras, &p.points).unwrap();
+            let (sc, spp) = sp.solve(mu).unwrap().expect("solves");
+            for (a, b) in dc
+                .iter()
+                .flatten()
+                .chain(dp.iter().flatten())
+                .zip(sc.iter().flatten().chain(spp.iter().flatten()))
+            {
+                assert!(
+                    (a - b).abs() <= 1e-9 * (1.0 + a.abs()),
+                    "dense {a}, sparse {b}"
+                );
+            }
+        }
         // The threaded path gives the same step (small problems fall back to one thread).
         let two = Workers {
             threads: 2,
             panic_in: None,
         };
-        let mut st2 = State::new(&p, two);
+        let mut st2 = State::new(&p, two, BalLinearSolver::DenseSchur);
         st2.linearise(&p.cameras, &p.points).unwrap();
         let (dc2, dp2) = st2.solve(mu).unwrap().expect("solves");
         assert_eq!((dc.clone(), dp.clone()), (dc2, dp2));

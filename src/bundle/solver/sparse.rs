@@ -65,6 +65,33 @@ impl Pattern {
         }
     }
 
+    /// The scalar pattern of a symmetric matrix of `bs × bs` blocks: block column `cb` holds the
+    /// block rows `block_rows[block_ptr[cb]..block_ptr[cb + 1]]` (sorted, the first being `cb`
+    /// itself). Within the diagonal block only its lower triangle is stored. Column `bs·cb + q` then
+    /// lists, in order: rows `bs·cb + q … bs·cb + bs − 1`, then `bs` rows per off-diagonal block.
+    pub(crate) fn from_blocks(bs: usize, block_ptr: &[usize], block_rows: &[usize]) -> Pattern {
+        let nb = block_ptr.len().saturating_sub(1);
+        let n = nb * bs;
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for cb in 0..nb {
+            let rows = &block_rows[block_ptr[cb]..block_ptr[cb + 1]];
+            for q in 0..bs {
+                row_idx.extend(bs * cb + q..bs * cb + bs);
+                for &rb in rows.iter().filter(|&&rb| rb != cb) {
+                    row_idx.extend(bs * rb..bs * rb + bs);
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        Pattern {
+            n,
+            col_ptr,
+            row_idx,
+        }
+    }
+
     pub(crate) fn dim(&self) -> usize {
         self.n
     }
