@@ -216,21 +216,16 @@ fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
         || status(&state_dir).is_some_and(|s| s["marks"].as_u64() == Some(want)),
     )
     .map_err(daemon_failed)?;
-    // The scenario ends with a quiet tail; it is over once the tee has stopped growing, and the
-    // daemon has every byte once its count equals the tee's length.
-    let mut last = (file_len(&tee), Instant::now());
+    // The fake says when its scenario is over; the daemon has every byte once its count equals
+    // the tee's length.
+    let fake_stderr = dir.join("fake.stderr");
     wait_for(
         STAGE,
         "the fake receiver to finish and the daemon to catch up",
         &mut [&mut fake, &mut daemon],
         || {
-            let len = file_len(&tee);
-            if len != last.0 {
-                last = (len, Instant::now());
-                return false;
-            }
-            last.1.elapsed() > Duration::from_millis(500)
-                && status(&state_dir).is_some_and(|s| s["bytes"].as_u64() == Some(len))
+            std::fs::read_to_string(&fake_stderr).is_ok_and(|t| t.contains("scenario ended: "))
+                && status(&state_dir).is_some_and(|s| s["bytes"].as_u64() == Some(file_len(&tee)))
         },
     )
     .map_err(daemon_failed)?;
@@ -261,7 +256,20 @@ fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
             tail(&daemon_stderr)
         )));
     }
+    // SIGTERM lets the fake remove its link; a link it could not remove is removed here, so the
+    // demo leaves no dangling `novatel -> /dev/pts/N` (issue 18).
+    let fake_pid = nix::unistd::Pid::from_raw(fake.child.id() as i32);
+    if nix::sys::signal::kill(fake_pid, nix::sys::signal::Signal::SIGTERM).is_ok() {
+        let start = Instant::now();
+        while matches!(fake.child.try_wait(), Ok(None)) && start.elapsed() < Duration::from_secs(5)
+        {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
     drop(fake);
+    if std::fs::symlink_metadata(&link).is_ok() {
+        let _ = std::fs::remove_file(&link);
+    }
     let mut sessions: Vec<PathBuf> = std::fs::read_dir(state_dir.join("sessions"))
         .map_err(io(format!(
             "{STAGE}: no sessions in {}",

@@ -30,6 +30,15 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
     );
     assert!(stdout.contains("report.html"), "{stdout}");
     assert!(stdout.contains("RMSE"), "{stdout}");
+    // The fake receiver's pseudo-terminal is gone, and so is its link (issue 18).
+    assert!(
+        std::fs::symlink_metadata(out.join("novatel")).is_err(),
+        "packmap demo left its novatel link behind"
+    );
+    // The project was made by `project new` from the recorded session.
+    let project = std::fs::read_to_string(out.join("project.toml")).expect("project.toml");
+    assert!(project.contains("packmap project new"), "{project}");
+    assert!(project.contains("state/sessions/"), "{project}");
 
     for f in [
         "report.html",

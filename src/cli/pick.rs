@@ -61,6 +61,7 @@ pub fn run(args: PickArgs) -> anyhow::Result<()> {
     let state = AppState::load(&settings)
         .with_context(|| format!("opening project {}", args.project.display()))?;
     let photos = state.photos.len();
+    let export_path = state.export_path.clone();
     let oriented = state.orientations.len();
     let addr = SocketAddr::from((Ipv4Addr::LOCALHOST, args.port));
     let running = server::spawn(state, addr).context("starting the picker")?;
@@ -69,6 +70,10 @@ pub fn run(args: PickArgs) -> anyhow::Result<()> {
         args.project.display()
     );
     println!("open {}", running.url());
+    println!(
+        "Export in the page writes {}; Ctrl-C here stops the server (measurements stay in its database)",
+        export_path.display()
+    );
     use std::io::Write as _;
     let _ = std::io::stdout().flush();
     running.wait().context("serving the picker")?;
