@@ -5,6 +5,7 @@
 //! Angles are radians in the `*_rad` functions (the engine's convention) and degrees in [`Geodetic`]
 //! (the files' convention); both go through the same formulas.
 
+pub mod crs;
 pub(crate) mod declination;
 pub mod gpstime;
 pub(crate) mod gravity;

@@ -68,6 +68,8 @@ pub struct Loaded {
     pub(crate) exposure_times: HashMap<String, f64>,
     /// The exposures file that was read.
     pub(crate) exposures_path: PathBuf,
+    /// `[project] output_crs` (validated): the outputs add grid coordinates in it.
+    pub(crate) output_crs: Option<String>,
 }
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
@@ -210,16 +212,7 @@ pub(crate) fn load_with_exposures(
     // Exposures.
     let ep = exposures.map_or_else(|| at(&pf.inputs.exposures), Path::to_path_buf);
     if exposures.is_none() && !ep.exists() {
-        // Issue 17: a bare "No such file" left the user guessing that postprocess writes it.
-        return Err(invalid(
-            &ep,
-            format!(
-                "no such exposures file ([inputs] exposures of {}); `packmap postprocess --project {} -o OUT` writes OUT/exposures.csv and adjusts it, or `packmap adjust --project {} --from OUT -o ADJUSTED` adjusts it again",
-                pp.display(),
-                pp.display(),
-                pp.display()
-            ),
-        ));
+        return Err(no_exposures_file(pp, &ep));
     }
     let ex = table(&ep, &mut inputs)?;
     ex.check_columns(EXPOSURE_COLUMNS, &["photo"])
@@ -327,7 +320,20 @@ pub(crate) fn load_with_exposures(
         inputs,
         exposure_times,
         exposures_path: ep,
+        output_crs: pf.project.output_crs.clone(),
     })
+}
+
+/// The project's `[inputs] exposures` does not exist: say which command writes it (issue 17: a bare
+/// "No such file" left the user guessing that postprocess writes it).
+fn no_exposures_file(pp: &Path, ep: &Path) -> LoadError {
+    let p = pp.display();
+    invalid(
+        ep,
+        format!(
+            "no such exposures file ([inputs] exposures of {p}); `packmap postprocess --project {p} -o OUT` writes OUT/exposures.csv and adjusts it, or `packmap adjust --project {p} --from OUT -o ADJUSTED` adjusts it again"
+        ),
+    )
 }
 
 /// The project's `[cameras.<id>]` overrides of what the camera files estimate.

@@ -9,6 +9,7 @@ pub(crate) mod boresight_result;
 pub mod camera_file;
 pub(crate) mod csv;
 pub mod exposures_columns;
+pub(crate) mod grid;
 pub mod load;
 pub(crate) mod output;
 pub mod schema;

@@ -129,6 +129,8 @@ struct Results<'a> {
     measured: Measured,
     offsets: Vec<OffsetEnu>,
     boresights: &'a [BoresightResult],
+    /// The points in `[project] output_crs`, when the project names one.
+    grid: Option<crate::report::grid::GridListing>,
 }
 
 fn results<'a>(
@@ -152,6 +154,7 @@ fn results<'a>(
         offsets: gnss_offsets_enu(net, sol, scale),
         points,
         boresights,
+        grid: None,
     }
 }
 
@@ -165,17 +168,28 @@ pub(crate) fn write(
     seconds: f64,
 ) -> std::io::Result<serde_json::Value> {
     std::fs::create_dir_all(dir)?;
-    let res = results(loaded, net, adj, boresights);
-    std::fs::write(dir.join("points.csv"), points_csv(net, &res.points))?;
+    let mut res = results(loaded, net, adj, boresights);
+    // Validated when the project was loaded; PROJ refusing it now is an I/O-time failure.
+    res.grid = match &loaded.output_crs {
+        Some(code) => {
+            let points = res.points.iter().map(|p| (p.index, &p.cov_enu));
+            Some(super::grid::listing(code, net, points).map_err(std::io::Error::other)?)
+        }
+        None => None,
+    };
+    std::fs::write(dir.join("points.csv"), points_csv(net, &res))?;
     std::fs::write(
         dir.join("points.geojson"),
-        serde_json::to_string_pretty(&points_geojson(net, &res.points))?,
+        serde_json::to_string_pretty(&points_geojson(net, &res))?,
     )?;
     std::fs::write(
         dir.join("orientations.csv"),
         orientations_csv(net, &adj.solution, res.scale),
     )?;
-    let summary = summary_json(loaded, net, adj, &res, seconds);
+    let mut summary = summary_json(loaded, net, adj, &res, seconds);
+    if let Some(g) = &res.grid {
+        summary["output_crs"] = super::grid::summary(g);
+    }
     std::fs::write(
         dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
@@ -188,16 +202,22 @@ pub(crate) fn write(
         scale_covariance: loaded.options.scale_covariance,
         report_text: &report_text,
         warnings: &loaded.warnings,
+        grid: res.grid.as_ref(),
     };
     crate::report::write_html(dir, &inputs, net, adj, &summary)?;
     Ok(summary)
 }
 
-/// `points.csv` (bundle.md §8).
-fn points_csv(net: &Network, points: &[PointResult]) -> String {
+/// `points.csv` (bundle.md §8), with the grid columns of `[project] output_crs` after them.
+fn points_csv(net: &Network, res: &Results) -> String {
     const HEADER: &str =
         "point,role,x,y,z,sx,sy,sz,se,sn,su,rays,max_angle_deg,rms_px,check_dx,check_dy,check_dz";
-    let rows = points.iter().map(|p| {
+    let header = match &res.grid {
+        Some(_) => format!("{HEADER},{}", super::grid::CSV_COLUMNS),
+        None => HEADER.to_string(),
+    };
+    let grid_rows = res.grid.as_ref().map(|g| &g.rows);
+    let rows = res.points.iter().enumerate().map(|(i, p)| {
         let pt = &net.points[p.index];
         let role = match pt.role {
             Role::Tie => "tie",
@@ -226,22 +246,36 @@ fn points_csv(net: &Network, points: &[PointResult]) -> String {
             format!("{:.3}", p.rms_px),
         ];
         row.extend(check);
+        if let Some(g) = grid_rows.and_then(|rows| rows.get(i)) {
+            row.extend(super::grid::csv_cells(g));
+        }
         row
     });
-    super::csv::to_text(HEADER, rows)
+    super::csv::to_text(&header, rows)
 }
 
-/// `points.geojson` (RFC 7946: WGS84 lon, lat, h).
-fn points_geojson(net: &Network, points: &[PointResult]) -> serde_json::Value {
-    let features: Vec<serde_json::Value> = points
+/// `points.geojson` (RFC 7946: WGS84 lon, lat, h), with the grid coordinates of `[project]
+/// output_crs` as properties.
+fn points_geojson(net: &Network, res: &Results) -> serde_json::Value {
+    let features: Vec<serde_json::Value> = res
+        .points
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             let pt = &net.points[p.index];
             let (lat, lon, h) = ecef_to_geodetic_rad(&net.frame.to_ecef(&pt.position));
+            let mut properties = serde_json::json!({"point": pt.id, "role": format!("{:?}", pt.role).to_lowercase(), "sigma_e_m": sd(&p.cov_enu, 0), "sigma_n_m": sd(&p.cov_enu, 1), "sigma_u_m": sd(&p.cov_enu, 2), "rays": p.rays});
+            if let Some(g) = &res.grid
+                && let Some(row) = g.rows.get(i)
+                && let Some(map) = properties.as_object_mut()
+                && let serde_json::Value::Object(extra) = super::grid::geojson_properties(&g.code, row)
+            {
+                map.extend(extra);
+            }
             serde_json::json!({
                 "type": "Feature",
                 "geometry": {"type": "Point", "coordinates": [lon.to_degrees(), lat.to_degrees(), h]},
-                "properties": {"point": pt.id, "role": format!("{:?}", pt.role).to_lowercase(), "sigma_e_m": sd(&p.cov_enu, 0), "sigma_n_m": sd(&p.cov_enu, 1), "sigma_u_m": sd(&p.cov_enu, 2), "rays": p.rays},
+                "properties": properties,
             })
         })
         .collect();
@@ -409,6 +443,9 @@ fn report(loaded: &Loaded, net: &Network, adj: &Adjustment, res: &Results, secon
     report_cameras(&mut r, net, sol, res);
     report_attitude_means(&mut r, net, sol);
     report_points(&mut r, net, &res.points);
+    if let Some(g) = &res.grid {
+        r.push_str(&crate::report::grid::text(g));
+    }
     terrestrial_table(&mut r, net, sol);
     report_quality(&mut r, loaded, net, adj, res.check_stats.as_ref());
     r

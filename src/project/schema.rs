@@ -39,6 +39,9 @@ pub(crate) struct ProjectSection {
     #[serde(default = "default_frame")]
     pub(crate) frame: String,
     pub(crate) origin: Option<Origin>,
+    /// A projected CRS (`"EPSG:32611"`) in which the outputs also give grid coordinates with σ.
+    #[serde(default)]
+    pub(crate) output_crs: Option<String>,
 }
 
 fn default_frame() -> String {
@@ -351,7 +354,7 @@ pub(crate) const PIXEL_LIMIT: f64 = 1e6;
 pub(crate) struct DomainError {
     pub(crate) key: std::borrow::Cow<'static, str>,
     pub(crate) value: String,
-    pub(crate) rule: &'static str,
+    pub(crate) rule: std::borrow::Cow<'static, str>,
 }
 
 /// `Err` naming `key` unless `ok(v)`.
@@ -362,7 +365,7 @@ fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), 
         Err(DomainError {
             key: key.into(),
             value: v.to_string(),
-            rule,
+            rule: rule.into(),
         })
     }
 }
@@ -464,12 +467,28 @@ impl ProjectFile {
                     return Err(DomainError {
                         key: format!("[cameras.{id}] boresight.sigma_deg").into(),
                         value: v.to_string(),
-                        rule: "expected 0 < σ ≤ 180°",
+                        rule: "expected 0 < σ ≤ 180°".into(),
                     });
                 }
             }
         }
-        Ok(())
+        self.validate_output_crs()
+    }
+
+    /// `[project] output_crs`: a CRS PROJ knows and can use (a conformal projected CRS in metres),
+    /// checked before anything is adjusted.
+    fn validate_output_crs(&self) -> Result<(), DomainError> {
+        let Some(code) = &self.project.output_crs else {
+            return Ok(());
+        };
+        match crate::geodesy::crs::ProjectedCrs::new(code) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(DomainError {
+                key: "[project] output_crs".into(),
+                value: format!("{code:?}"),
+                rule: e.problem.to_string().into(),
+            }),
+        }
     }
 }
 
@@ -487,6 +506,7 @@ mod domain_tests {
     #[test]
     fn values_outside_their_domain_are_refused_naming_the_key() {
         assert_eq!(parsed("").validate(), Ok(()));
+        assert_eq!(parsed("output_crs = \"EPSG:32611\"").validate(), Ok(()));
         for (extra, key) in [
             (
                 "origin = { lat_deg = 1000.0, lon_deg = 0.0, h_m = 0.0 }",
@@ -531,6 +551,8 @@ mod domain_tests {
                 "[quality]\nmin_intersection_angle_deg = 400.0",
                 "[quality] min_intersection_angle_deg",
             ),
+            ("output_crs = \"EPSG:999999\"", "[project] output_crs"),
+            ("output_crs = \"EPSG:4326\"", "[project] output_crs"),
         ] {
             let e = parsed(extra).validate().expect_err(extra);
             assert_eq!(e.key, key, "{extra}");

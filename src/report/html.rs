@@ -309,6 +309,9 @@ pub(crate) fn page(d: &ReportData, text: Option<&str>) -> String {
          circles: perspective centres along the walk. Ellipses: 95 % horizontal confidence, \
          exaggerated ×{exaggeration}.</p>"
     );
+    if let Some(g) = &d.grid {
+        super::grid::html(&mut h, g);
+    }
     residuals_section(&mut h, d);
     check_section(&mut h, d);
     attitude_section(&mut h, d);

@@ -3,6 +3,7 @@
 //! with error ellipses, the image residual vectors of every photo, the check-point errors, and the
 //! compass-minus-adjusted attitude differences over time.
 
+pub(crate) mod grid;
 pub(crate) mod html;
 pub(crate) mod quality_plots;
 pub mod svg;
@@ -75,6 +76,8 @@ pub(crate) struct ReportData {
     pub(crate) warnings: Vec<String>,
     /// The plan view's axis labels: what its coordinates are.
     pub(crate) plan_axes: (&'static str, &'static str),
+    /// The points in `[project] output_crs`, when the project names one.
+    pub(crate) grid: Option<grid::GridListing>,
 }
 
 /// What the project hands the report besides the network and the adjustment: the report renders
@@ -90,6 +93,8 @@ pub(crate) struct ReportInputs<'a> {
     pub(crate) report_text: &'a str,
     /// The loader's warnings (the adjustment's own follow them).
     pub(crate) warnings: &'a [String],
+    /// The points in `[project] output_crs`, when the project names one.
+    pub(crate) grid: Option<&'a grid::GridListing>,
 }
 
 /// The plan view's axis labels: the project's own coordinates, or east/north of the centroid.
@@ -250,6 +255,7 @@ pub(crate) fn gather(
             .cloned()
             .collect(),
         plan_axes,
+        grid: inputs.grid.cloned(),
     }
 }
 
