@@ -12,6 +12,7 @@
 //! are single-threaded).
 
 use std::cell::RefCell;
+use std::f64::consts::FRAC_PI_2;
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::ptr::{self, NonNull};
 
@@ -54,7 +55,7 @@ pub enum CrsProblem {
     NoTransformation(String),
     #[error("PROJ could not transform the point at {at} (PROJ: {message})")]
     Transform { at: String, message: String },
-    #[error("PROJ could not evaluate the grid convergence and scale at {at} (PROJ: {message})")]
+    #[error("PROJ could not evaluate the grid convergence and scale at {at} ({message})")]
     Factors { at: String, message: String },
 }
 
@@ -223,6 +224,9 @@ fn owned(p: *const c_char) -> Option<String> {
 pub struct ProjectedCrs {
     code: String,
     name: String,
+    /// The CRS with its axes in easting, northing order: PROJ 9.1's `proj_factors` applies a
+    /// northing-first CRS's axis swap to its derivatives (SWEREF99 TM gave k = 6.4e6 and
+    /// γ = −90°; the normalised CRS gives UTM 33's values).
     crs: Pj,
     /// WGS 84 (λ, φ [deg], h) → (E, N, h).
     to_grid: Pj,
@@ -302,6 +306,11 @@ impl ProjectedCrs {
             .crs_to_crs(&wgs84, &base)
             .map_err(|m| fail(CrsProblem::NoTransformation(m)))?;
         // Objects of the context go before it does (also on the refusal below).
+        // SAFETY: valid context and CRS; null is handled.
+        let normalised = unsafe { sys::proj_normalize_for_visualization(ctx.ptr(), crs.ptr()) };
+        let crs = NonNull::new(normalised)
+            .map(Pj)
+            .ok_or_else(|| fail(CrsProblem::NoTransformation(ctx.message(0))))?;
         drop((wgs84, base));
         let out = ProjectedCrs {
             code: code.to_string(),
@@ -378,8 +387,17 @@ impl ProjectedCrs {
         let finite = [f.meridian_convergence, f.meridional_scale, f.parallel_scale]
             .iter()
             .all(|x| x.is_finite());
-        if errno != 0 || !finite || f.parallel_scale <= 0.0 {
-            return Err(self.ctx.message(errno));
+        if errno != 0 || !finite {
+            return Err(format!("PROJ: {}", self.ctx.message(errno)));
+        }
+        // Any map grid's scale is within a few per cent of 1: anything else is PROJ misreading
+        // the CRS (as 9.1 did for northing-first axes before they were normalised).
+        if !(0.5..2.0).contains(&f.parallel_scale) || f.meridian_convergence.abs() > FRAC_PI_2 {
+            return Err(format!(
+                "implausible factors k = {}, γ = {}°",
+                f.parallel_scale,
+                f.meridian_convergence.to_degrees()
+            ));
         }
         Ok(f)
     }
@@ -583,6 +601,36 @@ mod tests {
         let x = p.easting_m - 500_000.0;
         let k = 0.9996 * (1.0 + x * x / (2.0 * 6.371e6f64.powi(2)));
         assert!((p.scale - k).abs() < 2e-6, "{p:?} {k}");
+    }
+
+    #[test]
+    fn a_northing_first_crs_has_the_factors_of_its_east_north_twin() {
+        // SWEREF99 TM (axes northing, easting) is UTM zone 33's projection on ETRS89.
+        let (Ok(sweref), Ok(utm)) = (
+            ProjectedCrs::new("EPSG:3006"),
+            ProjectedCrs::new("EPSG:32633"),
+        ) else {
+            panic!("both are conformal projected CRSs in metres");
+        };
+        let g = Geodetic {
+            lat_deg: 62.0,
+            lon_deg: 20.5,
+            h_m: 300.0,
+        };
+        let (a, b) = (
+            sweref.project(g).expect("Sweden"),
+            utm.project(g).expect("zone 33"),
+        );
+        assert!(
+            (a.convergence_rad - b.convergence_rad).abs() < 1e-8,
+            "{a:?} {b:?}"
+        );
+        assert!((a.scale - b.scale).abs() < 1e-8, "{a:?} {b:?}");
+        assert!((a.convergence_rad.to_degrees() - 5.5 * 62f64.to_radians().sin()).abs() < 0.1);
+        // Easting first, as for every CRS here; ETRS89 and WGS 84 agree to PROJ's null shift.
+        assert!(
+            (a.easting_m - b.easting_m).abs() < 1e-3 && (a.northing_m - b.northing_m).abs() < 1e-3
+        );
     }
 
     #[test]
