@@ -46,8 +46,9 @@ for f in "${problems[@]}"; do
   header=$(head -1 "$f")
   read -r nc _ _ <<< "$header"
   for solver in sparse_schur dense_schur; do
-    # The dense reduced system of 3000 cameras is 27000² doubles (5.8 GB): not tried.
-    if [ "$solver" = dense_schur ] && [ "$nc" -gt 1500 ]; then continue; fi
+    # Dense above 500 cameras is not tried: 1000 cameras take ~40 s per factorisation (9000³/3), and
+    # 3000 cameras are 27000² doubles (5.8 GB).
+    if [ "$solver" = dense_schur ] && [ "$nc" -gt 500 ]; then continue; fi
     read -r ps pc pr <<< "$(run "$packmap" bal "$f" --json --threads "$threads" --linear-solver "$solver")"
     read -r cs cc cr <<< "$(run "$ceres" "$f" "$solver" "$threads")"
     ratio=$(awk -v a="$ps" -v b="$cs" 'BEGIN { printf "%.2f", a / b }')

@@ -12,7 +12,7 @@ usage: bal_synthetic.py street|loop CAMERAS OUT.txt [--seed N]
 
 Points lie on the facades on a 1 m × 1 m grid (0.5 … 12.5 m high). Each camera (f = 800 px,
 1600 × 1200 px, k1 = k2 = 0 truth) observes the points in its field of view within 30 m, with
-0.5 px Gaussian noise. The file holds perturbed initial values (0.01 rad, 0.1 m per camera, 0.2 m
+0.5 px Gaussian noise. The file holds perturbed initial values (0.002 rad, 0.02 m per camera, 0.05 m
 per point) so that the solver has work to do; the problems are deterministic in the seed.
 The problems stay out of git (benches/bal_scaling.sh writes them under target/).
 """
@@ -83,9 +83,9 @@ def walk(kind, cameras):
     """Camera centres and viewing directions, and the facade points."""
     poses, points = [], []
     if kind == "street":
-        length = cameras * STEP / 2 + 20
+        length = cameras * STEP + 20
         for i in range(cameras):
-            x = (i // 2) * STEP * 2 + (i % 2) * STEP
+            x = i * STEP
             side = 1 if i % 2 == 0 else -1
             poses.append(([x, 0.0, 1.6], (0.0, side)))
         for y in (OFFSET, -OFFSET):
@@ -138,6 +138,9 @@ def main():
                     used.setdefault(j, len(used))
                     obs.append((i, used[j], u + rng.gauss(0, 0.5), v + rng.gauss(0, 0.5)))
     kept = sorted(used, key=used.get)
+    seen = {i for i, _, _, _ in obs}
+    if len(seen) != len(cams):
+        sys.exit(f"{len(cams) - len(seen)} cameras see no point: not a valid problem")
     # Points seen by one camera only carry no information: drop them.
     count = [0] * len(kept)
     for o in obs:
@@ -155,13 +158,13 @@ def main():
             f.write(f"{i} {j} {u:.6f} {v:.6f}\n")
         for r, t in cams:
             w = angle_axis(r)
-            w = [x + rng.gauss(0, 0.01) for x in w]
-            t = [x + rng.gauss(0, 0.1) for x in t]
+            w = [x + rng.gauss(0, 0.002) for x in w]
+            t = [x + rng.gauss(0, 0.02) for x in t]
             for x in w + t + [F, 0.0, 0.0]:
                 f.write(f"{x:.12e}\n")
         for p in new:
             for x in p:
-                f.write(f"{x + rng.gauss(0, 0.2):.12e}\n")
+                f.write(f"{x + rng.gauss(0, 0.05):.12e}\n")
     print(f"{kind} {len(cams)} cameras, {len(new)} points, {len(obs)} observations -> {out}")
 
 

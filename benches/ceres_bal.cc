@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   ceres::Solve(options, &problem, &summary);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (summary.termination_type == ceres::FAILURE) std::fprintf(stderr, "ceres: %s\n", summary.message.c_str());
   std::printf(
       "{\"solver\": \"%s\", \"threads\": %d, \"iterations\": %d, \"initial_cost\": %.10e, \"final_cost\": %.10e, "
       "\"seconds\": %.4f, \"minimizer_seconds\": %.4f, \"termination\": \"%s\"}\n",

@@ -256,20 +256,7 @@ fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
             tail(&daemon_stderr)
         )));
     }
-    // SIGTERM lets the fake remove its link; a link it could not remove is removed here, so the
-    // demo leaves no dangling `novatel -> /dev/pts/N` (issue 18).
-    let fake_pid = nix::unistd::Pid::from_raw(fake.child.id() as i32);
-    if nix::sys::signal::kill(fake_pid, nix::sys::signal::Signal::SIGTERM).is_ok() {
-        let start = Instant::now();
-        while matches!(fake.child.try_wait(), Ok(None)) && start.elapsed() < Duration::from_secs(5)
-        {
-            std::thread::sleep(Duration::from_millis(10));
-        }
-    }
-    drop(fake);
-    if std::fs::symlink_metadata(&link).is_ok() {
-        let _ = std::fs::remove_file(&link);
-    }
+    stop_fake(fake, &link);
     let mut sessions: Vec<PathBuf> = std::fs::read_dir(state_dir.join("sessions"))
         .map_err(io(format!(
             "{STAGE}: no sessions in {}",
@@ -286,6 +273,23 @@ fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
             state_dir.display()
         ))
     })
+}
+
+/// SIGTERM lets the fake receiver remove its link; a link it could not remove is removed here, so
+/// the demo leaves no dangling `novatel -> /dev/pts/N` (issue 18).
+fn stop_fake(mut fake: Guard, link: &Path) {
+    let pid = nix::unistd::Pid::from_raw(fake.child.id() as i32);
+    if nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM).is_ok() {
+        let start = Instant::now();
+        while matches!(fake.child.try_wait(), Ok(None)) && start.elapsed() < Duration::from_secs(5)
+        {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+    drop(fake);
+    if std::fs::symlink_metadata(link).is_ok() {
+        let _ = std::fs::remove_file(link);
+    }
 }
 
 /// The project for the recorded session, made the way a user makes one (`packmap project new
