@@ -33,6 +33,9 @@ pub fn run(args: GenerateArgs, command: clap::Command) -> anyhow::Result<()> {
     let man_dir = args.out.join("man1");
     create_dir(&man_dir)?;
     let mut command = command.disable_help_subcommand(true);
+    // From the definitions as written: a built command already holds clap's generated --help and
+    // --version, and a copy of them beside the new command's own fails clap's debug assertions.
+    let mut visible = without_hidden_subcommands(&command);
     // Gives every subcommand its display name (`packmap-log`), the page's title.
     command.build();
     let title = PageTitle {
@@ -42,7 +45,6 @@ pub fn run(args: GenerateArgs, command: clap::Command) -> anyhow::Result<()> {
     let pages = write_man_pages(&command, &man_dir, &title)?;
     let completion_dir = args.out.join("completions");
     create_dir(&completion_dir)?;
-    let mut visible = without_hidden_subcommands(&command);
     for (shell, name) in COMPLETIONS {
         let path = completion_dir.join(name);
         let mut text = Vec::new();
