@@ -95,6 +95,32 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
         assert!(html.contains(aria), "report.html lacks the plot {aria:?}");
     }
     assert!(html.contains("<ellipse"), "error ellipses drawn");
+    // The points table holds every point with the σ, rays and check differences of points.csv
+    // (issue 18), to its 4 decimals.
+    let points_csv = std::fs::read_to_string(out.join("points.csv")).unwrap();
+    let table = &html[html.find("<h2>Points</h2>").expect("a points table")..];
+    let table = &table[..table.find("</table>").expect("the table ends")];
+    let rows: Vec<&str> = points_csv.lines().skip(1).collect();
+    assert_eq!(table.matches("<tr><td class=\"l\">").count(), rows.len());
+    for row in rows {
+        let f: Vec<&str> = row.split(',').collect();
+        // point, role, x, y, z, σE, σN, σU, rays, dE, dN, dU
+        let cells: Vec<&str> = [0, 1, 2, 3, 4, 8, 9, 10, 11, 14, 15, 16]
+            .iter()
+            .map(|&k| f[k])
+            .collect();
+        let html_row = cells[2..].iter().fold(
+            format!(
+                "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td>",
+                cells[0], cells[1]
+            ),
+            |acc, c| format!("{acc}<td>{c}</td>"),
+        );
+        assert!(
+            table.contains(&html_row),
+            "{html_row} not in the points table"
+        );
+    }
     // The plan view is drawn in the project's own (local-level) coordinates, as points.csv gives
     // them, and its axes say so (issue 18: they were shifted by the centroid).
     assert!(

@@ -309,6 +309,7 @@ pub(crate) fn page(d: &ReportData, text: Option<&str>) -> String {
          circles: perspective centres along the walk. Ellipses: 95 % horizontal confidence, \
          exaggerated ×{exaggeration}.</p>"
     );
+    points_section(&mut h, d);
     if let Some(g) = &d.grid {
         super::grid::html(&mut h, g);
     }
@@ -445,6 +446,52 @@ fn residuals_section(h: &mut String, d: &ReportData) {
 }
 
 /// The check-point errors as a plot and a table, or a line saying the project has none.
+/// Every adjusted point with its coordinates, σ, rays and, for check points, adjusted − known
+/// (issue 18: per-point precision was only in report.txt).
+fn points_section(h: &mut String, d: &ReportData) {
+    if d.points.is_empty() {
+        return;
+    }
+    let (x, y) = d.plan_axes;
+    let _ = writeln!(
+        h,
+        "<h2>Points</h2>\n<table><tr><th class=\"l\">point</th><th class=\"l\">role</th><th>{}</th><th>{}</th><th>up [m]</th><th>σE [m]</th><th>σN [m]</th><th>σU [m]</th><th>rays</th><th>dE [m]</th><th>dN [m]</th><th>dU [m]</th></tr>",
+        esc(x),
+        esc(y)
+    );
+    for p in &d.points {
+        let se = p.cov_en[(0, 0)].max(0.0).sqrt();
+        let sn = p.cov_en[(1, 1)].max(0.0).sqrt();
+        let check = p.check.map_or_else(
+            || "<td></td><td></td><td></td>".to_string(),
+            |c| format!("<td>{:.4}</td><td>{:.4}</td><td>{:.4}</td>", c.x, c.y, c.z),
+        );
+        let _ = writeln!(
+            h,
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{se:.4}</td><td>{sn:.4}</td><td>{:.4}</td><td>{}</td>{check}</tr>",
+            esc(&p.id),
+            role_name(p.role),
+            p.enu.x,
+            p.enu.y,
+            p.enu.z,
+            p.su_m,
+            p.rays
+        );
+    }
+    h.push_str(
+        "</table>\n<p class=\"cap\">σ from the adjustment (a posteriori when the project scales by \
+         σ̂0²); d = adjusted − known, for check points only. The same values as points.csv.</p>\n",
+    );
+}
+
+fn role_name(role: Role) -> &'static str {
+    match role {
+        Role::Control => "control",
+        Role::Check => "check",
+        Role::Tie => "tie",
+    }
+}
+
 fn check_section(h: &mut String, d: &ReportData) {
     h.push_str("<h2>Check-point errors</h2>\n");
     match check_plot(d) {

@@ -31,6 +31,10 @@ pub(crate) struct PlanPoint {
     pub(crate) cov_en: Matrix2<f64>,
     /// Adjusted − known [m] (E, N, U) for check points.
     pub(crate) check: Option<Vector3<f64>>,
+    /// σ up [m], on the same scale as `cov_en`.
+    pub(crate) su_m: f64,
+    /// Image rays that measured the point.
+    pub(crate) rays: usize,
 }
 
 /// One image measurement and its residual [px].
@@ -147,6 +151,12 @@ pub(crate) fn gather(
     };
     let plan_axes = plan_axes(local);
 
+    let mut rays = vec![0usize; net.points.len()];
+    for o in &net.image {
+        if let Some(n) = rays.get_mut(o.point) {
+            *n += 1;
+        }
+    }
     let points = point_cofactors
         .iter()
         .map(|&(j, q)| {
@@ -158,6 +168,8 @@ pub(crate) fn gather(
                 role: p.role,
                 enu: to_enu(&p.position),
                 cov_en: cov_enu.fixed_view::<2, 2>(0, 0).into_owned(),
+                su_m: cov_enu[(2, 2)].max(0.0).sqrt(),
+                rays: rays.get(j).copied().unwrap_or(0),
                 check: p
                     .known
                     .filter(|_| p.role == Role::Check)
