@@ -95,6 +95,12 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
         assert!(html.contains(aria), "report.html lacks the plot {aria:?}");
     }
     assert!(html.contains("<ellipse"), "error ellipses drawn");
+    // A scale bar of a round length and a north arrow (issue 18).
+    assert!(
+        html.contains(">5 m</text>"),
+        "a 5 m scale bar on the ~35 m wide plan"
+    );
+    assert!(html.contains(">N</text>"), "a north arrow");
     // The points table holds every point with the σ, rays and check differences of points.csv
     // (issue 18), to its 4 decimals.
     let points_csv = std::fs::read_to_string(out.join("points.csv")).unwrap();

@@ -115,6 +115,7 @@ fn plan_view(d: &ReportData) -> (String, f64) {
         role_marker(&mut p, q.role, q.enu.x, q.enu.y, &title);
         p.text(q.enu.x, q.enu.y, 7.0, -6.0, &q.id, "font-size:11px");
     }
+    scale_bar_and_north(&mut p, x, y);
     (
         p.finish(
             d.plan_axes.0,
@@ -123,6 +124,33 @@ fn plan_view(d: &ReportData) -> (String, f64) {
         ),
         exaggeration,
     )
+}
+
+/// A scale bar of a round length (1, 2 or 5 × 10ᵏ m, about a fifth of the plot's width) and a
+/// north arrow, at the left edge half-way up (issue 18). The plot is east–north, so north is up.
+fn scale_bar_and_north(p: &mut Plot, x: (f64, f64), y: (f64, f64)) {
+    let width = x.1 - x.0;
+    if !(width.is_finite() && width > 0.0 && y.0.is_finite() && y.1.is_finite()) {
+        return;
+    }
+    let raw = width / 5.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let len = [5.0, 2.0, 1.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|v| *v <= raw)
+        .unwrap_or(mag);
+    let (x0, y0) = (x.0, 0.5 * (y.0 + y.1));
+    let bar = "stroke:#000;stroke-width:3";
+    p.line(x0, y0, x0 + len, y0, bar);
+    let label = if len >= 1.0 {
+        format!("{len:.0} m")
+    } else {
+        format!("{:.0} mm", len * 1e3)
+    };
+    p.text(x0, y0, 6.0, -8.0, &label, "font-size:11px");
+    p.arrow_px(x0, y0, 0.0, -44.0, "stroke:#000;stroke-width:1.5");
+    p.text(x0, y0, -4.0, -50.0, "N", "font-size:12px;font-weight:bold");
 }
 
 /// One photo's measurements with their residual vectors, exaggerated by `gain`.

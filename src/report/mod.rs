@@ -113,6 +113,17 @@ fn plan_axes(local_level: bool) -> (&'static str, &'static str) {
     }
 }
 
+/// Image rays per point: the number of image observations of each.
+fn rays_per_point(net: &crate::bundle::problem::Network) -> Vec<usize> {
+    let mut rays = vec![0usize; net.points.len()];
+    for o in &net.image {
+        if let Some(n) = rays.get_mut(o.point) {
+            *n += 1;
+        }
+    }
+    rays
+}
+
 /// Collect the report's data. `scale` is the factor applied to the cofactors (σ0² or 1).
 pub(crate) fn gather(
     inputs: &ReportInputs,
@@ -150,13 +161,7 @@ pub(crate) fn gather(
         }
     };
     let plan_axes = plan_axes(local);
-
-    let mut rays = vec![0usize; net.points.len()];
-    for o in &net.image {
-        if let Some(n) = rays.get_mut(o.point) {
-            *n += 1;
-        }
-    }
+    let rays = rays_per_point(net);
     let points = point_cofactors
         .iter()
         .map(|&(j, q)| {
