@@ -6,19 +6,5 @@
 mod external;
 
 fn main() {
-    let log = external::skip_log();
-    let text = std::fs::read_to_string(&log).unwrap_or_default();
-    let _ = std::fs::remove_file(&log);
-    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
-    if lines.is_empty() {
-        println!("packmap-drivers tests: no check was skipped in this run");
-        return;
-    }
-    println!(
-        "packmap-drivers tests: {} check(s) were SKIPPED in this run (PACKMAP_REQUIRE_DATA=1 makes them fail):",
-        lines.len()
-    );
-    for l in &lines {
-        println!("  {l}");
-    }
+    external::report_skips("packmap-drivers");
 }

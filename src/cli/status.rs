@@ -86,7 +86,7 @@ fn snapshot(state_dir: &Path, json: bool) -> anyhow::Result<String> {
     // was full).
     let stale = status.stale_s(now, 10.0);
     if json {
-        let live = !matches!(shown.as_str(), "stopped" | "failed" | "killed");
+        let live = status_file::is_live_state(&shown);
         let mut value = serde_json::to_value(&status)?;
         value["state"] = serde_json::Value::String(shown);
         value["stale_s"] = serde_json::json!(stale);

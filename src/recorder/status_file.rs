@@ -77,6 +77,11 @@ pub(crate) struct StatusFile {
     pub(crate) updated_unix_ns: u64,
 }
 
+/// A state in which the daemon still runs (not `stopped`, `failed` or `killed`).
+pub(crate) fn is_live_state(state: &str) -> bool {
+    !matches!(state, "stopped" | "failed" | "killed")
+}
+
 impl StatusFile {
     pub(crate) fn write(&self, state_dir: &Path) -> io::Result<()> {
         let mut text = serde_json::to_vec_pretty(self).map_err(io::Error::other)?;
@@ -99,7 +104,7 @@ impl StatusFile {
     /// daemon writes it every `status_interval_ms`, so a stale file means it cannot (the state
     /// directory's disk is full) or is stuck. `None` for a stopped daemon or a fresh file.
     pub(crate) fn stale_s(&self, now_unix_ns: u64, limit_s: f64) -> Option<f64> {
-        let live = !matches!(self.state.as_str(), "stopped" | "failed" | "killed");
+        let live = is_live_state(&self.state);
         if !live || self.updated_unix_ns == 0 || !pid_alive(self.pid) {
             return None;
         }
@@ -110,7 +115,7 @@ impl StatusFile {
     /// The state as `packmap status` shows it: a dead daemon's `recording` is `killed`, any other
     /// live state of a dead daemon is `stopped` (§3.4).
     pub(crate) fn shown_state(&self) -> String {
-        let live = !matches!(self.state.as_str(), "stopped" | "failed" | "killed");
+        let live = is_live_state(&self.state);
         if live && !pid_alive(self.pid) {
             if self.state == "recording" {
                 "killed".into()
@@ -198,7 +203,7 @@ fn fix_text(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
     let Some(f) = &status.last_fix else {
         return "none yet".into();
     };
-    let live = !matches!(shown_state, "stopped" | "failed" | "killed");
+    let live = is_live_state(shown_state);
     let age = fix_age_s(status, now_ns, live);
     let what = format!(
         "{} {} sats ({}) {:.7} {:.7} {:.2} m",

@@ -109,3 +109,24 @@ pub fn data_bytes(relative: &str) -> Option<Vec<u8>> {
     let path = data_file(relative)?;
     Some(std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
 }
+
+/// The end-of-run report of `zz_skipped_checks` (root and drivers crates): print this run's list of
+/// skipped checks for `crate_name`, then clear it, so each crate reports what its own binaries
+/// skipped.
+pub fn report_skips(crate_name: &str) {
+    let log = skip_log();
+    let text = std::fs::read_to_string(&log).unwrap_or_default();
+    let _ = std::fs::remove_file(&log);
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    if lines.is_empty() {
+        println!("{crate_name} tests: no check was skipped in this run");
+        return;
+    }
+    println!(
+        "{crate_name} tests: {} check(s) were SKIPPED in this run (PACKMAP_REQUIRE_DATA=1 makes them fail):",
+        lines.len()
+    );
+    for l in &lines {
+        println!("  {l}");
+    }
+}
