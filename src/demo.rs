@@ -131,22 +131,37 @@ fn tail(path: &Path) -> String {
 }
 
 /// Record the scenario through the fake receiver and the daemon; returns the session directory.
-fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
+/// The daemon's configuration for a scenario: [`DAEMON_CONFIG`], and the receiver family when it is
+/// not the default's (the daemon's set-up plan and decoding follow the family, recording.md §3.2).
+fn daemon_config(scenario: &Scenario) -> String {
+    let family = scenario.receiver.family.as_str();
+    if family == "oem7" {
+        DAEMON_CONFIG.to_string()
+    } else {
+        format!("{DAEMON_CONFIG}\n[receiver]\nfamily = \"{family}\"\n")
+    }
+}
+
+fn record(
+    dir: &Path,
+    scenario_file: Option<&Path>,
+    scenario: &Scenario,
+    exposures: usize,
+) -> Result<PathBuf> {
     const STAGE: &str = "recording (fake receiver → packmap log)";
     let exe = std::env::current_exe().map_err(io("locating the packmap binary"))?;
     let link = dir.join("novatel");
     let tee = dir.join("sent.gps");
     let state_dir = dir.join("state");
     let _ = std::fs::remove_file(&link);
+    let mut serve = Command::new(&exe);
+    serve.args(["simulate", "--serve", "--speed", &SPEED.to_string()]);
+    if let Some(file) = scenario_file {
+        serve.arg("--scenario").arg(file);
+    }
     let mut fake = Guard {
-        child: Command::new(&exe)
-            .args([
-                "simulate",
-                "--serve",
-                "--speed",
-                &SPEED.to_string(),
-                "--link",
-            ])
+        child: serve
+            .arg("--link")
             .arg(&link)
             .arg("--tee")
             .arg(&tee)
@@ -186,7 +201,8 @@ fn record(dir: &Path, exposures: usize) -> Result<PathBuf> {
     }
 
     let config = dir.join("packmap.toml");
-    std::fs::write(&config, DAEMON_CONFIG).map_err(io(format!("writing {}", config.display())))?;
+    std::fs::write(&config, daemon_config(scenario))
+        .map_err(io(format!("writing {}", config.display())))?;
     let daemon_stderr = dir.join("daemon.stderr");
     let mut daemon = Guard {
         child: Command::new(&exe)
@@ -317,17 +333,37 @@ fn write_project(dir: &Path, session: &Path) -> Result<PathBuf> {
     Ok(created.project)
 }
 
-/// Run the whole chain into `dir`.
-pub(crate) fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> Result<DemoResult> {
+/// Run the whole chain into `dir`, on the embedded demo scenario or on `scenario_file`.
+pub(crate) fn run(
+    dir: &Path,
+    scenario_file: Option<&Path>,
+    log: &mut dyn FnMut(&str),
+) -> Result<DemoResult> {
     let start = Instant::now();
     std::fs::create_dir_all(dir).map_err(io(format!("creating {}", dir.display())))?;
     let dir = dir
         .canonicalize()
         .map_err(io(format!("resolving {}", dir.display())))?;
 
-    log("simulating the demo scenario");
-    let scenario = Scenario::demo()
-        .map_err(|e| DemoError::Stage(format!("simulation: the embedded demo scenario: {e}")))?;
+    let scenario_file = match scenario_file {
+        Some(f) => Some(
+            f.canonicalize()
+                .map_err(io(format!("resolving {}", f.display())))?,
+        ),
+        None => None,
+    };
+    let scenario = match &scenario_file {
+        None => {
+            log("simulating the demo scenario");
+            Scenario::demo().map_err(|e| {
+                DemoError::Stage(format!("simulation: the embedded demo scenario: {e}"))
+            })?
+        }
+        Some(file) => {
+            log(&format!("simulating {}", file.display()));
+            Scenario::load(file).map_err(|e| DemoError::Stage(format!("simulation: {e}")))?
+        }
+    };
     let sim = crate::sim::output::simulate_to_dir(&scenario, &dir.join("sim"))
         .map_err(|e| DemoError::Stage(format!("simulation: writing the scenario's files: {e}")))?;
     let exposures = sim.survey.exposures.len();
@@ -335,7 +371,7 @@ pub(crate) fn run(dir: &Path, log: &mut dyn FnMut(&str)) -> Result<DemoResult> {
     log(&format!(
         "recording {exposures} exposures: fake receiver at {SPEED}× on a pseudo-terminal → packmap log"
     ));
-    let session = record(&dir, exposures)?;
+    let session = record(&dir, scenario_file.as_deref(), &scenario, exposures)?;
 
     let project = write_project(&dir, &session)?;
     log("post-processing the recorded session and adjusting the network");

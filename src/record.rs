@@ -230,7 +230,8 @@ pub struct CameraMark {
     pub clock_offset_sigma_s: f64,
     pub utc_offset_s: f64,
     pub clock_status: String,
-    pub clock_status_code: u32,
+    /// NovAtel's code; OEM3 MKTB's may be negative (−20 … −1: stabilising, novatel.md §6.2).
+    pub clock_status_code: i64,
     /// `mark.exposure_offset_ms` in seconds (rtklibexplorer/RTKLIB#71).
     pub exposure_offset_s: f64,
     pub exposure_gps_seconds: f64,

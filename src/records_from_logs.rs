@@ -23,10 +23,12 @@ use packmap_drivers::novatel::logs::bestpos::BestPos as WireBestPos;
 use packmap_drivers::novatel::logs::mark::{MarkTime as WireMarkTime, mark_of_message};
 use packmap_drivers::novatel::logs::rxstatus::{GROUP_NAMES, RxStatus as WireRxStatus};
 use packmap_drivers::novatel::logs::version::Version as WireVersion;
+use packmap_drivers::novatel::oem3::{self, Oem3MarkTime, Oem3Position, unwrap_week};
 use packmap_drivers::novatel::{Body, Message};
 use serde_json::{Value, json};
 
 use crate::config::{CompassDecoder, Config, Family};
+use crate::geodesy::gpstime::GPS_EPOCH_UNIX_S;
 
 use crate::record::time::{self, TimeFields};
 use crate::record::{
@@ -41,6 +43,10 @@ pub struct RecordsConfig {
     pub(crate) exposure_offset_s: f64,
     /// The compass port (`compass.port`) and its decoder; `None` when no compass is configured.
     pub(crate) compass: Option<(String, PortConfig)>,
+    /// The full GPS week near which OEM3 weeks (modulo 1024) are unwrapped (`receiver.gps_week_era`);
+    /// `None`: the week of the host time the block was received at, or of the host clock for files,
+    /// whose blocks carry no receive time (recording.md §1.3, novatel.md §6.1).
+    pub(crate) gps_week_era: Option<u32>,
 }
 
 impl Default for RecordsConfig {
@@ -51,6 +57,7 @@ impl Default for RecordsConfig {
                 "COM2".to_string(),
                 PortConfig::leica_dmc(Default::default()),
             )),
+            gps_week_era: None,
         }
     }
 }
@@ -123,7 +130,7 @@ impl RecordBuilder {
     /// The records of one decoded message that arrived in the block received at `host_time_ns`.
     pub fn push(&mut self, message: &Message<'_>, host_time_ns: u64, out: &mut Vec<Record>) {
         let header = record_header(message);
-        let time_fields = header_time(message, host_time_ns);
+        let time_fields = self.header_time(message, host_time_ns);
         let id = message.message_id().unwrap_or(0);
         match &message.body {
             Body::BestPos(b) => {
@@ -148,8 +155,26 @@ impl RecordBuilder {
             Body::MarkTime(m) => {
                 let Some(header) = header else { return };
                 let input = mark_name(id as u16);
-                let mark = self.camera_mark(message, m, input, header, host_time_ns);
+                let reading = MarkReading::of_marktime(m, message.time_status());
+                let mark = self.camera_mark(&reading, input, header, host_time_ns);
                 out.push(Record::CameraMark(mark));
+            }
+            // The MiLLennium has one mark input (novatel.md §6.2).
+            Body::Oem3MarkTime(m) => {
+                let Some(header) = header else { return };
+                let week = unwrap_week(m.week.max(0) as u32, self.week_era(host_time_ns));
+                let reading = MarkReading::of_mktb(m, week);
+                let mark = self.camera_mark(&reading, "MARK1", header, host_time_ns);
+                out.push(Record::CameraMark(mark));
+            }
+            // POSB only: MKPB's layout is inferred, so it stays raw (novatel.md §8).
+            Body::Oem3Position(p) if id == oem3::POSB => {
+                let Some(header) = header else { return };
+                let rec = oem3_bestpos(time_fields, header, p);
+                if p.solution_status == 0 {
+                    out.push(Record::Fix(self.fix(&rec)));
+                }
+                out.push(Record::BestPos(rec));
             }
             Body::Time(b) => {
                 let Some(header) = header else { return };
@@ -198,13 +223,12 @@ impl RecordBuilder {
         }
     }
 
-    /// A camera mark from MARKTIME: numbered per input for the session, its GPS event time
-    /// normalised into the week and remembered for MARKPOS pairing; a VALID clock gives the leap
+    /// A camera mark from MARKTIME or MKTB: numbered per input for the session, its GPS event time
+    /// normalised into the week and remembered for MARKPOS pairing; a valid clock gives the leap
     /// seconds until the receiver reports them.
     fn camera_mark(
         &mut self,
-        message: &Message<'_>,
-        m: &WireMarkTime,
+        e: &MarkReading,
         input: &'static str,
         header: Header,
         host_time_ns: u64,
@@ -215,8 +239,8 @@ impl RecordBuilder {
             *n
         };
         // GPS event time = receiver seconds − clock offset, normalised into the week (§1.5).
-        let mut week = m.week.max(0) as u32;
-        let mut seconds = m.seconds - m.clock_offset_s;
+        let mut week = e.week;
+        let mut seconds = e.seconds - e.clock_offset_s;
         if seconds < 0.0 && week > 0 {
             seconds += 604_800.0;
             week -= 1;
@@ -224,17 +248,16 @@ impl RecordBuilder {
             seconds -= 604_800.0;
             week += 1;
         }
-        if m.clock_status.0 == 0 && self.leap_s.is_none() {
+        if e.clock_valid && self.leap_s.is_none() {
             self.leap_s = Some(crate::geodesy::gpstime::leap_seconds_from_utc_offset(
-                m.utc_offset_s,
+                e.utc_offset_s,
             ));
         }
-        let status = message.time_status().unwrap_or(TimeStatus::UNKNOWN);
         let t = TimeFields::receiver(
             week,
             seconds,
-            &status.to_string(),
-            Some(u32::from(status.0)),
+            &e.time_status,
+            e.time_status_code,
             host_time_ns,
         );
         self.last_marks.push(LastMark {
@@ -251,15 +274,55 @@ impl RecordBuilder {
             header,
             mark_input: input.to_string(),
             mark_number: number,
-            receiver_week: m.week.max(0) as u32,
-            receiver_seconds: m.seconds,
-            clock_offset_s: m.clock_offset_s,
-            clock_offset_sigma_s: m.clock_offset_sigma_s,
-            utc_offset_s: m.utc_offset_s,
-            clock_status: m.clock_status.to_string(),
-            clock_status_code: m.clock_status.0,
+            receiver_week: e.week,
+            receiver_seconds: e.seconds,
+            clock_offset_s: e.clock_offset_s,
+            clock_offset_sigma_s: e.clock_offset_sigma_s,
+            utc_offset_s: e.utc_offset_s,
+            clock_status: e.clock_status.clone(),
+            clock_status_code: e.clock_status_code,
             exposure_offset_s: self.config.exposure_offset_s,
             exposure_gps_seconds: seconds + self.config.exposure_offset_s,
+        }
+    }
+
+    /// The full GPS week near which OEM3 weeks are unwrapped for a block received at `host_time_ns`.
+    fn week_era(&self, host_time_ns: u64) -> u32 {
+        if let Some(week) = self.config.gps_week_era {
+            return week;
+        }
+        let host = if host_time_ns > 0 {
+            host_time_ns
+        } else {
+            crate::record::clock::now_unix_ns()
+        };
+        let gps_s = (host / 1_000_000_000).saturating_sub(GPS_EPOCH_UNIX_S as u64);
+        (gps_s / 604_800) as u32
+    }
+
+    /// GPS week and seconds of a message; OEM3 weeks (modulo 1024) unwrapped (novatel.md §6.1).
+    fn gps_time(&self, message: &Message<'_>, host_time_ns: u64) -> Option<(u32, f64)> {
+        let (week, seconds) = message.gps_time()?;
+        Some(match message.header {
+            WireHeader::Oem3(_) => (unwrap_week(week, self.week_era(host_time_ns)), seconds),
+            _ => (week, seconds),
+        })
+    }
+
+    /// §1.3 fields from the header time (OEM3: the body time, status UNREPORTED).
+    fn header_time(&self, message: &Message<'_>, host_time_ns: u64) -> TimeFields {
+        match (self.gps_time(message, host_time_ns), message.time_status()) {
+            (Some((week, seconds)), Some(status)) => TimeFields::receiver(
+                week,
+                seconds,
+                &status.to_string(),
+                Some(u32::from(status.0)),
+                host_time_ns,
+            ),
+            (Some((week, seconds)), None) => {
+                TimeFields::receiver(week, seconds, time::STATUS_UNREPORTED, None, host_time_ns)
+            }
+            _ => TimeFields::host(host_time_ns),
         }
     }
 
@@ -303,6 +366,7 @@ impl RecordBuilder {
     }
 
     fn pass_through(&mut self, message: &Message<'_>, host_time_ns: u64, out: &mut Vec<Record>) {
+        let time = self.gps_time(message, host_time_ns);
         let Some(port) = self.compass.as_mut() else {
             return;
         };
@@ -322,7 +386,7 @@ impl RecordBuilder {
         let Some(data) = message.pass_data() else {
             return;
         };
-        let Some((week, seconds)) = message.gps_time() else {
+        let Some((week, seconds)) = time else {
             return;
         };
         let chunk = Chunk {
@@ -443,20 +507,92 @@ fn record_header(message: &Message<'_>) -> Option<Header> {
     }
 }
 
-/// §1.3 fields from the header time (OEM3: body time, status UNREPORTED).
-fn header_time(message: &Message<'_>, host_time_ns: u64) -> TimeFields {
-    match (message.gps_time(), message.time_status()) {
-        (Some((week, seconds)), Some(status)) => TimeFields::receiver(
-            week,
-            seconds,
-            &status.to_string(),
-            Some(u32::from(status.0)),
-            host_time_ns,
-        ),
-        (Some((week, seconds)), None) => {
-            TimeFields::receiver(week, seconds, time::STATUS_UNREPORTED, None, host_time_ns)
+/// What a mark log says, whatever its family.
+struct MarkReading {
+    /// Full GPS week (OEM3: unwrapped).
+    week: u32,
+    seconds: f64,
+    clock_offset_s: f64,
+    clock_offset_sigma_s: f64,
+    utc_offset_s: f64,
+    clock_status: String,
+    clock_status_code: i64,
+    clock_valid: bool,
+    time_status: String,
+    time_status_code: Option<u32>,
+}
+
+impl MarkReading {
+    fn of_marktime(m: &WireMarkTime, status: Option<TimeStatus>) -> MarkReading {
+        let status = status.unwrap_or(TimeStatus::UNKNOWN);
+        MarkReading {
+            week: m.week.max(0) as u32,
+            seconds: m.seconds,
+            clock_offset_s: m.clock_offset_s,
+            clock_offset_sigma_s: m.clock_offset_sigma_s,
+            utc_offset_s: m.utc_offset_s,
+            clock_status: m.clock_status.to_string(),
+            clock_status_code: i64::from(m.clock_status.0),
+            clock_valid: m.clock_status.0 == 0,
+            time_status: status.to_string(),
+            time_status_code: Some(u32::from(status.0)),
         }
-        _ => TimeFields::host(host_time_ns),
+    }
+
+    /// MKTB: clock-model status 0 valid, −20 … −1 stabilising (novatel.md §6.2); no time status.
+    fn of_mktb(m: &Oem3MarkTime, week: u32) -> MarkReading {
+        MarkReading {
+            week,
+            seconds: m.seconds,
+            clock_offset_s: m.clock_offset_s,
+            clock_offset_sigma_s: m.clock_offset_sigma_s,
+            utc_offset_s: m.utc_offset_s,
+            clock_status: match m.clock_status {
+                0 => "VALID".to_string(),
+                -20..=-1 => "STABILISING".to_string(),
+                other => format!("UNKNOWN({other})"),
+            },
+            clock_status_code: i64::from(m.clock_status),
+            clock_valid: m.clock_status == 0,
+            time_status: time::STATUS_UNREPORTED.to_string(),
+            time_status_code: None,
+        }
+    }
+}
+
+/// POSB as `/gnss/bestpos`: the fields OEM3 lacks are `null` (recording.md §1.5). The MiLLennium's
+/// height is above the geoid, like BESTPOS's; its solution status 0 is "solution computed" and is
+/// named so, other codes by number.
+fn oem3_bestpos(time: TimeFields, header: Header, p: &Oem3Position) -> BestPos {
+    BestPos {
+        time,
+        header,
+        solution_status: if p.solution_status == 0 {
+            "SOL_COMPUTED".to_string()
+        } else {
+            format!("OEM3_{}", p.solution_status)
+        },
+        solution_status_code: p.solution_status.max(0) as u32,
+        position_type: "UNREPORTED".to_string(),
+        position_type_code: 0,
+        latitude_deg: p.latitude_deg,
+        longitude_deg: p.longitude_deg,
+        height_msl_m: p.height_m,
+        undulation_m: p.undulation_m,
+        datum_id: p.datum.max(0) as u32,
+        latitude_sigma_m: p.latitude_sigma_m,
+        longitude_sigma_m: p.longitude_sigma_m,
+        height_sigma_m: p.height_sigma_m,
+        base_station_id: None,
+        differential_age_s: None,
+        solution_age_s: None,
+        sats_tracked: None,
+        sats_in_solution: None,
+        sats_l1_in_solution: None,
+        sats_multi_in_solution: None,
+        extended_solution_status: None,
+        galileo_beidou_signal_mask: None,
+        gps_glonass_signal_mask: None,
     }
 }
 
@@ -595,5 +731,7 @@ pub fn records_config(config: &Config) -> RecordsConfig {
     RecordsConfig {
         exposure_offset_s: config.mark.exposure_offset_ms / 1000.0,
         compass,
+        // Validated at load: "auto" or a week number.
+        gps_week_era: config.receiver.gps_week_era.parse().ok(),
     }
 }

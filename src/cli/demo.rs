@@ -6,16 +6,23 @@ use crate::demo::{self, TARGET_HORIZONTAL_M, TARGET_VERTICAL_M};
 
 /// Run the demo scenario through fake receiver → daemon → post-processing → adjustment → report.
 ///
-/// Example: `packmap demo -o /tmp/demo && xdg-open /tmp/demo/report.html`
+/// Example: `packmap demo -o /tmp/demo && xdg-open /tmp/demo/report.html`; the same survey through
+/// the thesis' MiLLennium (OEM3) receiver: `packmap demo --scenario config/scenarios/demo-oem3.toml`
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
     /// The output directory (created if missing).
     #[arg(short = 'o', long = "output", default_value = "packmap-demo")]
     pub(crate) output: PathBuf,
+
+    /// A scenario file instead of the embedded demo (`config/scenarios/`, the `simulate` format).
+    #[arg(long)]
+    pub(crate) scenario: Option<PathBuf>,
 }
 
 pub fn run(args: DemoArgs) -> anyhow::Result<()> {
-    let result = demo::run(&args.output, &mut |stage| eprintln!("demo: {stage}"))?;
+    let result = demo::run(&args.output, args.scenario.as_deref(), &mut |stage| {
+        eprintln!("demo: {stage}")
+    })?;
     let s = &result.summary;
     let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let verdict = |v: f64, t: f64| if v <= t { "meets" } else { "MISSES" };

@@ -280,9 +280,22 @@ pub(crate) fn fit_window(
     })
 }
 
+/// Epochs this close after t count as at t when the window is chosen, ns. A least-squares window's
+/// value is not continuous where the window changes, and the change is at the epochs: without the
+/// tie, a mark quantised 2 ns before an epoch (OEM3's 49 ns steps) and the same mark 2 ns after it
+/// (OEM7's 10 ns) got windows one epoch apart and positions 3 cm apart in a dwell. Trajectory files
+/// give epochs to 1 ms (RTKLIB .pos) and marks are ns-quantised, so which side of an epoch a time
+/// within 1 µs falls on carries no information.
+const EPOCH_TIE_NS: i64 = 1_000;
+
+/// How many epochs are at or before t (to [`EPOCH_TIE_NS`]).
+fn at_or_before(epochs: &[Epoch], t: GpsTime) -> usize {
+    epochs.partition_point(|e| e.t.0 <= t.0 + EPOCH_TIE_NS)
+}
+
 /// Interpolate the trajectory (sorted, accepted epochs only) at t, or say why not (§3 "Refusal").
 pub fn interpolate(epochs: &[Epoch], t: GpsTime, s: &Settings) -> Result<Interpolated, Refusal> {
-    let at_or_before = epochs.partition_point(|e| e.t <= t);
+    let at_or_before = at_or_before(epochs, t);
     let after = epochs.len() - at_or_before;
     if at_or_before < s.before || after < s.points - s.before {
         return Err(Refusal::Extrapolation {
@@ -319,7 +332,7 @@ pub(crate) fn fallback(epochs: &[Epoch], t: GpsTime, s: &Settings) -> Option<Int
     if epochs.len() < s.points {
         return None;
     }
-    let at_or_before = epochs.partition_point(|e| e.t <= t);
+    let at_or_before = at_or_before(epochs, t);
     let start = at_or_before
         .saturating_sub(s.before)
         .min(epochs.len() - s.points);
@@ -381,6 +394,29 @@ mod tests {
             assert!(v.fit_rms < 1e-9);
             assert!(!v.flags.contains(&"poor_fit"));
         }
+    }
+
+    #[test]
+    fn a_time_within_a_microsecond_of_an_epoch_gets_that_epochs_window() {
+        // Noisy positions: a least-squares window's value depends on the window.
+        let epochs: Vec<Epoch> = (0..10)
+            .map(|k| {
+                let noise = [
+                    0.03, -0.05, 0.04, 0.0, -0.02, 0.05, -0.04, 0.01, 0.02, -0.03,
+                ][k];
+                epoch(k as f64, Vector3::new(noise, 0.0, 0.0), 0.05)
+            })
+            .collect();
+        let s = Settings::default();
+        let before = interpolate(&epochs, GpsTime(at(4.0).0 - 2), &s).expect("value");
+        let exact = interpolate(&epochs, at(4.0), &s).expect("value");
+        let after = interpolate(&epochs, GpsTime(at(4.0).0 + 2), &s).expect("value");
+        assert_eq!(before.first, exact.first);
+        assert_eq!(after.first, exact.first);
+        assert!((before.position - after.position).norm() < 1e-9);
+        // A millisecond before the epoch is before it.
+        let earlier = interpolate(&epochs, at(3.999), &s).expect("value");
+        assert!(earlier.first < exact.first);
     }
 
     #[test]

@@ -26,6 +26,9 @@ pub(crate) enum Reply {
     Prompt(String),
     /// A check-passed log frame: proof of life during baud discovery.
     Frame,
+    /// Printable bytes outside frames, responses and prompts: on OEM3 an error message precedes the
+    /// prompt (novatel.md §6.1: errors are echoed when MESSAGES is ON).
+    Text(String),
 }
 
 /// Where the handshake hands every block it reads, and every exchange it makes.
@@ -172,8 +175,14 @@ where
     }
 
     /// The next answer before `deadline`: a response (OEM3: a prompt), with the prompt after it
-    /// when it is already here.
-    async fn answer(&mut self, deadline: Instant) -> Result<Answer, SetupError> {
+    /// when it is already here. On OEM3 text before the prompt is the receiver's error message, except
+    /// for the commands that answer in text (VERSION, HELP; novatel.md §6.1).
+    async fn answer(
+        &mut self,
+        deadline: Instant,
+        answers_in_text: bool,
+    ) -> Result<Answer, SetupError> {
+        let mut text_before_prompt = String::new();
         loop {
             while let Some(reply) = self.pending.pop_front() {
                 match reply {
@@ -189,13 +198,24 @@ where
                         return Ok(Answer::Reply { ok, text, prompt });
                     }
                     Reply::Prompt(p) if self.ctx.family == Family::Oem3 => {
+                        let message = text_before_prompt.trim();
+                        if !message.is_empty() && !answers_in_text {
+                            return Ok(Answer::Reply {
+                                ok: false,
+                                text: message.to_string(),
+                                prompt: Some(p),
+                            });
+                        }
                         return Ok(Answer::Reply {
                             ok: true,
                             text: p.clone(),
                             prompt: Some(p),
                         });
                     }
-                    Reply::Prompt(_) | Reply::Frame => {}
+                    Reply::Text(t) if self.ctx.family == Family::Oem3 => {
+                        text_before_prompt.push_str(&t);
+                    }
+                    Reply::Prompt(_) | Reply::Frame | Reply::Text(_) => {}
                 }
             }
             if !self.read_some(deadline).await? {
@@ -242,11 +262,18 @@ where
         // Anything still pending belongs to no command (abbreviated responses name none).
         self.pending.clear();
         let attempts = 1 + self.ctx.retries;
+        let word = command.split_whitespace().next().unwrap_or("");
+        let answers_in_text = ["VERSION", "HELP"]
+            .iter()
+            .any(|w| w.eq_ignore_ascii_case(word));
         for attempt in 1..=attempts {
             let sent_ns = now_unix_ns();
             self.write_line(command).await?;
             self.tick();
-            match self.answer(Instant::now() + timeout).await? {
+            match self
+                .answer(Instant::now() + timeout, answers_in_text)
+                .await?
+            {
                 Answer::Reply { ok, text, prompt } => {
                     let outcome = if ok { "ok" } else { "error" };
                     self.record(
@@ -266,8 +293,9 @@ where
                 Answer::Timeout => {
                     self.record(index, command, attempt, sent_ns, "timeout", None);
                     // One more timeout, so a late answer is not credited to the next command.
-                    if let Answer::Reply { text, prompt, .. } =
-                        self.answer(Instant::now() + timeout).await?
+                    if let Answer::Reply { text, prompt, .. } = self
+                        .answer(Instant::now() + timeout, answers_in_text)
+                        .await?
                     {
                         self.record(
                             index,
@@ -301,7 +329,7 @@ where
         let first = self.pending.iter().find_map(|r| match r {
             Reply::Response { text, .. } => Some(text.clone()),
             Reply::Prompt(p) => Some(p.clone()),
-            Reply::Frame => None,
+            Reply::Frame | Reply::Text(_) => None,
         });
         let outcome = if first.is_some() { "ok" } else { "timeout" };
         self.record(
@@ -386,8 +414,15 @@ where
     ) -> Result<bool, SetupError> {
         self.pending.clear();
         let deadline = Instant::now() + listen;
+        // Text is no proof of life: line noise at a wrong rate can be printable.
+        let shows_itself = |pending: &std::collections::VecDeque<Reply>| {
+            pending
+                .iter()
+                .find(|r| !matches!(r, Reply::Text(_)))
+                .cloned()
+        };
         while self.read_some(deadline).await? {
-            if !self.pending.is_empty() {
+            if shows_itself(&self.pending).is_some() {
                 self.pending.clear();
                 return Ok(true);
             }
@@ -401,9 +436,9 @@ where
         self.write_line(&query).await?;
         let deadline = Instant::now() + Duration::from_secs(1);
         while self.read_some(deadline).await? {
-            if let Some(first) = self.pending.front().cloned() {
+            if let Some(first) = shows_itself(&self.pending) {
                 let text = match first {
-                    Reply::Response { text, .. } | Reply::Prompt(text) => text,
+                    Reply::Response { text, .. } | Reply::Prompt(text) | Reply::Text(text) => text,
                     Reply::Frame => "(log frame)".into(),
                 };
                 self.record(0, query.trim(), 1, sent_ns, "ok", Some((&text, None)));

@@ -39,7 +39,15 @@ pub(crate) fn reply_of(item: &Decoded<'_>) -> Option<Reply> {
             String::from_utf8_lossy(span.bytes).trim().to_string(),
         )),
         Decoded::Message { .. } | Decoded::Undecodable { .. } => Some(Reply::Frame),
-        Decoded::Unknown(_) => None,
+        // Printable text outside frames: how a MiLLennium reports a command error, before its prompt
+        // (novatel.md §6.1). Binary debris is not text.
+        Decoded::Unknown(span) => {
+            let text = span
+                .bytes
+                .iter()
+                .all(|&b| b.is_ascii_graphic() || matches!(b, b' ' | b'\r' | b'\n' | b'\t'));
+            text.then(|| Reply::Text(String::from_utf8_lossy(span.bytes).into_owned()))
+        }
     }
 }
 

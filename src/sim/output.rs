@@ -37,6 +37,7 @@ pub fn config_for(s: &Scenario) -> Config {
     c.receiver.family = match s.receiver.family.as_str() {
         "oem6" => Family::Oem6,
         "oem4" => Family::Oem4,
+        "oem3" => Family::Oem3,
         _ => Family::Oem7,
     };
     c.receiver.port = s.receiver.port.clone();

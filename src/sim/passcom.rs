@@ -56,8 +56,27 @@ pub(crate) fn ceil_ms(t: GpsSeconds) -> GpsSeconds {
     (t * 1000.0 - 1e-6).ceil() / 1000.0
 }
 
-/// The receiver's chunking of the line.
+/// What closes a pass-through chunk besides the size and the timer (attitude.md §1.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Terminator {
+    /// OEM4+: a CR LF pair.
+    CrLf,
+    /// OEM3: each CR and each LF (MiLLennium Command Descriptions Manual §5): one chunk per DMC record.
+    EachCrOrLf,
+}
+
+/// The receiver's chunking of the line (OEM4+ rules).
 pub(crate) fn chunks(line: &[LineByte], max_bytes: usize, timeout_s: f64) -> Vec<Chunk> {
+    chunks_closing_on(line, max_bytes, timeout_s, Terminator::CrLf)
+}
+
+/// The receiver's chunking of the line, with the family's terminator rule.
+pub(crate) fn chunks_closing_on(
+    line: &[LineByte],
+    max_bytes: usize,
+    timeout_s: f64,
+    terminator: Terminator,
+) -> Vec<Chunk> {
     let mut out = Vec::new();
     let mut data: Vec<u8> = Vec::new();
     let mut opened = 0.0;
@@ -74,8 +93,11 @@ pub(crate) fn chunks(line: &[LineByte], max_bytes: usize, timeout_s: f64) -> Vec
         }
         data.push(b.byte);
         last_time = b.time;
-        let crlf = data.len() >= 2 && data[data.len() - 2..] == *b"\r\n";
-        if data.len() >= max_bytes || crlf {
+        let ends = match terminator {
+            Terminator::CrLf => data.len() >= 2 && data[data.len() - 2..] == *b"\r\n",
+            Terminator::EachCrOrLf => b.byte == b'\r' || b.byte == b'\n',
+        };
+        if data.len() >= max_bytes || ends {
             out.push(Chunk {
                 tag: ceil_ms(b.time),
                 data: std::mem::take(&mut data),
@@ -130,5 +152,18 @@ mod tests {
         let parts: Vec<&[u8]> = cs.iter().map(|c| c.data.as_slice()).collect();
         assert_eq!(parts, vec![&b"ab\r\n"[..], b"cd", b"ef"]);
         assert!((cs[1].tag - 10.504).abs() < 1e-9, "{}", cs[1].tag);
+        // OEM3 closes on each CR and each LF.
+        let cs = chunks_closing_on(&line, 80, 0.5, Terminator::EachCrOrLf);
+        let parts: Vec<&[u8]> = cs.iter().map(|c| c.data.as_slice()).collect();
+        assert_eq!(parts, vec![&b"ab\r"[..], b"\n", b"cd", b"ef"]);
+    }
+
+    #[test]
+    fn oem3_gives_one_chunk_per_dmc_record() {
+        let v = Survey::generate(&Scenario::demo().expect("demo")).expect("survey");
+        let line = compass_line(&v);
+        let cs = chunks_closing_on(&line, 80, 0.5, Terminator::EachCrOrLf);
+        assert_eq!(cs.len(), v.compass.len());
+        assert!(cs.iter().all(|c| c.data.len() == 16 && c.data[15] == b'\r'));
     }
 }

@@ -5,6 +5,7 @@
 
 use packmap_drivers::novatel::logs::range::TrackingStatus;
 use packmap_drivers::novatel::logs::rangecmp::{RangeCmp, RangeCmpRecord};
+use packmap_drivers::novatel::oem3::Oem3RangeObservation;
 
 use super::rng::{self, Rng};
 
@@ -82,6 +83,40 @@ fn record(
         glonass_frequency: 0,
         reserved: 0,
     }
+}
+
+/// Tracking-status words of the real MiLLennium RGEB (`oem3_20090410.gps`, novatel.md §7): GPS, parity
+/// known (bit 10), L1 (bit 20 clear) and L2 (bit 20 set), as RTKLIB's `decode_rgeb` reads them.
+const OEM3_STATUS_L1: i32 = 0x0008_2E04;
+const OEM3_STATUS_L2: i32 = 0x0058_2E0B;
+
+/// The same L1 and L2 observations as [`rangecmp`], as MiLLennium RGEB records (novatel.md §6.3).
+pub(crate) fn rgeb(sats: &[Satellite], dt: f64) -> Vec<Oem3RangeObservation> {
+    let lock = dt.max(0.0) + 100.0;
+    let mut out = Vec::with_capacity(sats.len() * 2);
+    for s in sats {
+        for (status, freq_hz) in [(OEM3_STATUS_L1, L1_HZ), (OEM3_STATUS_L2, L2_HZ)] {
+            let lambda = C / freq_hz;
+            let psr = s.range0_m + s.rate_m_s * dt;
+            out.push(Oem3RangeObservation {
+                prn: u32::from(s.prn),
+                pseudorange_m: psr,
+                pseudorange_sigma_m: if freq_hz == L1_HZ { 0.05 } else { 0.2 },
+                // NovAtel sign: ADR = −ρ/λ (novatel.md §6.3); RGEB does not roll it over.
+                adr_cycles: -psr / lambda,
+                adr_sigma_cycles: 0.01,
+                doppler_hz: (-s.rate_m_s / lambda) as f32,
+                cn0_dbhz: (if freq_hz == L1_HZ {
+                    s.cn0_dbhz
+                } else {
+                    s.cn0_dbhz - 6.0
+                }) as f32,
+                lock_time_s: lock as f32,
+                tracking_status: status,
+            });
+        }
+    }
+    out
 }
 
 /// L1 and L2 records of every satellite, `dt` seconds after tracking began.

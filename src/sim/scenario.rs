@@ -469,13 +469,11 @@ impl Scenario {
             ));
         }
         match self.receiver.family.as_str() {
-            "oem7" | "oem6" | "oem4" => {}
+            "oem7" | "oem6" | "oem4" | "oem3" => {}
             other => {
                 return Err(bad(
                     "receiver.family",
-                    format!(
-                        "{other:?}: expected \"oem7\", \"oem6\" or \"oem4\" (the simulator does not speak OEM3)"
-                    ),
+                    format!("{other:?}: expected \"oem7\", \"oem6\", \"oem4\" or \"oem3\""),
                 ));
             }
         }

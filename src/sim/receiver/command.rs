@@ -59,7 +59,7 @@ fn is_port(t: &str) -> bool {
 }
 
 /// Splits on spaces and commas; a double-quoted string is one token (SEND).
-fn tokens(line: &str) -> Vec<String> {
+pub(super) fn tokens(line: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut cur = String::new();
     let mut quoted = false;

@@ -16,8 +16,12 @@ use packmap_drivers::novatel::message::ids;
 use packmap_drivers::novatel::text::FixedStr;
 use packmap_drivers::novatel::{Body, EncodeError, LongHeader, encode_ascii, encode_binary};
 
+mod oem3;
+
+pub(crate) use oem3::kind_of_oem3_id;
+
 use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
-use crate::sim::passcom::{self, Chunk};
+use crate::sim::passcom::{self, Chunk, Terminator};
 use crate::sim::ranges::{self, Satellite};
 use crate::sim::survey::{GnssSample, GpsSeconds, Survey, week_seconds};
 
@@ -96,11 +100,13 @@ impl LogKind {
     }
 }
 
-/// Binary or ASCII output (abbreviated ASCII is not simulated).
+/// Binary or ASCII output (abbreviated ASCII is not simulated), or a MiLLennium's binary logs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum OutputFormat {
     Binary,
     Ascii,
+    /// `AA 44 11` frames (novatel.md §6.1).
+    Oem3,
 }
 
 /// One frame and when it leaves the receiver.
@@ -138,10 +144,15 @@ impl<'a> LogFactory<'a> {
         LogFactory {
             survey,
             satellites: ranges::satellites(s.scenario.seed, s.receiver.rangecmp_satellites),
-            compass_chunks: passcom::chunks(
+            compass_chunks: passcom::chunks_closing_on(
                 &line,
                 s.receiver.passcom_max_bytes,
                 s.receiver.passcom_timeout_s,
+                if s.receiver.family == "oem3" {
+                    Terminator::EachCrOrLf
+                } else {
+                    Terminator::CrLf
+                },
             ),
             port,
         }
@@ -203,7 +214,7 @@ impl<'a> LogFactory<'a> {
         format: OutputFormat,
     ) -> Result<Vec<u8>, EncodeError> {
         match format {
-            OutputFormat::Binary => encode_binary(header, body),
+            OutputFormat::Binary | OutputFormat::Oem3 => encode_binary(header, body),
             OutputFormat::Ascii => encode_ascii(header, body),
         }
     }
@@ -217,6 +228,9 @@ impl<'a> LogFactory<'a> {
         period_s: f64,
         at: GpsSeconds,
     ) -> Result<Vec<Emission>, EncodeError> {
+        if format == OutputFormat::Oem3 {
+            return self.oem3_emissions(kind, period_s);
+        }
         let v = self.survey;
         let mut out = Vec::new();
         let mut push = |time: GpsSeconds, bytes: Vec<u8>| out.push(Emission { time, kind, bytes });

@@ -4,8 +4,9 @@
 
 pub(crate) mod command;
 pub mod logs;
+mod mil;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use packmap_drivers::novatel::EncodeError;
 use packmap_drivers::novatel::command::{LogFormat, LogMessage};
@@ -26,6 +27,10 @@ pub(crate) struct FakeReceiver<'a> {
     active: BTreeMap<(LogKind, bool), Active>,
     /// Commands containing any of these (upper case) are rejected: a fault for tests.
     error_on: Vec<String>,
+    /// A MiLLennium (`receiver.family = "oem3"`): its command forms and logs (`mil.rs`).
+    oem3: bool,
+    /// OEM3: the ports whose command errors are reported (MESSAGES ON).
+    messages_on: BTreeSet<String>,
 }
 
 /// What a command produced: the response bytes, then frames of once-only logs.
@@ -44,11 +49,19 @@ impl<'a> FakeReceiver<'a> {
             .map(|p| p.to_ascii_uppercase())
             .collect();
         error_on.retain(|p| !p.is_empty());
+        let r = &survey.scenario.receiver;
+        let oem3 = r.family == "oem3";
         FakeReceiver {
             factory: LogFactory::new(survey),
-            prompt: format!("[{}]", survey.scenario.receiver.port),
+            prompt: if oem3 {
+                FakeReceiver::mil_prompt(&r.port)
+            } else {
+                format!("[{}]", r.port)
+            },
             active: BTreeMap::new(),
             error_on,
+            oem3,
+            messages_on: mil::messages_default(),
         }
     }
 
@@ -71,6 +84,9 @@ impl<'a> FakeReceiver<'a> {
 
     /// Handles one command line received at scenario time `now`.
     pub(crate) fn command(&mut self, line: &str, now: GpsSeconds) -> Result<Answer, EncodeError> {
+        if self.oem3 {
+            return self.mil_command(line, now);
+        }
         let upper = line.trim().to_ascii_uppercase();
         if !upper.is_empty() && self.error_on.iter().any(|p| upper.contains(p.as_str())) {
             return Ok(Answer {
