@@ -40,15 +40,8 @@ fn a_dropped_line_is_one_gap_in_one_session_and_segment_with_two_set_ups() {
     let announced = unix_ns();
     let mut daemon = Daemon::start(&dir, "[daemon]\nstatus_interval_ms = 200\n", &fake.link);
     daemon.wait_status("recording", |s| s["state"] == "recording");
-    fake.wait_announcement();
-    daemon.wait_status("the reconnection", |s| {
-        s["state"] == "recording" && s["reconnects"] == 1 && s["serial"]["link_up"] == true
-    });
     // Some data after the reconnection, then stop.
-    let bytes_back = daemon.status().unwrap()["bytes"].as_u64().unwrap();
-    daemon.wait_status("data after the reconnection", |s| {
-        s["bytes"].as_u64().is_some_and(|b| b > bytes_back + 3000)
-    });
+    wait_for_reconnection_and_data(&mut fake, &mut daemon);
     daemon.signal(Signal::SIGTERM);
     let (status, _) = daemon.wait_exit(Instant::now());
     assert!(status.success(), "{}", daemon.stderr_text());

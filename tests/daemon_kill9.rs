@@ -61,8 +61,23 @@ fn marks_in(bytes: &[u8]) -> u64 {
     let mut decoder = Decoder::new();
     decoder.push(bytes);
     while decoder.next_item().is_some() {}
-    decoder.summary().by_message.get("MARK1TIME")
+    let by = &decoder.summary().by_message;
+    // OEM7 MARK1TIME, MiLLennium MKTB.
+    by.get("MARK1TIME") + by.get("MKTB")
 }
+
+/// The receiver the fake plays and the daemon is configured for.
+#[derive(Clone, Copy)]
+enum Receiver {
+    Oem7,
+    /// The MiLLennium of `config/scenarios/demo-oem3.toml` (issue 20).
+    Oem3,
+}
+
+const OEM3_SCENARIO: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/config/scenarios/demo-oem3.toml"
+);
 
 /// BESTPOS and compass records a stream prefix yields through the daemon's own record path (the
 /// daemon's configuration: default compass on COM2), for §2.3's "every BESTPOS and attitude record
@@ -89,10 +104,17 @@ fn records_in(bytes: &[u8], config_toml: &str) -> (u64, u64) {
     )
 }
 
-fn run(name: &str, kill_after: Duration, by_restart: bool) {
+fn run(name: &str, kill_after: Duration, by_restart: bool, receiver: Receiver) {
     let tmp = test_dir(name);
     let dir = tmp.path().to_path_buf();
-    let fake = Fake::start(&dir, 1.0, &[]);
+    let (extra, config_toml): (&[&str], &str) = match receiver {
+        Receiver::Oem7 => (&[], "[daemon]\nstatus_interval_ms = 200\n"),
+        Receiver::Oem3 => (
+            &["--scenario", OEM3_SCENARIO],
+            "[receiver]\nfamily = \"oem3\"\n\n[daemon]\nstatus_interval_ms = 200\n",
+        ),
+    };
+    let fake = Fake::start(&dir, 1.0, extra);
     let samples: Arc<Mutex<Vec<(u64, u64)>>> = Arc::default();
     let stop = Arc::new(AtomicBool::new(false));
     let sampler = {
@@ -105,7 +127,6 @@ fn run(name: &str, kill_after: Duration, by_restart: bool) {
             }
         })
     };
-    let config_toml = "[daemon]\nstatus_interval_ms = 200\n";
     let mut daemon = Daemon::start(&dir, config_toml, &fake.link);
     daemon.wait_status("recording", |s| s["state"] == "recording");
     let recording = Instant::now();
@@ -243,11 +264,29 @@ fn run(name: &str, kill_after: Duration, by_restart: bool) {
 fn kill9_loses_at_most_a_second_and_recover_keeps_every_flushed_message() {
     // Two kill times that are not a multiple of the flush interval apart.
     let jitter = unix_ns() / 1_000_000 % 1000;
-    run("kill9-a", Duration::from_millis(7_000 + jitter), false);
+    run(
+        "kill9-a",
+        Duration::from_millis(7_000 + jitter),
+        false,
+        Receiver::Oem7,
+    );
     // The second run is recovered by the next daemon's start-up instead of `packmap recover`.
     run(
         "kill9-b",
         Duration::from_millis(9_500 + (1000 - jitter)),
         true,
+        Receiver::Oem7,
+    );
+}
+
+#[test]
+fn kill9_bound_holds_on_a_millennium() {
+    // The thesis' receiver (issue 20): MKTB marks, COM2B compass chunks, POSB fixes.
+    let jitter = unix_ns() / 1_000_000 % 1000;
+    run(
+        "kill9-oem3",
+        Duration::from_millis(8_000 + jitter),
+        false,
+        Receiver::Oem3,
     );
 }

@@ -63,14 +63,7 @@ fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
     // The scenario is over when the fake says so; then the daemon has everything once its byte
     // count equals the tee's.
     daemon.wait_status("the 12 marks", |s| s["marks"] == 12);
-    wait_until(
-        "the fake to announce the end and the daemon to catch up",
-        DEADLINE,
-        || {
-            fake.stderr_text().contains("scenario ended: ")
-                && daemon.status_field(|s| s["bytes"].as_u64() == Some(fake.tee_len()))
-        },
-    );
+    wait_for_end_of_scenario(&fake, &daemon);
     let term = Instant::now();
     daemon.signal(Signal::SIGTERM);
     let (status, took) = daemon.wait_exit(term);

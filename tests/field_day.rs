@@ -6,29 +6,10 @@
 
 mod support;
 
-use std::path::Path;
-use std::process::{Command, Output};
-
 use nix::sys::signal::Signal;
 use support::daemon::*;
 
 const CONFIG: &str = "[daemon]\nstatus_interval_ms = 200\n";
-
-fn packmap(args: &[&str], cwd: &Path) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run packmap")
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
 
 #[test]
 fn recorded_session_to_coordinates_without_hand_editing() {
@@ -41,14 +22,7 @@ fn recorded_session_to_coordinates_without_hand_editing() {
     let fake = Fake::start(&dir, 20.0, &[]);
     let mut daemon = Daemon::start(&dir, CONFIG, &fake.link);
     daemon.wait_status("recording", |s| s["state"] == "recording");
-    wait_until(
-        "the fake to announce the end of its scenario",
-        DEADLINE,
-        || {
-            fake.stderr_text().contains("scenario ended: ")
-                && daemon.status_field(|s| s["bytes"].as_u64() == Some(fake.tee_len()))
-        },
-    );
+    wait_for_end_of_scenario(&fake, &daemon);
     let term = std::time::Instant::now();
     daemon.signal(Signal::SIGTERM);
     let (status, _) = daemon.wait_exit(term);

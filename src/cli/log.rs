@@ -31,8 +31,16 @@ pub struct LogArgs {
     pub(crate) check: bool,
 }
 
-/// Bytes per second of a log at 1 Hz (novatel.md §4.5), for the `--check` estimate.
+/// Bytes per second of a log at 1 Hz (novatel.md §4.5; OEM3 frame sizes §6.2 with 24 observations
+/// and a 30 Hz DMC in one COM2B per record), for the `--check` estimate.
 fn log_bytes(name: &str) -> f64 {
+    match name {
+        "RGEB" => return 32.0 + 44.0 * 24.0,
+        "POSB" | "MKPB" => return 88.0,
+        "MKTB" => return 52.0,
+        "COM1B" | "COM2B" => return 30.0 * (24.0 + 16.0),
+        _ => {}
+    }
     match name.trim_end_matches('B') {
         "RANGECMP" => 996.0,
         "RANGE" => 1796.0,
@@ -58,8 +66,8 @@ fn check(config: &Config, origin: &str) -> anyhow::Result<()> {
                     .and_then(|p| p.parse::<f64>().ok())
                     .map_or(1.0, |p| 1.0 / p),
                 // Marks at ≤ 2 Hz (novatel.md §4.5); pass-through counted at its full rate.
-                "ONNEW" if t[2].contains("MARK") => 2.0,
-                "ONCHANGED" if t[2].starts_with("PASSCOM") => 1.0,
+                "ONNEW" if t[2].contains("MARK") || t[2].starts_with("MK") => 2.0,
+                "ONCHANGED" if t[2].starts_with("PASSCOM") || t[2].starts_with("COM") => 1.0,
                 _ => 0.0,
             };
             bytes_per_s += rate * log_bytes(t[2]);

@@ -515,6 +515,14 @@ mod tests {
         mock: &mut tokio_test::io::Mock,
         steps: &[Step],
     ) -> (Result<Vec<Warning>, SetupError>, Recorded) {
+        run_script_with(mock, steps, ctx())
+    }
+
+    fn run_script_with(
+        mock: &mut tokio_test::io::Mock,
+        steps: &[Step],
+        ctx: Context,
+    ) -> (Result<Vec<Warning>, SetupError>, Recorded) {
         let rt = tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .start_paused(true)
@@ -522,7 +530,7 @@ mod tests {
             .unwrap();
         let mut sink = Recorded::default();
         let result = rt.block_on(async {
-            let mut hs = Handshake::new(mock, &mut sink, ctx(), 4096);
+            let mut hs = Handshake::new(mock, &mut sink, ctx, 4096);
             hs.run(steps).await
         });
         (result, sink)
@@ -533,6 +541,63 @@ mod tests {
             .iter()
             .map(|e| (e.command.clone(), e.attempt, e.outcome.clone()))
             .collect()
+    }
+
+    #[test]
+    fn a_millennium_prompt_accepts_and_text_before_it_rejects() {
+        // novatel.md §6.1: a valid command is acknowledged by the prompt; an error (MESSAGES ON) is
+        // its message line before the prompt; VERSION answers in text before the prompt.
+        let mut mock = Builder::new()
+            .write(b"\r\n")
+            .read(b"Com1>\r\n")
+            .write(b"VERSION\r\n")
+            .read(b"MILLEN-STD CGL00000000 HW OEM-3 SW 4.503\r\nCom1>\r\n")
+            .write(b"UNLOGALL\r\n")
+            .read(b"Com1>\r\n")
+            .write(b"MESSAGES COM2 OFF\r\n")
+            .read(b"Invalid Com")
+            .read(b"mand Option\r\nCom1>\r\n")
+            .write(b"LOG COM1 MKTB ONNEW\r\n")
+            .read(b"Invalid Command Option\r\nCom1>\r\n")
+            .build();
+        let steps = [
+            step("VERSION", OnError::Fail),
+            step("UNLOGALL", OnError::Fail),
+            step("MESSAGES COM2 OFF", OnError::Warn),
+            step("LOG COM1 MKTB ONNEW", OnError::Fail),
+        ];
+        let oem3 = Context {
+            family: Family::Oem3,
+            ..ctx()
+        };
+        let (result, sink) = run_script_with(&mut mock, &steps, oem3);
+        match result {
+            Err(SetupError::Rejected {
+                command,
+                response,
+                index,
+                total,
+            }) => {
+                assert_eq!(command, "LOG COM1 MKTB ONNEW");
+                assert_eq!(response, "Invalid Command Option");
+                assert_eq!((index, total), (4, 4));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            outcomes(&sink)[1..],
+            [
+                ("VERSION".into(), 1, "ok".into()),
+                ("UNLOGALL".into(), 1, "ok".into()),
+                ("MESSAGES COM2 OFF".into(), 1, "error".into()),
+                ("LOG COM1 MKTB ONNEW".into(), 1, "error".into()),
+            ]
+        );
+        assert_eq!(
+            sink.exchanges[3].response.as_deref(),
+            Some("Invalid Command Option")
+        );
+        assert_eq!(sink.exchanges[3].prompt.as_deref(), Some("Com1>"));
     }
 
     #[test]

@@ -81,7 +81,19 @@ struct Truth {
     exposures: Vec<TruthExposure>,
     points: Vec<TruthPoint>,
     attitude_records: usize,
+    receiver: TruthReceiver,
     sensor_errors: SensorErrors,
+}
+
+/// The receiver's timeline, each time as GPS `[week, seconds]`: the first byte of the stream, when
+/// the time becomes known (COARSE; a MiLLennium logs RGEB from here), FINESTEERING, the last epoch.
+#[derive(Serialize)]
+struct TruthReceiver {
+    family: String,
+    start: (u32, f64),
+    time_known: (u32, f64),
+    fine: (u32, f64),
+    end: (u32, f64),
 }
 
 #[derive(Serialize)]
@@ -149,6 +161,13 @@ pub(crate) fn truth_json(v: &Survey) -> String {
             })
             .collect(),
         attitude_records: v.compass.len(),
+        receiver: TruthReceiver {
+            family: s.receiver.family.clone(),
+            start: week_seconds(v.start),
+            time_known: week_seconds(v.coarse_from),
+            fine: week_seconds(v.fine_from),
+            end: week_seconds(v.end),
+        },
         sensor_errors: SensorErrors {
             gnss_sigma_enu_m: s.gnss.sigma_m,
             gnss_bias_enu_m: s.gnss.bias_m,

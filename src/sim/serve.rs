@@ -1,5 +1,6 @@
 //! `packmap simulate --serve`: the fake receiver on a pseudo-terminal (recording.md §5). It answers
-//! commands as a receiver does (`<OK` / `<ERROR:…` and the `[COM1]` prompt, novatel.md §4.3), then
+//! commands as a receiver does (`<OK` / `<ERROR:…` and the `[COM1]` prompt, novatel.md §4.3; a
+//! MiLLennium with its `Com1>` prompt, §6.1), then
 //! streams the requested logs at real time × `--speed`; after the scenario it keeps the line open,
 //! idle. Faults make it misbehave for tests.
 //!

@@ -335,3 +335,48 @@ pub fn records_of(segments: &[PathBuf], topic: &str) -> Vec<serde_json::Value> {
     }
     out
 }
+
+/// `packmap ARGS` in `cwd`, to completion.
+pub fn packmap(args: &[&str], cwd: &Path) -> std::process::Output {
+    Command::new(bin())
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run packmap")
+}
+
+/// A finished command's stdout and stderr, for assertion messages.
+pub fn text(out: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// Wait until the fake has said its scenario is over and the daemon has received every byte it sent.
+pub fn wait_for_end_of_scenario(fake: &Fake, daemon: &Daemon) {
+    wait_until(
+        "the fake to announce the end and the daemon to catch up",
+        DEADLINE,
+        || {
+            fake.stderr_text().contains("scenario ended: ")
+                && daemon.status_field(|s| s["bytes"].as_u64() == Some(fake.tee_len()))
+        },
+    );
+}
+
+/// After a `drop-after`/`reappear-after` fault: wait for the fake's new pseudo-terminal, the daemon's
+/// reconnection, and 3000 bytes recorded after it.
+pub fn wait_for_reconnection_and_data(fake: &mut Fake, daemon: &mut Daemon) {
+    fake.wait_announcement();
+    daemon.wait_status("the reconnection", |s| {
+        s["state"] == "recording" && s["reconnects"] == 1 && s["serial"]["link_up"] == true
+    });
+    let bytes_back = daemon.status().expect("status.json")["bytes"]
+        .as_u64()
+        .expect("bytes");
+    daemon.wait_status("data after the reconnection", |s| {
+        s["bytes"].as_u64().is_some_and(|b| b > bytes_back + 3000)
+    });
+}

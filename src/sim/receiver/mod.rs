@@ -373,6 +373,78 @@ mod tests {
         );
     }
 
+    fn oem3_survey() -> Survey {
+        let text = include_str!("../../../config/scenarios/demo-oem3.toml");
+        Survey::generate(&Scenario::parse(text, "demo-oem3.toml").expect("scenario"))
+            .expect("survey")
+    }
+
+    #[test]
+    fn a_millennium_answers_with_its_prompt_and_its_error_text() {
+        let v = oem3_survey();
+        let mut rx = FakeReceiver::new(&v);
+        let ok = rx.command("LOG COM1 RGEB ONTIME 1", v.start).expect("e");
+        assert!(ok.accepted);
+        assert_eq!(ok.bytes, b"Com1>\r\n");
+        let bad = rx.command("LOG COM1 NOSUCHB ONNEW", v.start).expect("e");
+        assert!(!bad.accepted);
+        assert_eq!(bad.bytes, b"Invalid Datatype\r\nCom1>\r\n");
+        // OEM4+ spellings are not MiLLennium commands.
+        let oem7 = rx
+            .command("SERIALCONFIG COM2 9600 N 8 1 N OFF", v.start)
+            .expect("e");
+        assert_eq!(oem7.bytes, b"Invalid Command Name\r\nCom1>\r\n");
+        let version = rx.command("VERSION", v.start).expect("e");
+        assert!(version.accepted);
+        assert!(version.bytes.starts_with(b"MILLEN-STD "));
+        assert!(version.bytes.ends_with(b"\r\nCom1>\r\n"));
+        // MESSAGES OFF on the command port: errors are no longer reported (novatel.md §6.1).
+        rx.command("MESSAGES COM1 OFF", v.start).expect("e");
+        let silent = rx.command("LOG COM1 NOSUCHB ONNEW", v.start).expect("e");
+        assert!(!silent.accepted);
+        assert_eq!(silent.bytes, b"Com1>\r\n");
+        // Logs the simulation has no data for are accepted and never sent.
+        assert!(
+            rx.command("LOG COM1 REPB ONNEW", v.start)
+                .expect("e")
+                .accepted
+        );
+        assert!(
+            rx.command("LOG COM1 POSA ONTIME 1", v.start)
+                .expect("e")
+                .accepted
+        );
+    }
+
+    #[test]
+    fn a_millennium_sends_its_logs_in_oem3_frames_with_the_week_modulo_1024() {
+        use packmap_drivers::novatel::oem3::Oem3MarkTime;
+        let v = oem3_survey();
+        let mut rx = FakeReceiver::new(&v);
+        rx.command("LOG COM1 MKTB ONNEW", v.start).expect("e");
+        let marks = rx.take_until(v.end + 1.0);
+        assert_eq!(marks.len(), v.exposures.len());
+        for (m, e) in marks.iter().zip(&v.exposures) {
+            assert_eq!(&m.bytes[..3], &[0xAA, 0x44, 0x11]);
+            assert_eq!(m.bytes.iter().fold(0u8, |a, b| a ^ b), 0, "XOR checksum");
+            let body = Oem3MarkTime::decode(&m.bytes[12..]).expect("MKTB");
+            let (week, seconds) = crate::sim::survey::week_seconds(e.mark_time);
+            assert_eq!(body.week as u32, week % 1024);
+            // 49 ns ticks on the receiver clock; GPS = seconds − offset.
+            let ticks = body.seconds / 49e-9;
+            assert!((ticks - ticks.round()).abs() < 1e-3, "{ticks}");
+            assert!((body.gps_seconds() - seconds).abs() <= 24.5e-9 + 1e-9);
+        }
+    }
+
+    #[test]
+    fn oem3_stream_is_deterministic() {
+        let a = stream_bytes(&oem3_survey()).expect("a");
+        let b = stream_bytes(&oem3_survey()).expect("b");
+        assert_eq!(a, b);
+        assert!(a.len() > 100_000, "{}", a.len());
+    }
+
     #[test]
     fn stream_is_deterministic() {
         let v = survey();

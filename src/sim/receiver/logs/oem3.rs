@@ -5,7 +5,7 @@
 //!
 //! Time base: the logs are tagged in GPS time, and MKTB reports the mark on the receiver clock with its
 //! clock offset (GPS = seconds − offset, §6.2) at the MiLLennium's 49 ns mark resolution (attitude.md
-//! §5). Whether a MiLLennium tags pass-through chunks on its unsteered clock is unknown (attitude.md §5
+//! §7). Whether a MiLLennium tags pass-through chunks on its unsteered clock is unknown (attitude.md §7
 //! [U]); at its ms-level offsets the difference is below a compass record's own timing error.
 
 use std::borrow::Cow;
@@ -20,7 +20,7 @@ use super::{Emission, LogFactory, LogKind, pass_id};
 use crate::sim::ranges;
 use crate::sim::survey::{GnssSample, GpsSeconds, week_seconds};
 
-/// The MiLLennium's mark time resolution, s (attitude.md §5).
+/// The MiLLennium's mark time resolution, s (attitude.md §7).
 pub(crate) const MARK_RESOLUTION_S: f64 = 49e-9;
 
 /// WGS84 in the MiLLennium's datum table (novatel.md §2.3 shares the numbering).
