@@ -270,6 +270,11 @@ fn daemon_records_a_millennium_survey_and_it_adjusts_as_the_oem7_one() {
     assert!(exit.success(), "{}", daemon.stderr_text());
 
     let session = daemon.session_dir();
+    // No TIME log on a MiLLennium: the host clock is checked against POSB's GPS time.
+    assert!(
+        json(&session.join("session.json"))["host_minus_gps_ms"].is_number(),
+        "host_minus_gps_ms from POSB"
+    );
     let segments = files_ending(&session, ".mcap");
     let (raw, gaps) = raw_of(&segments);
     assert!(gaps.is_empty());

@@ -122,9 +122,15 @@ impl Pipeline {
         }
         let topic = record.topic();
         let log_time = self.stream.builder().log_time_ns(&record);
-        if let Record::ReceiverTime(t) = &record {
-            if t.time.time_source == crate::record::time::SOURCE_RECEIVER {
-                let diff_ms = (t.time.host_time_ns as f64 - log_time as f64) / 1e6;
+        // The host clock against GPS (§1.3): TIME logs; a MiLLennium has none, so its POSB fixes.
+        let clock_sample = match &record {
+            Record::ReceiverTime(t) => Some(&t.time),
+            Record::BestPos(b) if b.header.format == "oem3" => Some(&b.time),
+            _ => None,
+        };
+        if let Some(t) = clock_sample {
+            if t.time_source == crate::record::time::SOURCE_RECEIVER {
+                let diff_ms = (t.host_time_ns as f64 - log_time as f64) / 1e6;
                 self.live.host_minus_gps(diff_ms);
             }
         }
