@@ -108,24 +108,72 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
     let table = &table[..table.find("</table>").expect("the table ends")];
     let rows: Vec<&str> = points_csv.lines().skip(1).collect();
     assert_eq!(table.matches("<tr><td class=\"l\">").count(), rows.len());
+    let mut horizontal_errors = Vec::new();
     for row in rows {
         let f: Vec<&str> = row.split(',').collect();
-        // point, role, x, y, z, σE, σN, σU, rays, dE, dN, dU
-        let cells: Vec<&str> = [0, 1, 2, 3, 4, 8, 9, 10, 11, 14, 15, 16]
-            .iter()
-            .map(|&k| f[k])
-            .collect();
-        let html_row = cells[2..].iter().fold(
+        // point, role, x, y, z, σE, σN, σU, rays, then (after the widest angle) dE, dN, dU.
+        let cell = |k: usize| format!("<td>{}</td>", f[k]);
+        let head = [2, 3, 4, 8, 9, 10, 11].iter().map(|&k| cell(k)).fold(
             format!(
                 "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td>",
-                cells[0], cells[1]
+                f[0], f[1]
             ),
-            |acc, c| format!("{acc}<td>{c}</td>"),
+            |acc, c| acc + &c,
         );
+        let at = table
+            .find(&head)
+            .unwrap_or_else(|| panic!("{head} not in the points table"));
+        let html_row = &table[at..at + table[at..].find("</tr>").unwrap()];
+        let checks: String = [14, 15, 16].iter().map(|&k| cell(k)).collect();
+        assert!(html_row.contains(&checks), "{checks} not in {html_row}");
+        let (de, dn): (f64, f64) = (f[14].parse().unwrap(), f[15].parse().unwrap());
+        horizontal_errors.push((f[0].to_string(), de.hypot(dn)));
+    }
+    // Check points come worst first (issue 18).
+    let worst = horizontal_errors
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let first_row = &table[table.find("<tr><td class=\"l\">").unwrap()..];
+    assert!(
+        first_row.starts_with(&format!("<tr><td class=\"l\">{}</td>", worst.0)),
+        "the worst check point {worst:?} does not come first"
+    );
+    // Every verdict carries its meaning (issue 18: a red "failed" stood unexplained).
+    let tests = &html[html.find("<h2>Tests</h2>").expect("a tests table")..];
+    let tests = &tests[..tests.find("</table>").unwrap()];
+    for test in [
+        "global test",
+        "check points, horizontal",
+        "check points, vertical",
+        "data snooping",
+    ] {
+        assert!(tests.contains(test), "the tests table lacks {test:?}");
+    }
+    assert!(tests.contains("what it means"), "{tests}");
+    for verdict in [
+        "global test:",
+        "check points, horizontal:",
+        "data snooping:",
+    ] {
         assert!(
-            table.contains(&html_row),
-            "{html_row} not in the points table"
+            stdout.contains(verdict),
+            "the terminal lacks the verdict {verdict:?}: {stdout}"
         );
+    }
+    assert!(
+        html.contains("elevation view along the walk with height error bars"),
+        "an elevation view"
+    );
+    // No Rust debug formatting in either report (issue 18: "σ Some([0.523, 0.539, 1.106])").
+    let text = std::fs::read_to_string(out.join("report.txt")).unwrap();
+    for (name, page) in [
+        ("report.txt", text.as_str()),
+        ("report.html", html.as_str()),
+    ] {
+        if let Some(leak) = debug_text(page) {
+            panic!("{name} holds Rust debug text: {leak:?}");
+        }
     }
     // The plan view is drawn in the project's own (local-level) coordinates, as points.csv gives
     // them, and its axes say so (issue 18: they were shifted by the centroid).
@@ -134,7 +182,15 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
         "plan view axes"
     );
     // Self-contained: nothing fetched from elsewhere.
-    for external in ["<script", "<link", "src=\"http", "href=\"http", "@import"] {
+    // Its one script (the points table's sorting) is inline.
+    assert_eq!(html.matches("<script").count(), 1, "one inline script");
+    for external in [
+        "<script src",
+        "<link",
+        "src=\"http",
+        "href=\"http",
+        "@import",
+    ] {
         assert!(
             !html.contains(external),
             "report.html contains {external:?}"
@@ -150,6 +206,71 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
 
     // Speed is a benchmark figure, not a test condition (shared CI machines are slow): report it only.
     println!("packmap demo took {took:?}");
+}
+
+/// The first Rust debug rendering in `page`: `Some(`, a map (`{"fix": 91}`), a bare `None`, or a bracketed list of three
+/// numbers such as `[0.523, 0.539, 1.106]` outside a TOML value (`key = [1, 2]`, the project
+/// file the report carries).
+fn debug_text(page: &str) -> Option<String> {
+    if let Some(at) = page.find("Some(").or_else(|| page.find("{\"")) {
+        return Some(page[at..].chars().take(40).collect());
+    }
+    let none = page.match_indices("None").find(|(at, _)| {
+        let before = page[..*at].chars().next_back();
+        let after = page[at + 4..].chars().next();
+        !before.is_some_and(char::is_alphanumeric) && !after.is_some_and(char::is_alphanumeric)
+    });
+    if let Some((at, _)) = none {
+        return Some(page[at..].chars().take(40).collect());
+    }
+    page.match_indices('[').find_map(|(at, _)| {
+        if page[..at].ends_with("= ") {
+            return None;
+        }
+        let inner = &page[at + 1..at + 1 + page[at + 1..].find(']')?];
+        let numbers = inner.split(", ").collect::<Vec<_>>();
+        (numbers.len() > 2 && numbers.iter().all(|n| n.trim().parse::<f64>().is_ok()))
+            .then(|| format!("[{inner}]"))
+    })
+}
+
+/// The order of the points table's first column after the page's own script has sorted it by a
+/// click on header `column` (once: ascending), as Chromium renders it.
+fn sorted_point_ids(
+    chromium: &std::path::Path,
+    report: &std::path::Path,
+    scratch: &std::path::Path,
+    column: usize,
+) -> Vec<String> {
+    let page = std::fs::read_to_string(report).unwrap();
+    let click = format!(
+        "<script>document.querySelectorAll('table.sortable th')[{column}].click();</script></body>"
+    );
+    let copy = scratch.join(format!("sorted-{column}.html"));
+    std::fs::write(&copy, page.replace("</body>", &click)).unwrap();
+    let dom = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--dump-dom",
+        ])
+        .arg(format!(
+            "--user-data-dir={}",
+            scratch.join(format!("chromium-sort-{column}")).display()
+        ))
+        .arg(format!("file://{}", copy.display()))
+        .output()
+        .expect("run chromium --dump-dom");
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    let table = &dom[dom.find("<h2>Points</h2>").expect("the points table")..];
+    let table = &table[..table.find("</table>").unwrap()];
+    table
+        .split("<tr><td class=\"l\">")
+        .skip(1)
+        .map(|r| r[..r.find("</td>").unwrap()].to_string())
+        .collect()
 }
 
 /// The report as a surveyor opens it: headless Chromium renders it (no network: the page needs none),
@@ -206,6 +327,29 @@ fn report_renders_in_chromium(report: &std::path::Path, scratch: &std::path::Pat
     assert!(
         rendered.contains("<ellipse"),
         "error ellipses missing from the rendered page"
+    );
+    assert!(
+        rendered.contains("<table class=\"sortable\">"),
+        "the points table is missing from the rendered page"
+    );
+    // A click on "point" sorts the ids as a person reads them; one on σU [m] by value.
+    let ids = sorted_point_ids(chromium, report, scratch, 0);
+    let expected: Vec<String> = (1..=13).map(|i| i.to_string()).collect();
+    assert_eq!(ids, expected, "sorted by point id");
+    let by_su = sorted_point_ids(chromium, report, scratch, 7);
+    let su = |id: &str| -> f64 {
+        let table = &rendered[rendered.find("<h2>Points</h2>").unwrap()..];
+        let row = &table[table
+            .find(&format!("<tr><td class=\"l\">{id}</td>"))
+            .unwrap()..];
+        let cells: Vec<&str> = row.split("<td>").skip(1).collect();
+        // x, y, up, σE, σN, σU: the sixth numeric cell.
+        cells[5][..cells[5].find('<').unwrap()].parse().unwrap()
+    };
+    assert_eq!(by_su.len(), 13);
+    assert!(
+        by_su.windows(2).all(|w| su(&w[0]) <= su(&w[1])),
+        "sorted by σU: {by_su:?}"
     );
     let console: Vec<String> = String::from_utf8_lossy(&dom.stderr)
         .lines()

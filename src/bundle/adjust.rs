@@ -107,6 +107,30 @@ pub enum Termination {
     NoConvergence,
 }
 
+impl Termination {
+    /// How the iterations ended, in words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Termination::Converged => "converged",
+            Termination::NoConvergence => "did not converge",
+        }
+    }
+}
+
+impl Datum {
+    /// The datum as `[datum]` spells it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Datum::Auto => "from the observations",
+            Datum::Inner(InnerRows::Points) => "inner constraints on the points",
+            Datum::Inner(InnerRows::PointsAndPositions) => {
+                "inner constraints on the points and exposure positions"
+            }
+            Datum::Inner(InnerRows::All) => "inner constraints on every parameter",
+        }
+    }
+}
+
 /// Per-row quality (§7.3).
 #[derive(Debug, Clone)]
 pub struct RowQuality {

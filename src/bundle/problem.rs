@@ -128,6 +128,17 @@ pub enum Role {
     Check,
 }
 
+impl Role {
+    /// The role as the project files spell it (control.csv's `role`, points.csv).
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Control => "control",
+            Role::Check => "check",
+            Role::Tie => "tie",
+        }
+    }
+}
+
 /// An object point.
 #[derive(Debug, Clone)]
 pub struct Point {

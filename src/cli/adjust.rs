@@ -70,9 +70,7 @@ pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
         adj.rejections.len(),
         args.output.display()
     );
-    if let Some(w) = super::global_test_warning(&summary) {
-        eprintln!("packmap: warning: {w}");
-    }
+    super::print_verdicts(&summary);
     if adj.solution.termination == Termination::NoConvergence {
         anyhow::bail!(
             "{}: no convergence after {} iterations (outputs written to {})",

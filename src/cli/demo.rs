@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::demo::{self, TARGET_HORIZONTAL_M, TARGET_VERTICAL_M};
+use crate::demo;
 
 /// Run the demo scenario through fake receiver → daemon → post-processing → adjustment → report.
 ///
@@ -25,7 +25,6 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     })?;
     let s = &result.summary;
     let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-    let verdict = |v: f64, t: f64| if v <= t { "meets" } else { "MISSES" };
     println!(
         "session recorded by packmap log: {}",
         result.session.display()
@@ -37,7 +36,6 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         s["photos"],
         s["points"]
     );
-    let (h, v) = (num("horizontal_rmse_m"), num("vertical_rmse_m"));
     println!(
         "measured: {} ({} control points), {} images, {} check points",
         s["method"].as_str().unwrap_or("?"),
@@ -45,17 +43,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         s["photos"],
         s["check_points"]
     );
-    println!(
-        "check points: RMSE horizontal {h:.3} m ({} the {TARGET_HORIZONTAL_M} m target; σ predicted {:.3} m), \
-         vertical {v:.3} m ({} the {TARGET_VERTICAL_M} m target; σ predicted {:.3} m)",
-        verdict(h, TARGET_HORIZONTAL_M),
-        num("predicted_horizontal_rmse_m"),
-        verdict(v, TARGET_VERTICAL_M),
-        num("predicted_vertical_rmse_m")
-    );
-    if let Some(w) = super::global_test_warning(s) {
-        println!("{w}");
-    }
+    super::print_verdicts(s);
     println!(
         "report: {} ({:.1} s)",
         result.dir.join("report.html").display(),

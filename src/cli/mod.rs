@@ -18,23 +18,12 @@ pub mod replay;
 pub mod simulate;
 pub mod status;
 
-/// The adjustment's global test (bundle.md §7.1) in words when it failed, for the terminal: a
-/// check-point RMSE that "meets" its target says nothing about whether the residuals fit the σ.
-pub(crate) fn global_test_warning(summary: &serde_json::Value) -> Option<String> {
-    let t = &summary["chi2_test"];
-    if t["passed"].as_bool() != Some(false) {
-        return None;
+/// The adjustment's tests as one line each (issue 18): what `report.html` shows beside them, so a
+/// check-point RMSE that "meets" its target is never read without the global test.
+pub(crate) fn print_verdicts(summary: &serde_json::Value) {
+    for v in crate::report::verdicts::verdicts(summary) {
+        println!("{}", v.line());
     }
-    let num = |k: &str| t[k].as_f64().unwrap_or(f64::NAN);
-    let (v, lo, hi) = (num("statistic"), num("lower"), num("upper"));
-    let why = if v < lo {
-        "the residuals are smaller than the σ predict: the input σ may be pessimistic"
-    } else {
-        "the residuals are larger than the σ predict: a blunder, a σ too small, or a model error"
-    };
-    Some(format!(
-        "global test failed: vᵀPv = {v:.1} outside [{lo:.1}, {hi:.1}]; {why} (report.txt, \"Global test\")"
-    ))
 }
 
 /// The error as one line: its message, then each cause whose text the line does not already hold
@@ -61,20 +50,5 @@ mod tests {
         assert_eq!(super::error_line(&err), format!("exposures.csv: {text}"));
         let err = anyhow::anyhow!("inner").context("outer");
         assert_eq!(super::error_line(&err), "outer: inner");
-    }
-
-    #[test]
-    fn a_failed_global_test_is_said_in_words() {
-        let summary = |v: f64, passed: bool| serde_json::json!({"chi2_test": {"statistic": v, "lower": 229.1, "upper": 320.7, "passed": passed}});
-        assert_eq!(super::global_test_warning(&summary(250.0, true)), None);
-        let low = super::global_test_warning(&summary(220.0, false)).expect("low");
-        assert!(
-            low.starts_with("global test failed: vᵀPv = 220.0 outside [229.1, 320.7]"),
-            "{low}"
-        );
-        assert!(low.contains("pessimistic"), "{low}");
-        let high = super::global_test_warning(&summary(400.0, false)).expect("high");
-        assert!(high.contains("a blunder"), "{high}");
-        assert_eq!(super::global_test_warning(&serde_json::json!({})), None);
     }
 }

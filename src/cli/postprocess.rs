@@ -85,9 +85,7 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
             number("sigma0"),
             args.output.join("report.html").display()
         );
-        if let Some(w) = super::global_test_warning(&summary) {
-            eprintln!("packmap: warning: {w}");
-        }
+        super::print_verdicts(&summary);
         return Ok(());
     }
     let run = pipeline::run(&args.project, &args.output, &mut progress);

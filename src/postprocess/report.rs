@@ -59,8 +59,7 @@ pub(crate) fn text(run: &Run) -> String {
     interpolation(&mut o, run);
     attitude(&mut o, run);
     let _ = writeln!(o, "== Exposures");
-    let s = summary(run);
-    let _ = writeln!(o, "{}", serde_json::to_string(&s).unwrap_or_default());
+    exposures(&mut o, &summary(run));
     if !run.warnings.is_empty() {
         let _ = writeln!(o, "\n== Warnings");
         for w in &run.warnings {
@@ -68,6 +67,35 @@ pub(crate) fn text(run: &Run) -> String {
         }
     }
     o
+}
+
+/// `== Exposures`: the counts of [`summary`], one per line as a person reads them (they were a
+/// JSON dump).
+fn exposures(o: &mut String, s: &serde_json::Value) {
+    let n = |k: &str| s[k].as_u64().unwrap_or(0);
+    let _ = writeln!(o, "trajectory: {}", s["trajectory"].as_str().unwrap_or("-"));
+    let _ = writeln!(
+        o,
+        "{} exposures from {} marks; {} images without a mark, {} marks without an image",
+        n("exposures"),
+        n("marks"),
+        n("unmatched_images"),
+        n("unmatched_marks")
+    );
+    let flags: Vec<String> = s["flags"]
+        .as_object()
+        .map(|m| m.iter().map(|(f, c)| format!("{f} {c}")).collect())
+        .unwrap_or_default();
+    if flags.is_empty() {
+        let _ = writeln!(o, "{} exposures flagged", n("flagged_exposures"));
+    } else {
+        let _ = writeln!(
+            o,
+            "{} exposures flagged: {}",
+            n("flagged_exposures"),
+            flags.join(", ")
+        );
+    }
 }
 
 /// `== Inputs`: what was read (segments, record counts, trajectory, images) and the effective
@@ -167,7 +195,8 @@ fn trajectory(o: &mut String, run: &Run) {
             t_opt(tr.epochs.last().map(|e| e.t)),
             tr.epochs_with_velocity
         );
-        let _ = writeln!(o, "quality: {hist:?}");
+        let counts: Vec<String> = hist.iter().map(|(q, n)| format!("{q} {n}")).collect();
+        let _ = writeln!(o, "quality: {}", counts.join(", "));
         for w in tr.epochs.windows(2) {
             let gap = w[1].t.seconds_since(w[0].t);
             if gap > run.project.interpolation.max_gap_s {

@@ -66,7 +66,7 @@ pub(crate) fn listing<'a>(
             .ok();
         rows.push(GridRow {
             point: pt.id.clone(),
-            role: format!("{:?}", pt.role).to_lowercase(),
+            role: pt.role.name().to_string(),
             values,
         });
     }

@@ -264,7 +264,7 @@ fn points_geojson(net: &Network, res: &Results) -> serde_json::Value {
         .map(|(i, p)| {
             let pt = &net.points[p.index];
             let (lat, lon, h) = ecef_to_geodetic_rad(&net.frame.to_ecef(&pt.position));
-            let mut properties = serde_json::json!({"point": pt.id, "role": format!("{:?}", pt.role).to_lowercase(), "sigma_e_m": sd(&p.cov_enu, 0), "sigma_n_m": sd(&p.cov_enu, 1), "sigma_u_m": sd(&p.cov_enu, 2), "rays": p.rays});
+            let mut properties = serde_json::json!({"point": pt.id, "role": pt.role.name(), "sigma_e_m": sd(&p.cov_enu, 0), "sigma_n_m": sd(&p.cov_enu, 1), "sigma_u_m": sd(&p.cov_enu, 2), "rays": p.rays});
             if let Some(g) = &res.grid
                 && let Some(row) = g.rows.get(i)
                 && let Some(map) = properties.as_object_mut()
@@ -479,17 +479,22 @@ fn report_inputs(r: &mut String, loaded: &Loaded, adj: &Adjustment) {
     }
     let _ = writeln!(
         r,
-        "\nFrame {}; datum {:?}; {} observation components, {} unknowns, {} datum constraints",
-        loaded.frame_name, loaded.options.datum, sol.observations, sol.unknowns, sol.defect
+        "\nFrame {}; datum {}; {} observation components, {} unknowns, {} datum constraints",
+        loaded.frame_name,
+        loaded.options.datum.describe(),
+        sol.observations,
+        sol.unknowns,
+        sol.defect
     );
     if let Some(ic) = &sol.inner {
         let _ = writeln!(
             r,
-            "Datum strength (eigenvalues of the normalised GᵀNG): {:?}",
+            "Datum strength (eigenvalues of the normalised GᵀNG): {}",
             ic.strength
                 .iter()
                 .map(|v| format!("{v:.2e}"))
                 .collect::<Vec<_>>()
+                .join(" ")
         );
     }
     let _ = writeln!(r, "\nCleaning cascade and initialisation failures");
@@ -531,8 +536,8 @@ fn report_statistics(r: &mut String, sol: &crate::bundle::adjust::Solution, seco
     let g = &sol.global_test;
     let _ = writeln!(
         r,
-        "\nTermination {:?} after {} iterations, {:.3} s",
-        sol.termination,
+        "\nTermination: {} after {} iterations, {:.3} s",
+        sol.termination.describe(),
         sol.iterations.len(),
         seconds
     );
@@ -543,11 +548,18 @@ fn report_statistics(r: &mut String, sol: &crate::bundle::adjust::Solution, seco
     );
     let _ = writeln!(
         r,
-        "Global test vᵀPv = {:.3} in [{:.3}, {:.3}]: {}",
+        "Global test vᵀPv = {:.3} {} [{:.3}, {:.3}]: {}",
         g.statistic,
+        if g.passed { "in" } else { "outside" },
         g.lower,
         g.upper,
-        if g.passed { "passed" } else { "FAILED" }
+        if g.passed {
+            "passes"
+        } else if g.statistic < g.lower {
+            "fails low: the residuals are smaller than the σ expect (the σ may be too large)"
+        } else {
+            "fails high: the residuals are larger than the σ expect (a blunder, or σ too small)"
+        }
     );
     // Per group, vᵀPv/Σr_i estimates that group's variance factor: a value far from 1 says which
     // a-priori σ is off (a simple variance-component check; Förstner's estimator is this to first order).
@@ -720,7 +732,7 @@ fn report_points(r: &mut String, net: &Network, points: &[PointResult]) {
             r,
             "  {:10} {:8} {:12.4} {:12.4} {:12.4} {:7.4} {:7.4} {:7.4} {:5} {:6.1} {:7.3}",
             pt.id,
-            format!("{:?}", pt.role).to_lowercase(),
+            pt.role.name(),
             pt.position.x,
             pt.position.y,
             pt.position.z,
@@ -833,7 +845,7 @@ fn terrestrial_table(r: &mut String, net: &Network, sol: &crate::bundle::adjust:
             r,
             "  {:22} {:16} {:12.5} {:+11.4}{unit} {:9.4}{unit} {:+6.2} {:6.3}",
             t.origin,
-            format!("{:?}", t.kind),
+            super::terrestrial::kind_name(t.kind),
             value,
             v,
             s,

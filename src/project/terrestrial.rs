@@ -35,6 +35,14 @@ const KINDS: [(&str, TerrestrialKind); 11] = [
     ("height", TerrestrialKind::Height),
 ];
 
+/// The kind as terrestrial.csv spells it.
+pub(crate) fn kind_name(kind: TerrestrialKind) -> &'static str {
+    KINDS
+        .iter()
+        .find(|(_, k)| *k == kind)
+        .map_or("unknown", |(name, _)| name)
+}
+
 /// Read the observations; `file` names the file in `origin` ("terrestrial.csv:4"). Unknown references
 /// are errors, or warnings with the row dropped when `drop_unknown` (`quality.drop_unknown_references`).
 fn at_line(line: usize, message: String) -> CsvError {

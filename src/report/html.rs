@@ -6,7 +6,7 @@ use super::svg::{Plot, esc};
 use super::{PhotoResult, ReportData};
 use crate::bundle::problem::Role;
 
-const CSS: &str = "body{font-family:sans-serif;margin:1.5em;max-width:75em;color:#222}\
+const CSS: &str = "body{font-family:sans-serif;margin:1.5em;max-width:72em;color:#222}\
 h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}\
 table{border-collapse:collapse;font-size:.9em}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}\
 th{background:#f4f4f4}td.l,th.l{text-align:left}.small{display:inline-block;margin:4px;vertical-align:top}\
@@ -15,12 +15,30 @@ th{background:#f4f4f4}td.l,th.l{text-align:left}.small{display:inline-block;marg
 /// The page's closing tags; [`super::append_section`] inserts before them.
 pub(crate) const END: &str = "</body></html>\n";
 
+/// The width of the page's main plots [px]: the page's 75 em at 16 px less its margins, so the
+/// plots fill a 1400 px window (issue 18: they used half of it).
+pub(crate) const PLOT_W: f64 = 1120.0;
+
 /// √χ²₂(0.95): the 95 % confidence ellipse in two dimensions.
 const K95: f64 = 2.447_746_830_680_816;
+/// The 97.5 % normal quantile: a 95 % interval in one dimension.
+pub(crate) const K95_1D: f64 = 1.959_963_984_540_054;
 
-/// The check-point target of the thesis (Ellum 2001, §1.3), for the verdict in the summary table.
-const TARGET_H_M: f64 = 0.2;
-const TARGET_V_M: f64 = 0.3;
+/// The exaggeration (1, 2 or 5 × 10ᵏ, at least 1) that draws an error of `largest` [m] about
+/// 25 px long on a plot of `px_per_m`: millimetre errors on a plot of tens of metres.
+pub(crate) fn exaggeration_for(largest: f64, px_per_m: f64) -> f64 {
+    if !(largest > 0.0 && px_per_m > 0.0) {
+        return 1.0;
+    }
+    let raw = 25.0 / (largest * px_per_m);
+    let mag = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0]
+        .iter()
+        .map(|m| m * mag)
+        .rfind(|v| *v <= raw)
+        .unwrap_or(mag)
+        .max(1.0)
+}
 
 fn num(v: &serde_json::Value, digits: usize) -> String {
     v.as_f64()
@@ -40,7 +58,7 @@ fn ellipse(c: &nalgebra::Matrix2<f64>) -> (f64, f64, f64) {
     )
 }
 
-fn role_marker(p: &mut Plot, role: Role, x: f64, y: f64, title: &str) {
+pub(crate) fn role_marker(p: &mut Plot, role: Role, x: f64, y: f64, title: &str) {
     match role {
         Role::Control => p.triangle(x, y, 6.0, "fill:#d62728;stroke:#000", title),
         Role::Check => p.square(x, y, 4.5, "fill:#2ca02c;stroke:#000", title),
@@ -67,25 +85,18 @@ fn plan_view(d: &ReportData) -> (String, f64) {
     };
     let (mut xs, mut ys) = (xs, ys);
     let (x, y) = (range(&mut xs), range(&mut ys));
-    let mut p = Plot::new(760.0, 520.0, x, y, true);
+    // As tall as the network's shape asks for at the page's width, within 320–900 px: a walk
+    // along a facade is long and narrow, and a fixed height left most of the plot empty.
+    let (dx, dy) = ((x.1 - x.0).max(1.0), (y.1 - y.0).max(1.0));
+    let height = ((PLOT_W - 78.0) * dy / dx + 56.0).clamp(320.0, 900.0);
+    let mut p = Plot::new(PLOT_W, height, x, y, true);
     // The ellipses are millimetres on a plot of tens of metres: scale the largest to ~25 px.
     let largest = d
         .points
         .iter()
         .map(|q| ellipse(&q.cov_en).0 * K95)
         .fold(0.0f64, f64::max);
-    let exaggeration = if largest > 0.0 {
-        let raw = 25.0 / (largest * p.scale_x());
-        let mag = 10f64.powf(raw.log10().floor());
-        [1.0, 2.0, 5.0]
-            .iter()
-            .map(|m| m * mag)
-            .rfind(|v| *v <= raw)
-            .unwrap_or(mag)
-            .max(1.0)
-    } else {
-        1.0
-    };
+    let exaggeration = exaggeration_for(largest, p.scale_x());
     let px_per_m = p.scale_x() * exaggeration;
     for q in &d.points {
         let (a, b, angle) = ellipse(&q.cov_en);
@@ -106,15 +117,20 @@ fn plan_view(d: &ReportData) -> (String, f64) {
     for q in &d.points {
         let (a, b, _) = ellipse(&q.cov_en);
         let title = format!(
-            "point {} ({:?}): 95 % ellipse {:.1} × {:.1} mm",
+            "point {} ({}): 95 % ellipse {:.1} × {:.1} mm",
             q.id,
-            q.role,
+            q.role.name(),
             a * K95 * 1e3,
             b * K95 * 1e3
         );
         role_marker(&mut p, q.role, q.enu.x, q.enu.y, &title);
-        p.text(q.enu.x, q.enu.y, 7.0, -6.0, &q.id, "font-size:11px");
     }
+    let labels: Vec<(f64, f64, &str)> = d
+        .points
+        .iter()
+        .map(|q| (q.enu.x, q.enu.y, q.id.as_str()))
+        .collect();
+    p.labels(&labels, "font-size:11px");
     scale_bar_and_north(&mut p, x, y);
     (
         p.finish(
@@ -199,7 +215,7 @@ fn check_plot(d: &ReportData) -> Option<String> {
         .fold(0.0f64, f64::max)
         .max(1e-4);
     let n = checks.len() as f64;
-    let mut p = Plot::new(760.0, 300.0, (0.0, n), (-m * 1.15, m * 1.15), false);
+    let mut p = Plot::new(PLOT_W, 300.0, (0.0, n), (-m * 1.15, m * 1.15), false);
     p.x_ticks = false;
     p.line(0.0, 0.0, n, 0.0, "stroke:#000");
     let colours = ["#1f77b4", "#ff7f0e", "#2ca02c"];
@@ -265,7 +281,7 @@ fn attitude_plot(d: &ReportData) -> Option<String> {
         .map(|(_, a)| a.abs().max())
         .fold(0.0f64, f64::max)
         .max(1e-3);
-    let mut p = Plot::new(760.0, 320.0, xr, (-m * 1.1, m * 1.1), false);
+    let mut p = Plot::new(PLOT_W, 320.0, xr, (-m * 1.1, m * 1.1), false);
     p.line(xr.0, 0.0, xr.1, 0.0, "stroke:#000");
     let colours = ["#1f77b4", "#ff7f0e", "#2ca02c"];
     let names = ["roll", "pitch", "azimuth"];
@@ -337,7 +353,16 @@ pub(crate) fn page(d: &ReportData, text: Option<&str>) -> String {
          circles: perspective centres along the walk. Ellipses: 95 % horizontal confidence, \
          exaggerated ×{exaggeration}.</p>"
     );
-    points_section(&mut h, d);
+    if let Some((svg, exaggeration)) = super::elevation::elevation_view(d) {
+        let _ = writeln!(
+            h,
+            "<h2>Heights along the walk</h2>\n{svg}<p class=\"cap\">Each point at the distance along \
+             the walk of its foot on the perspective-centre track (open circles, dashed); bars: 95 % \
+             height confidence, exaggerated ×{exaggeration}. The vertical axis is not to the \
+             horizontal scale.</p>"
+        );
+    }
+    super::points_table::html(&mut h, d);
     if let Some(g) = &d.grid {
         super::grid::html(&mut h, g);
     }
@@ -379,22 +404,6 @@ fn adjustment_table(h: &mut String, s: &serde_json::Value) {
         "termination",
         esc(s["termination"].as_str().unwrap_or("unknown")),
     );
-    let g = &s["chi2_test"];
-    table_row(
-        h,
-        "global test vᵀPv",
-        format!(
-            "{} in [{}, {}]: {}",
-            num(&g["statistic"], 3),
-            num(&g["lower"], 3),
-            num(&g["upper"], 3),
-            if g["passed"].as_bool() == Some(true) {
-                "<span class=\"good\">passed</span>"
-            } else {
-                "<span class=\"bad\">failed</span>"
-            }
-        ),
-    );
     table_row(
         h,
         "rejected observations",
@@ -403,27 +412,31 @@ fn adjustment_table(h: &mut String, s: &serde_json::Value) {
             .map_or(0, Vec::len)
             .to_string(),
     );
-    if let (Some(hr), Some(vr)) = (
-        s["horizontal_rmse_m"].as_f64(),
-        s["vertical_rmse_m"].as_f64(),
-    ) {
-        let verdict = |v: f64, t: f64| {
-            if v <= t {
-                format!("<span class=\"good\">meets {t} m</span>")
-            } else {
-                format!("<span class=\"bad\">misses {t} m</span>")
-            }
-        };
+    if s["horizontal_rmse_m"].is_number() {
         table_row(h, "check points", num(&s["check_points"], 0));
-        table_row(
+    }
+    h.push_str("</table>\n");
+    tests_table(h, s);
+}
+
+/// Each test with its result and one line of what it means and what to do (issue 18: a red
+/// "failed" beside a green "meets" explained nothing).
+fn tests_table(h: &mut String, s: &serde_json::Value) {
+    let verdicts = super::verdicts::verdicts(s);
+    if verdicts.is_empty() {
+        return;
+    }
+    h.push_str(
+        "<h2>Tests</h2>\n<table class=\"tests\"><tr><th class=\"l\">test</th><th class=\"l\">result</th><th class=\"l\">what it means</th></tr>\n",
+    );
+    for v in verdicts {
+        let class = if v.passed { "good" } else { "bad" };
+        let _ = writeln!(
             h,
-            "check RMSE horizontal",
-            format!("{hr:.4} m ({})", verdict(hr, TARGET_H_M)),
-        );
-        table_row(
-            h,
-            "check RMSE vertical",
-            format!("{vr:.4} m ({})", verdict(vr, TARGET_V_M)),
+            "<tr><th class=\"l\">{}</th><td class=\"l\"><span class=\"{class}\">{}</span></td><td class=\"l\">{}</td></tr>",
+            esc(v.test),
+            esc(&v.result),
+            esc(v.meaning)
         );
     }
     h.push_str("</table>\n");
@@ -474,52 +487,6 @@ fn residuals_section(h: &mut String, d: &ReportData) {
 }
 
 /// The check-point errors as a plot and a table, or a line saying the project has none.
-/// Every adjusted point with its coordinates, σ, rays and, for check points, adjusted − known
-/// (issue 18: per-point precision was only in report.txt).
-fn points_section(h: &mut String, d: &ReportData) {
-    if d.points.is_empty() {
-        return;
-    }
-    let (x, y) = d.plan_axes;
-    let _ = writeln!(
-        h,
-        "<h2>Points</h2>\n<table><tr><th class=\"l\">point</th><th class=\"l\">role</th><th>{}</th><th>{}</th><th>up [m]</th><th>σE [m]</th><th>σN [m]</th><th>σU [m]</th><th>rays</th><th>dE [m]</th><th>dN [m]</th><th>dU [m]</th></tr>",
-        esc(x),
-        esc(y)
-    );
-    for p in &d.points {
-        let se = p.cov_en[(0, 0)].max(0.0).sqrt();
-        let sn = p.cov_en[(1, 1)].max(0.0).sqrt();
-        let check = p.check.map_or_else(
-            || "<td></td><td></td><td></td>".to_string(),
-            |c| format!("<td>{:.4}</td><td>{:.4}</td><td>{:.4}</td>", c.x, c.y, c.z),
-        );
-        let _ = writeln!(
-            h,
-            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{se:.4}</td><td>{sn:.4}</td><td>{:.4}</td><td>{}</td>{check}</tr>",
-            esc(&p.id),
-            role_name(p.role),
-            p.enu.x,
-            p.enu.y,
-            p.enu.z,
-            p.su_m,
-            p.rays
-        );
-    }
-    h.push_str(
-        "</table>\n<p class=\"cap\">σ from the adjustment (a posteriori when the project scales by \
-         σ̂0²); d = adjusted − known, for check points only. The same values as points.csv.</p>\n",
-    );
-}
-
-fn role_name(role: Role) -> &'static str {
-    match role {
-        Role::Control => "control",
-        Role::Check => "check",
-        Role::Tie => "tie",
-    }
-}
-
 fn check_section(h: &mut String, d: &ReportData) {
     h.push_str("<h2>Check-point errors</h2>\n");
     match check_plot(d) {

@@ -1,12 +1,17 @@
 //! `report.html` (cli.md; bundle.md §8; issue 8): one self-contained page — inline CSS and SVG, no
-//! network, no script — with the adjustment's statistics and four plots: the network in plan view
+//! network, one small inline script that sorts the points table — with the adjustment's statistics and four plots: the network in plan view
 //! with error ellipses, the image residual vectors of every photo, the check-point errors, and the
 //! compass-minus-adjusted attitude differences over time.
 
+pub(crate) mod elevation;
 pub(crate) mod grid;
 pub(crate) mod html;
+pub(crate) mod labels;
+pub(crate) mod points_table;
 pub(crate) mod quality_plots;
+pub(crate) mod rays;
 pub mod svg;
+pub(crate) mod verdicts;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -33,8 +38,8 @@ pub(crate) struct PlanPoint {
     pub(crate) check: Option<Vector3<f64>>,
     /// σ up [m], on the same scale as `cov_en`.
     pub(crate) su_m: f64,
-    /// Image rays that measured the point.
-    pub(crate) rays: usize,
+    /// The rays that measured the point, those left out and their widest angle.
+    pub(crate) geometry: rays::RayGeometry,
 }
 
 /// One image measurement and its residual [px].
@@ -79,7 +84,7 @@ pub(crate) struct ReportData {
     pub(crate) cameras: Vec<CameraDistortion>,
     pub(crate) warnings: Vec<String>,
     /// The plan view's axis labels: what its coordinates are.
-    pub(crate) plan_axes: (&'static str, &'static str),
+    pub(crate) plan_axes: (&'static str, &'static str, &'static str),
     /// The points in `[project] output_crs`, when the project names one.
     pub(crate) grid: Option<grid::GridListing>,
 }
@@ -101,27 +106,18 @@ pub(crate) struct ReportInputs<'a> {
     pub(crate) grid: Option<&'a grid::GridListing>,
 }
 
-/// The plan view's axis labels: the project's own coordinates, or east/north of the centroid.
-fn plan_axes(local_level: bool) -> (&'static str, &'static str) {
+/// The plan and elevation views' axis labels: the project's own coordinates, or east/north/up
+/// of the centroid.
+fn plan_axes(local_level: bool) -> (&'static str, &'static str, &'static str) {
     if local_level {
-        ("x, east [m]", "y, north [m]")
+        ("x, east [m]", "y, north [m]", "z, up [m]")
     } else {
         (
             "east of the points' centroid [m]",
             "north of the points' centroid [m]",
+            "up from the points' centroid [m]",
         )
     }
-}
-
-/// Image rays per point: the number of image observations of each.
-fn rays_per_point(net: &crate::bundle::problem::Network) -> Vec<usize> {
-    let mut rays = vec![0usize; net.points.len()];
-    for o in &net.image {
-        if let Some(n) = rays.get_mut(o.point) {
-            *n += 1;
-        }
-    }
-    rays
 }
 
 /// Collect the report's data. `scale` is the factor applied to the cofactors (σ0² or 1).
@@ -161,7 +157,7 @@ pub(crate) fn gather(
         }
     };
     let plan_axes = plan_axes(local);
-    let rays = rays_per_point(net);
+    let geometry = rays::geometry(net);
     let points = point_cofactors
         .iter()
         .map(|&(j, q)| {
@@ -174,7 +170,11 @@ pub(crate) fn gather(
                 enu: to_enu(&p.position),
                 cov_en: cov_enu.fixed_view::<2, 2>(0, 0).into_owned(),
                 su_m: cov_enu[(2, 2)].max(0.0).sqrt(),
-                rays: rays.get(j).copied().unwrap_or(0),
+                geometry: geometry.get(j).copied().unwrap_or(rays::RayGeometry {
+                    rays: 0,
+                    unused: 0,
+                    max_angle_deg: 0.0,
+                }),
                 check: p
                     .known
                     .filter(|_| p.role == Role::Check)
@@ -242,21 +242,7 @@ pub(crate) fn gather(
         .filter(|q| q.kind.is_snooped())
         .flat_map(|q| (0..q.m).map(move |a| q.w[a]))
         .collect();
-    let cameras = net
-        .cameras
-        .iter()
-        .map(|c| {
-            let v = &c.interior.values;
-            // The farthest corner of a w × h image from the principal point.
-            let dx = v[XO].max(w - v[XO]);
-            let dy = v[YO].max(h - v[YO]);
-            CameraDistortion {
-                id: c.id.clone(),
-                interior: c.interior,
-                r_max_px: dx.hypot(dy),
-            }
-        })
-        .collect();
+    let cameras = camera_distortions(net, (w, h));
     ReportData {
         name: inputs.name.to_string(),
         summary: summary.clone(),
@@ -274,6 +260,24 @@ pub(crate) fn gather(
         plan_axes,
         grid: inputs.grid.cloned(),
     }
+}
+
+/// Each camera's interior orientation and the largest radius of a `size` image (w, h) [px].
+fn camera_distortions(net: &Network, (w, h): (f64, f64)) -> Vec<CameraDistortion> {
+    net.cameras
+        .iter()
+        .map(|c| {
+            let v = &c.interior.values;
+            // The farthest corner of a w × h image from the principal point.
+            let dx = v[XO].max(w - v[XO]);
+            let dy = v[YO].max(h - v[YO]);
+            CameraDistortion {
+                id: c.id.clone(),
+                interior: c.interior,
+                r_max_px: dx.hypot(dy),
+            }
+        })
+        .collect()
 }
 
 /// Write `report.html` into `dir`.

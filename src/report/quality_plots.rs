@@ -33,7 +33,13 @@ pub(crate) fn w_histogram(d: &ReportData) -> Option<String> {
     let density = |x: f64| n * BIN * (-0.5 * x * x).exp() / (2.0 * std::f64::consts::PI).sqrt();
     let top = bins.iter().copied().max().unwrap_or(0) as f64;
     let top = top.max(density(0.0)) * 1.1;
-    let mut p = Plot::new(760.0, 300.0, (-LIMIT, LIMIT), (0.0, top), false);
+    let mut p = Plot::new(
+        super::html::PLOT_W,
+        300.0,
+        (-LIMIT, LIMIT),
+        (0.0, top),
+        false,
+    );
     for (k, &count) in bins.iter().enumerate() {
         let x0 = -LIMIT + k as f64 * BIN;
         p.rect(
@@ -87,7 +93,13 @@ pub(crate) fn distortion_plot(d: &ReportData) -> Option<String> {
         .flat_map(|(_, pts)| pts.iter().map(|p| p.1))
         .fold((0.0f64, 0.0f64), |(a, b), y| (a.min(y), b.max(y)));
     let pad = (hi - lo).max(1e-3) * 0.1;
-    let mut p = Plot::new(760.0, 300.0, (0.0, r_max), (lo - pad, hi + pad), false);
+    let mut p = Plot::new(
+        super::html::PLOT_W,
+        300.0,
+        (0.0, r_max),
+        (lo - pad, hi + pad),
+        false,
+    );
     p.line(0.0, 0.0, r_max, 0.0, "stroke:#000");
     let colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd"];
     for (i, (id, pts)) in curves.iter().enumerate() {

@@ -100,6 +100,11 @@ impl Plot {
         (self.width - self.margin.0 - self.margin.1) / (self.x.1 - self.x.0)
     }
 
+    /// Pixels per data unit along y.
+    pub(crate) fn scale_y(&self) -> f64 {
+        (self.height - self.margin.2 - self.margin.3) / (self.y.1 - self.y.0)
+    }
+
     pub fn raw(&mut self, svg: &str) {
         self.body.push_str(svg);
         self.body.push('\n');
@@ -213,6 +218,41 @@ impl Plot {
             (d - b).max(0.5),
             esc(title)
         );
+    }
+
+    /// Labels for markers at data positions, placed by [`super::labels::place`] so that none
+    /// overlaps another label or a marker; a label moved away from its marker gets a leader line.
+    pub(crate) fn labels(&mut self, items: &[(f64, f64, &str)], style: &str) {
+        let anchors: Vec<(f64, f64)> = items
+            .iter()
+            .map(|(x, y, _)| (self.px(*x), self.py(*y)))
+            .collect();
+        let texts: Vec<&str> = items.iter().map(|(_, _, t)| *t).collect();
+        let (l, r, t, b) = self.margin;
+        let bounds = (l, t, self.width - r, self.height - b);
+        for ((&(x, y), text), q) in anchors
+            .iter()
+            .zip(&texts)
+            .zip(super::labels::place(&anchors, &texts, bounds))
+        {
+            if q.leader {
+                // To the middle of the label's near edge, from the marker's rim.
+                let w = super::labels::text_width_px(text);
+                let tx = if q.dx >= 0.0 { x + q.dx } else { x + q.dx + w };
+                let ty = y + q.dy - 3.5;
+                let _ = writeln!(
+                    self.body,
+                    r#"<line x1="{x:.2}" y1="{y:.2}" x2="{tx:.2}" y2="{ty:.2}" style="stroke:#777;stroke-width:0.8"/>"#
+                );
+            }
+            let _ = writeln!(
+                self.body,
+                r#"<text x="{:.2}" y="{:.2}" style="{style}">{}</text>"#,
+                x + q.dx,
+                y + q.dy,
+                esc(text)
+            );
+        }
     }
 
     /// The finished `<svg>` with axes, grid, tick labels and axis titles.

@@ -1,0 +1,179 @@
+//! Label placement for the plan and elevation views (issue 18: the labels of close points — 1/2,
+//! 6/7, 8/9, 11/12 in the demo — overlapped). Greedy: each label takes the first of a ring of
+//! positions around its marker, ring after ring outwards, whose box hits no label already placed
+//! and no marker. A label away from the first ring gets a leader line back to its marker.
+
+/// A label's placement, in pixels from its marker: the text's start (`dx`, `dy`, baseline-left)
+/// and whether a leader line should join it to the marker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Placement {
+    pub(crate) dx: f64,
+    pub(crate) dy: f64,
+    pub(crate) leader: bool,
+}
+
+/// Approximate box of a sans-serif label: width per character and height at 11 px.
+const CHAR_W_PX: f64 = 6.6;
+const TEXT_H_PX: f64 = 11.0;
+/// Half size of the box a marker keeps clear.
+const MARKER_PX: f64 = 5.0;
+// The first ring clears the marker box diagonally (8 cos 45° > MARKER_PX).
+const RINGS_PX: [f64; 6] = [8.0, 16.0, 26.0, 38.0, 52.0, 68.0];
+
+/// The width a label of `text` takes [px], as the placement counts it.
+pub(crate) fn text_width_px(text: &str) -> f64 {
+    CHAR_W_PX * text.chars().count() as f64
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Box2 {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+}
+
+impl Box2 {
+    fn hits(&self, o: &Box2) -> bool {
+        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+}
+
+/// The label box for a text of `w` × TEXT_H_PX px placed in direction (ux, uy) at distance `r`
+/// from the marker at (x, y): the box extends away from the marker on both axes.
+fn candidate(x: f64, y: f64, w: f64, r: f64, (ux, uy): (f64, f64)) -> (Box2, Placement) {
+    let (cx, cy) = (x + r * ux, y + r * uy);
+    let x0 = if ux > 0.3 {
+        cx
+    } else if ux < -0.3 {
+        cx - w
+    } else {
+        cx - w / 2.0
+    };
+    let y1 = if uy > 0.3 {
+        cy + TEXT_H_PX
+    } else if uy < -0.3 {
+        cy
+    } else {
+        cy + TEXT_H_PX / 2.0
+    };
+    let b = Box2 {
+        x0,
+        y0: y1 - TEXT_H_PX,
+        x1: x0 + w,
+        y1,
+    };
+    (
+        b,
+        Placement {
+            dx: x0 - x,
+            // A baseline a little above the box's bottom (descenders).
+            dy: y1 - 1.5 - y,
+            leader: r > RINGS_PX[0],
+        },
+    )
+}
+
+/// Place one label per marker (pixel positions `anchors`, texts `texts`), inside `bounds`
+/// (x0, y0, x1, y1) where possible. Labels are placed in the given order.
+pub(crate) fn place(
+    anchors: &[(f64, f64)],
+    texts: &[&str],
+    bounds: (f64, f64, f64, f64),
+) -> Vec<Placement> {
+    let markers: Vec<Box2> = anchors
+        .iter()
+        .map(|&(x, y)| Box2 {
+            x0: x - MARKER_PX,
+            y0: y - MARKER_PX,
+            x1: x + MARKER_PX,
+            y1: y + MARKER_PX,
+        })
+        .collect();
+    // Upper right first (where the labels stood before), then round the clock.
+    let directions: Vec<(f64, f64)> = [45.0f64, 0.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]
+        .iter()
+        .map(|deg| {
+            let a = deg.to_radians();
+            (a.cos(), -a.sin())
+        })
+        .collect();
+    let inside =
+        |b: &Box2| b.x0 >= bounds.0 && b.y0 >= bounds.1 && b.x1 <= bounds.2 && b.y1 <= bounds.3;
+    let mut placed: Vec<Box2> = Vec::new();
+    let mut out = Vec::new();
+    for (&(x, y), text) in anchors.iter().zip(texts) {
+        let w = text_width_px(text);
+        let first = candidate(x, y, w, RINGS_PX[0], directions[0]);
+        let choice = RINGS_PX
+            .iter()
+            .flat_map(|&r| directions.iter().map(move |&u| (r, u)))
+            .map(|(r, u)| candidate(x, y, w, r, u))
+            .find(|(b, _)| {
+                inside(b) && !placed.iter().any(|p| p.hits(b)) && !markers.iter().any(|m| m.hits(b))
+            })
+            .unwrap_or(first);
+        placed.push(choice.0);
+        out.push(choice.1);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn boxes(anchors: &[(f64, f64)], texts: &[&str], p: &[Placement]) -> Vec<Box2> {
+        anchors
+            .iter()
+            .zip(texts)
+            .zip(p)
+            .map(|((&(x, y), t), p)| {
+                let x0 = x + p.dx;
+                let y1 = y + p.dy + 1.5;
+                Box2 {
+                    x0,
+                    y0: y1 - TEXT_H_PX,
+                    x1: x0 + CHAR_W_PX * t.chars().count() as f64,
+                    y1,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn close_markers_get_labels_that_do_not_overlap() {
+        // Twelve markers 4 px apart in a 4 × 3 cluster, as close points on a plan of tens of
+        // metres: more labels than the first ring has room for.
+        let anchors: Vec<(f64, f64)> = (0..12)
+            .map(|i| (300.0 + 4.0 * (i % 4) as f64, 200.0 + 4.0 * (i / 4) as f64))
+            .collect();
+        let texts = ["1", "2", "3", "4", "5", "6", "7", "8", "10", "11", "12", "13"];
+        let p = place(&anchors, &texts, (0.0, 0.0, 760.0, 520.0));
+        let b = boxes(&anchors, &texts, &p);
+        for i in 0..b.len() {
+            for j in i + 1..b.len() {
+                assert!(!b[i].hits(&b[j]), "labels {i} and {j} overlap: {p:?}");
+            }
+        }
+        // Nor does any label cover a marker; those moved off the first ring have leader lines.
+        for (i, lb) in b.iter().enumerate() {
+            for &(x, y) in &anchors {
+                let m = Box2 {
+                    x0: x - MARKER_PX,
+                    y0: y - MARKER_PX,
+                    x1: x + MARKER_PX,
+                    y1: y + MARKER_PX,
+                };
+                assert!(!lb.hits(&m), "label {i} covers the marker at {x}: {p:?}");
+            }
+        }
+        assert!(p.iter().any(|q| q.leader), "the outer rings have leader lines: {p:?}");
+    }
+
+    #[test]
+    fn a_lone_marker_keeps_the_upper_right() {
+        let p = place(&[(100.0, 100.0)], &["7"], (0.0, 0.0, 760.0, 520.0));
+        assert!(p[0].dx > 0.0 && p[0].dy < 0.0 && !p[0].leader);
+    }
+}
