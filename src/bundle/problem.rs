@@ -151,6 +151,9 @@ pub struct ImageObservation {
     pub uv: Vector2<f64>,
     pub sigma: f64,
     pub active: bool,
+    /// Where the measurement came from when the file says (`source` of measurements.csv, such as
+    /// `colmap` for imported tie points): the report gives each source its own observation group.
+    pub source: Option<String>,
 }
 
 /// A station or target of a terrestrial observation (§3.6).

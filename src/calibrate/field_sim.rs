@@ -194,6 +194,7 @@ pub fn simulate(cfg: &FieldConfig) -> FieldSession {
                 uv,
                 sigma: cfg.image_sigma_px,
                 active: true,
+                source: None,
             });
             observed.image.push(ImageObservation {
                 photo: i,
@@ -201,6 +202,7 @@ pub fn simulate(cfg: &FieldConfig) -> FieldSession {
                 uv: noisy,
                 sigma: cfg.image_sigma_px,
                 active: true,
+                source: None,
             });
         }
     }

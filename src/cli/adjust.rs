@@ -1,7 +1,7 @@
 //! `packmap adjust --project FILE -o DIR`: the bundle adjustment alone, from an exposures file
 //! (bundle.md §8, cli.md).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::bundle::adjust::Termination;
 use crate::project;
@@ -21,34 +21,58 @@ pub struct AdjustArgs {
     /// Output directory (created if missing).
     #[arg(short = 'o', long = "output")]
     pub(crate) output: PathBuf,
-    /// A `packmap postprocess` output directory: its exposures.csv instead of the project's.
-    #[arg(long, value_name = "DIR", conflicts_with = "exposures")]
-    pub(crate) from: Option<PathBuf>,
-    /// An exposures file instead of the project's `[inputs] exposures`.
-    #[arg(long, value_name = "FILE")]
-    pub(crate) exposures: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) exposures: ExposuresSource,
     /// Accept photos and points dropped by the initialisation or the cascade (not enough rays, no
     /// orientation, …). Without it a drop writes the results, lists what was dropped and exits 1.
     #[arg(long)]
     pub(crate) allow_drop: bool,
 }
 
-pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
-    let exposures = match (&args.from, &args.exposures) {
+/// Where the exposures come from when not from the project's `[inputs] exposures` (`adjust`, `export
+/// colmap`, `import colmap`).
+#[derive(Debug, clap::Args)]
+pub(crate) struct ExposuresSource {
+    /// A `packmap postprocess` output directory: its exposures.csv instead of the project's.
+    #[arg(long, value_name = "DIR", conflicts_with = "exposures")]
+    pub(crate) from: Option<PathBuf>,
+    /// An exposures file instead of the project's `[inputs] exposures`.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) exposures: Option<PathBuf>,
+}
+
+impl ExposuresSource {
+    /// The exposures file `--from DIR` or `--exposures FILE` name, if either (`--from`: the
+    /// exposures.csv `packmap postprocess -o DIR` wrote).
+    pub(crate) fn file(&self, project: &Path) -> anyhow::Result<Option<PathBuf>> {
+        exposures_override(project, self.from.as_deref(), self.exposures.as_deref())
+    }
+}
+
+fn exposures_override(
+    project: &Path,
+    from: Option<&Path>,
+    exposures: Option<&Path>,
+) -> anyhow::Result<Option<PathBuf>> {
+    Ok(match (from, exposures) {
         (Some(dir), _) => {
             let file = dir.join("exposures.csv");
             if !file.is_file() {
                 anyhow::bail!(
                     "{}: no exposures.csv in this directory; it is written by `packmap postprocess --project {} -o {}`",
                     dir.display(),
-                    args.project.display(),
+                    project.display(),
                     dir.display()
                 );
             }
             Some(file)
         }
-        (None, e) => e.clone(),
-    };
+        (None, e) => e.map(Path::to_path_buf),
+    })
+}
+
+pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
+    let exposures = args.exposures.file(&args.project)?;
     let (loaded, adj, summary) = project::adjust_project(
         &args.project,
         exposures.as_deref(),

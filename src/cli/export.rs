@@ -1,5 +1,5 @@
 //! `packmap export raw SESSION... -o FILE` and `packmap export csv SESSION... -o DIR` (cli.md,
-//! postprocess.md §6, recording.md §6.1).
+//! postprocess.md §6, recording.md §6.1); `packmap export colmap OUT_DIR --project FILE` (issue 21).
 
 use std::io::BufWriter;
 use std::path::PathBuf;
@@ -9,9 +9,11 @@ use anyhow::Context;
 use crate::postprocess::export::{export_csv, export_raw};
 use crate::record::session::expand_session_paths;
 
-/// Export a session: the receiver byte stream, or one CSV per decoded topic.
+/// Export a session (the receiver byte stream, or one CSV per decoded topic) or an adjusted project
+/// (a COLMAP sparse model).
 ///
-/// Example: `packmap export raw sessions/20260612T081500Z -o stream.gps`
+/// Examples: `packmap export raw sessions/20260612T081500Z -o stream.gps`; `packmap export colmap
+/// survey/colmap --project survey/project.toml`
 #[derive(Debug, clap::Args)]
 pub struct ExportArgs {
     #[command(subcommand)]
@@ -41,6 +43,34 @@ pub(crate) enum ExportKind {
         /// The directory for the CSV files (created if missing).
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
+    },
+    /// An adjusted project as a COLMAP sparse text model: cameras.txt (COLMAP's OPENCV or FULL_OPENCV
+    /// refitted to the interior orientation; the worst misfit is printed), images.txt (world-to-camera
+    /// poses), points3D.txt (every adjusted point and its track), in a local ENU frame whose origin
+    /// packmap_origin.json gives; packmap_points.csv names each point. The project is adjusted as
+    /// `packmap adjust` adjusts it.
+    ///
+    /// Example: `packmap export colmap survey/colmap --project survey/project.toml --from
+    /// survey/out --images survey/images`, then `colmap image_undistorter --image_path survey/images --input_path
+    /// survey/colmap --output_path survey/dense`
+    Colmap {
+        /// The directory for the model (created if missing).
+        output: PathBuf,
+        /// The project file (as for `packmap adjust`).
+        #[arg(long)]
+        project: PathBuf,
+        #[command(flatten)]
+        exposures: super::adjust::ExposuresSource,
+        /// The folder of the photos: each image is named by its file there (`IMG_0001.JPG` for photo
+        /// IMG_0001), so COLMAP's `--image_path` finds it. Without it the names are the photo ids.
+        #[arg(long, value_name = "DIR")]
+        images: Option<PathBuf>,
+        /// Replace the model files when they exist (inputs are never replaced).
+        #[arg(long)]
+        force: bool,
+        /// Print one JSON object: images, points, observations, worst_refit_px, cameras, files.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -76,6 +106,34 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
             warn_truncated(&reports);
             for (path, rows) in &written {
                 println!("{rows:>8} rows → {}", path.display());
+            }
+        }
+        ExportKind::Colmap {
+            output,
+            project,
+            exposures,
+            images,
+            force,
+            json,
+        } => {
+            let exposures = exposures.file(&project)?;
+            let (done, warnings) = crate::project::colmap::export_project(
+                &project,
+                exposures.as_deref(),
+                &output,
+                images.as_deref(),
+                force,
+            )?;
+            for w in &warnings {
+                eprintln!("packmap: warning: {w}");
+            }
+            if json {
+                println!("{}", done.json());
+            } else {
+                for line in done.lines() {
+                    println!("{line}");
+                }
+                println!("COLMAP model → {}", output.display());
             }
         }
     }

@@ -7,6 +7,7 @@ pub mod decode;
 pub mod demo;
 pub mod export;
 pub mod generate;
+pub mod import;
 pub mod log;
 pub(crate) mod overwrite;
 pub mod pick;

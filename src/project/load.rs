@@ -68,6 +68,10 @@ pub struct Loaded {
     pub(crate) exposure_times: HashMap<String, f64>,
     /// The exposures file that was read.
     pub(crate) exposures_path: PathBuf,
+    /// The measurements file that was read (`packmap import colmap` copies its rows).
+    pub(crate) measurements_path: PathBuf,
+    /// Per camera (the order of `net.cameras`), the image size [px] its camera file gives.
+    pub(crate) camera_frames: Vec<Option<FramePx>>,
     /// `[project] output_crs` (validated): the outputs add grid coordinates in it.
     pub(crate) output_crs: Option<String>,
 }
@@ -94,7 +98,11 @@ fn io_index(name: &str) -> Option<usize> {
     IO_NAMES.iter().position(|n| *n == name)
 }
 
-fn load_camera(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<Camera, LoadError> {
+/// A camera file: the camera, and its image size when the file gives one.
+fn load_camera(
+    path: &Path,
+    inputs: &mut Vec<(String, String)>,
+) -> Result<(Camera, Option<(u32, u32)>), LoadError> {
     let text = read(path, inputs)?;
     let f = CameraFile::parse(&text, path).map_err(|e| match e {
         CameraFileError::Invalid { message, .. } => invalid(path, message),
@@ -124,7 +132,7 @@ fn load_camera(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<Camera
             .sigma_deg
             .map(|s| (cam.boresight, Vector3::from(s.map(f64::to_radians))));
     }
-    Ok(cam)
+    Ok((cam, f.camera.width_px.zip(f.camera.height_px)))
 }
 
 /// `exposures.csv` as post-processing writes it (postprocess.md §5.1).
@@ -197,18 +205,7 @@ pub(crate) fn load_with_exposures(
         ));
     }
     let options = options_from(&pf, pp)?;
-    // Cameras, with the project's overrides.
-    let mut cameras = Vec::new();
-    for c in &pf.inputs.cameras {
-        cameras.push(load_camera(&at(c), &mut inputs)?);
-    }
-    if cameras.is_empty() {
-        return Err(invalid(
-            pp,
-            "[inputs] cameras: expected at least one camera file",
-        ));
-    }
-    apply_overrides(&pf, pp, &mut cameras)?;
+    let (cameras, camera_frames) = load_cameras(&pf, pp, &dir, &mut inputs)?;
     // Exposures.
     let ep = exposures.map_or_else(|| at(&pf.inputs.exposures), Path::to_path_buf);
     if exposures.is_none() && !ep.exists() {
@@ -320,6 +317,8 @@ pub(crate) fn load_with_exposures(
         inputs,
         exposure_times,
         exposures_path: ep,
+        measurements_path: mp,
+        camera_frames,
         output_crs: pf.project.output_crs.clone(),
     })
 }
@@ -337,6 +336,33 @@ fn no_exposures_file(pp: &Path, ep: &Path) -> LoadError {
 }
 
 /// The project's `[cameras.<id>]` overrides of what the camera files estimate.
+/// An image size, width and height [px].
+pub(crate) type FramePx = (u32, u32);
+
+/// The project's cameras with its overrides, and each one's image size [px] where its file gives it.
+fn load_cameras(
+    pf: &ProjectFile,
+    pp: &Path,
+    dir: &Path,
+    inputs: &mut Vec<(String, String)>,
+) -> Result<(Vec<Camera>, Vec<Option<FramePx>>), LoadError> {
+    let mut cameras = Vec::new();
+    let mut frames = Vec::new();
+    for c in &pf.inputs.cameras {
+        let (camera, frame) = load_camera(&dir.join(c), inputs)?;
+        cameras.push(camera);
+        frames.push(frame);
+    }
+    if cameras.is_empty() {
+        return Err(invalid(
+            pp,
+            "[inputs] cameras: expected at least one camera file",
+        ));
+    }
+    apply_overrides(pf, pp, &mut cameras)?;
+    Ok((cameras, frames))
+}
+
 fn apply_overrides(pf: &ProjectFile, pp: &Path, cameras: &mut [Camera]) -> Result<(), LoadError> {
     for (id, ov) in &pf.cameras {
         let cam = cameras.iter_mut().find(|c| &c.id == id).ok_or_else(|| {
@@ -912,7 +938,7 @@ fn read_measurements(
     warnings: &mut Vec<String>,
 ) -> Result<Vec<ImageObservation>, LoadError> {
     mt.check_columns(
-        &["photo", "point", "x_px", "y_px", "sigma_px"],
+        &["photo", "point", "x_px", "y_px", "sigma_px", "source"],
         &["photo", "point", "x_px", "y_px"],
     )
     .map_err(|m| invalid(mp, m))?;
@@ -999,12 +1025,17 @@ fn read_measurements(
             ));
         }
         pairs.insert((photo, point), (line, uv));
+        let source = mt
+            .col("source")
+            .and_then(|c| row.1.get(c).cloned())
+            .filter(|s| !s.is_empty());
         image.push(ImageObservation {
             photo,
             point,
             uv,
             sigma,
             active: true,
+            source,
         });
     }
     Ok(image)

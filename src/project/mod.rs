@@ -7,6 +7,7 @@
 
 pub(crate) mod boresight_result;
 pub mod camera_file;
+pub mod colmap;
 pub(crate) mod csv;
 pub mod exposures_columns;
 pub(crate) mod grid;

@@ -439,7 +439,7 @@ fn report(loaded: &Loaded, net: &Network, adj: &Adjustment, res: &Results, secon
     let _ = writeln!(r, "packmap adjust — {}\n", loaded.name);
     report_measured(&mut r, res);
     report_inputs(&mut r, loaded, adj);
-    report_statistics(&mut r, sol, seconds);
+    report_statistics(&mut r, net, sol, seconds);
     report_cameras(&mut r, net, sol, res);
     report_attitude_means(&mut r, net, sol);
     report_points(&mut r, net, &res.points);
@@ -506,7 +506,12 @@ fn report_inputs(r: &mut String, loaded: &Loaded, adj: &Adjustment) {
 }
 
 /// Iterations, termination, σ̂0, the global test and the redundancy per group.
-fn report_statistics(r: &mut String, sol: &crate::bundle::adjust::Solution, seconds: f64) {
+fn report_statistics(
+    r: &mut String,
+    net: &Network,
+    sol: &crate::bundle::adjust::Solution,
+    seconds: f64,
+) {
     let _ = writeln!(
         r,
         "\nIterations (final adjustment)\n  it        vᵀPv      σ̂0        step          μ  accepted"
@@ -551,9 +556,9 @@ fn report_statistics(r: &mut String, sol: &crate::bundle::adjust::Solution, seco
     );
     // Per group, vᵀPv/Σr_i estimates that group's variance factor: a value far from 1 says which
     // a-priori σ is off (a simple variance-component check; Förstner's estimator is this to first order).
-    let mut groups: std::collections::BTreeMap<&str, (f64, usize, f64)> = Default::default();
+    let mut groups: std::collections::BTreeMap<String, (f64, usize, f64)> = Default::default();
     for q in &sol.rows {
-        let e = groups.entry(q.kind.group()).or_default();
+        let e = groups.entry(group_name(net, q.kind)).or_default();
         e.0 += (0..q.m).map(|a| q.redundancy[a]).sum::<f64>();
         e.1 += q.m;
         e.2 += q.vtpv;
@@ -569,6 +574,19 @@ fn report_statistics(r: &mut String, sol: &crate::bundle::adjust::Solution, seco
             r,
             "  {g:10} {n:6} components, Σr_i = {rs:.2}, vᵀPv = {vpv:.2}{factor}"
         );
+    }
+}
+
+/// The redundancy group of an observation (bundle.md §7.1): image points by their source when
+/// measurements.csv names one (`image (colmap)` for imported tie points), so that each source's σ̂0 can
+/// be judged on its own.
+fn group_name(net: &Network, kind: Kind) -> String {
+    match kind {
+        Kind::Image(k) => match &net.image[k].source {
+            Some(s) => format!("image ({s})"),
+            None => "image".to_string(),
+        },
+        other => other.group().to_string(),
     }
 }
 

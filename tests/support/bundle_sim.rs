@@ -229,6 +229,7 @@ pub fn observe(truth: &mut Network, noise_seed: u64, cfg: &Config) -> Network {
                 uv,
                 sigma: cfg.image_sigma,
                 active: true,
+                source: None,
             });
             net.image.push(ImageObservation {
                 photo: i,
@@ -236,6 +237,7 @@ pub fn observe(truth: &mut Network, noise_seed: u64, cfg: &Config) -> Network {
                 uv: noisy,
                 sigma: cfg.image_sigma,
                 active: true,
+                source: None,
             });
         }
     }
