@@ -3,6 +3,7 @@
 
 pub mod camera;
 pub(crate) mod declination;
+pub(crate) mod features;
 pub(crate) mod files;
 pub mod output;
 pub(crate) mod passcom;

@@ -54,6 +54,9 @@ pub fn config_for(s: &Scenario) -> Config {
     c
 }
 
+/// The folder of the features' COLMAP model, in the output directory.
+pub const FEATURES_DIR: &str = "colmap";
+
 /// What `simulate` wrote.
 pub struct Simulated {
     pub survey: Survey,
@@ -93,6 +96,17 @@ pub fn simulate_to_dir(scenario: &Scenario, dir: &Path) -> Result<Simulated, Sim
     write(dir, files::PROJECT, files::project_toml(&survey).as_bytes())?;
     write(dir, "images.txt", files::images_txt(&survey).as_bytes())?;
     write(dir, files::TRUTH, files::truth_json(&survey).as_bytes())?;
+    if let Some(model) = super::features::model(&survey) {
+        // The untargeted features as COLMAP's mapper would leave them (`[features]`, issue 21).
+        let sub = dir.join(FEATURES_DIR);
+        std::fs::create_dir_all(&sub).map_err(|source| SimulateError::Write {
+            path: sub.clone(),
+            source,
+        })?;
+        for (name, text) in crate::project::colmap::text::write(&model) {
+            write(&sub, name, text.as_bytes())?;
+        }
+    }
     let config = config_for(scenario);
     let config_text = toml::to_string(&config).unwrap_or_default();
     let stream_path = dir.join(files::STREAM);

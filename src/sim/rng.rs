@@ -73,6 +73,7 @@ pub(crate) const STREAM_RANGES: u64 = 4;
 pub(crate) const STREAM_CORRUPT: u64 = 5;
 pub(crate) const STREAM_COMPASS_DRIFT: u64 = 6;
 pub(crate) const STREAM_GNSS_OFFSET: u64 = 7;
+pub(crate) const STREAM_FEATURES: u64 = 8;
 
 #[cfg(test)]
 mod tests {

@@ -47,6 +47,10 @@ pub struct Scenario {
     pub(crate) points: Vec<Point>,
     #[serde(rename = "stations")]
     pub(crate) stations: Vec<Station>,
+    /// Untargeted natural features tracked between the photos, written as a COLMAP model (issue 21).
+    /// Optional; without it nothing else changes.
+    #[serde(default)]
+    pub(crate) features: Option<super::features::Features>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -412,6 +416,9 @@ impl Scenario {
     fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         self.validate_names(origin)?;
+        if let Some(Err((field, message))) = self.features.as_ref().map(|f| f.check()) {
+            return Err(bad(&field, message));
+        }
         let positive = [
             ("compass.rate_hz", self.compass.rate_hz),
             ("walk.speed_m_s", self.walk.speed_m_s),
