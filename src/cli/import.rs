@@ -118,10 +118,24 @@ pub fn run(args: ImportArgs) -> anyhow::Result<()> {
         output.display()
     );
     println!(
-        "next: set [inputs] measurements = {:?} in {}, then packmap adjust --project {} -o DIR",
-        output.display().to_string(),
+        "next: set [inputs] measurements = {:?} in {}, then packmap adjust --project {} [--from OUT] -o DIR",
+        relative_to_project(&output, &project),
         project.display(),
         project.display()
     );
     Ok(())
+}
+
+/// `output` as the project file would name it: relative to the project's folder when inside it, else
+/// absolute (paths in a project are relative to it).
+fn relative_to_project(output: &std::path::Path, project: &std::path::Path) -> String {
+    let dir = project.parent().filter(|d| !d.as_os_str().is_empty());
+    let (Ok(out), Ok(dir)) = (
+        std::fs::canonicalize(output),
+        std::fs::canonicalize(dir.unwrap_or(std::path::Path::new("."))),
+    ) else {
+        return output.display().to_string();
+    };
+    out.strip_prefix(&dir)
+        .map_or_else(|_| out.display().to_string(), |p| p.display().to_string())
 }

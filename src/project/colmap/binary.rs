@@ -241,3 +241,95 @@ fn read_points(c: &mut Cursor) -> Result<Vec<Point3D>, ModelError> {
     c.finish()?;
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The model in COLMAP's binary layout (the module doc), written here for the reader's tests.
+    fn to_binary(m: &Model) -> [(&'static str, Vec<u8>); 3] {
+        let mut c = (m.cameras.len() as u64).to_le_bytes().to_vec();
+        for cam in &m.cameras {
+            c.extend(cam.id.to_le_bytes());
+            let id = super::super::model::model_by_name(cam.model).unwrap().1;
+            c.extend(id.to_le_bytes());
+            c.extend(cam.width.to_le_bytes());
+            c.extend(cam.height.to_le_bytes());
+            cam.params.iter().for_each(|p| c.extend(p.to_le_bytes()));
+        }
+        let mut i = (m.images.len() as u64).to_le_bytes().to_vec();
+        for im in &m.images {
+            i.extend(im.id.to_le_bytes());
+            im.qvec
+                .iter()
+                .chain(&im.tvec)
+                .for_each(|v| i.extend(v.to_le_bytes()));
+            i.extend(im.camera.to_le_bytes());
+            i.extend(im.name.as_bytes());
+            i.push(0);
+            i.extend((im.points.len() as u64).to_le_bytes());
+            for p in &im.points {
+                i.extend(p.x.to_le_bytes());
+                i.extend(p.y.to_le_bytes());
+                i.extend(p.point3d.map_or(-1, |v| v as i64).to_le_bytes());
+            }
+        }
+        let mut p = (m.points.len() as u64).to_le_bytes().to_vec();
+        for pt in &m.points {
+            p.extend(pt.id.to_le_bytes());
+            pt.xyz.iter().for_each(|v| p.extend(v.to_le_bytes()));
+            p.extend(pt.rgb);
+            p.extend(pt.error.to_le_bytes());
+            p.extend((pt.track.len() as u64).to_le_bytes());
+            for t in &pt.track {
+                p.extend(t.image.to_le_bytes());
+                p.extend(t.point2d.to_le_bytes());
+            }
+        }
+        [("cameras.bin", c), ("images.bin", i), ("points3D.bin", p)]
+    }
+
+    #[test]
+    fn binary_reads_what_the_layout_says() {
+        let dir = tempfile::tempdir().unwrap();
+        let m = super::super::text::tests::sample();
+        for (name, bytes) in to_binary(&m) {
+            std::fs::write(dir.path().join(name), bytes).unwrap();
+        }
+        assert_eq!(read(dir.path()).unwrap(), m);
+    }
+
+    #[test]
+    fn truncated_and_corrupt_files_say_where() {
+        let m = super::super::text::tests::sample();
+        let dir = tempfile::tempdir().unwrap();
+        let files = to_binary(&m);
+        for (name, bytes) in &files {
+            std::fs::write(dir.path().join(name), bytes).unwrap();
+        }
+        let images = &files[1].1;
+        std::fs::write(dir.path().join("images.bin"), &images[..images.len() - 3]).unwrap();
+        let e = read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("images.bin") && e.contains("image 2") && e.contains("bytes follow"),
+            "{e}"
+        );
+        let mut huge = images.clone();
+        huge[..8].copy_from_slice(&u64::MAX.to_le_bytes());
+        std::fs::write(dir.path().join("images.bin"), &huge).unwrap();
+        let e = read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("number of images") && e.contains("bytes follow"),
+            "{e}"
+        );
+        let mut model = files[0].1.clone();
+        model[12..16].copy_from_slice(&42i32.to_le_bytes());
+        std::fs::write(dir.path().join("images.bin"), images).unwrap();
+        std::fs::write(dir.path().join("cameras.bin"), &model).unwrap();
+        let e = read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("cameras.bin") && e.contains("MODEL_ID 42: expected 0…10"),
+            "{e}"
+        );
+    }
+}

@@ -175,3 +175,98 @@ pub(crate) fn sigma_px(tracks: &Tracks, given: Option<f64>) -> f64 {
         ((2.0 / std::f64::consts::PI).sqrt() * tracks.mean_error_px).max(SIGMA_FLOOR_PX)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::project::colmap::text::tests::sample;
+
+    fn photos(names: &[&str]) -> Vec<String> {
+        names.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn tracks_become_rows_by_photo_id_or_file_stem() {
+        let t = tracks(
+            &sample(),
+            "m",
+            &photos(&["IMG_0001", "IMG_0002"]),
+            &HashSet::new(),
+            "colmap_",
+            false,
+        )
+        .expect("imports");
+        assert_eq!(
+            (t.points, t.rows.len(), t.short_tracks, t.repeated),
+            (2, 4, 0, 0)
+        );
+        assert_eq!(
+            t.rows[0],
+            TieRow {
+                photo: "IMG_0001".into(),
+                point: "colmap_7".into(),
+                x: 1.0 / 3.0,
+                y: 0.1 + 0.2
+            }
+        );
+        assert_eq!(t.rows[1].photo, "IMG_0002");
+        assert_eq!(t.mean_error_px, 0.125);
+        assert_eq!(sigma_px(&t, None), SIGMA_FLOOR_PX);
+        assert_eq!(sigma_px(&t, Some(0.7)), 0.7);
+    }
+
+    #[test]
+    fn collisions_and_unknown_images_are_refused_with_the_way_out() {
+        let taken: HashSet<String> = ["colmap_9".to_string()].into();
+        let e = tracks(
+            &sample(),
+            "m",
+            &photos(&["IMG_0001", "IMG_0002"]),
+            &taken,
+            "colmap_",
+            false,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("COLMAP point 9 would become point \"colmap_9\"") && e.contains("--prefix"),
+            "{e}"
+        );
+        let e = tracks(
+            &sample(),
+            "m",
+            &photos(&["IMG_0001"]),
+            &HashSet::new(),
+            "colmap_",
+            false,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("image 2 \"IMG_0002\" is no photo") && e.contains("--drop-unknown-images"),
+            "{e}"
+        );
+        let t = tracks(
+            &sample(),
+            "m",
+            &photos(&["IMG_0001"]),
+            &HashSet::new(),
+            "colmap_",
+            true,
+        )
+        .unwrap();
+        assert_eq!((t.points, t.rows.len(), t.short_tracks), (0, 0, 2));
+        assert_eq!(t.unknown_images, ["IMG_0002"]);
+        let e = tracks(
+            &sample(),
+            "m",
+            &photos(&["IMG_0001", "IMG_0002"]),
+            &HashSet::new(),
+            "a b",
+            false,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("--prefix \"a b\""), "{e}");
+    }
+}

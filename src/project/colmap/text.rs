@@ -311,3 +311,183 @@ fn read_points(text: &str, path: &Path) -> Result<Vec<Point3D>, ModelError> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A two-image, two-point model with values that need all 17 digits.
+    pub(crate) fn sample() -> Model {
+        let image = |id: u32, name: &str, x: f64| Image {
+            id,
+            qvec: [0.1_f64.sqrt(), 0.3, -0.9_f64.sqrt() / 3.0, 1.0 / 3.0],
+            tvec: [1.0 / 7.0, -2.5, 40.000000000000014],
+            camera: 1,
+            name: name.into(),
+            points: vec![
+                Point2D {
+                    x,
+                    y: 0.1 + 0.2,
+                    point3d: Some(7),
+                },
+                Point2D {
+                    x: 3.0,
+                    y: 4.0,
+                    point3d: None,
+                },
+                Point2D {
+                    x: 5.5,
+                    y: 6.5,
+                    point3d: Some(9),
+                },
+            ],
+        };
+        Model {
+            cameras: vec![Camera {
+                id: 1,
+                model: "OPENCV",
+                width: 1536,
+                height: 1024,
+                params: vec![1702.4, 1702.4, 765.2, 509.8, -0.1, 1e-300, 2e-7, -3e-7],
+            }],
+            images: vec![
+                image(1, "IMG_0001.JPG", 1.0 / 3.0),
+                image(2, "IMG_0002", 2.0 / 3.0),
+            ],
+            points: vec![
+                Point3D {
+                    id: 7,
+                    xyz: [-12.0, 40.8, 1.0e-17],
+                    rgb: [1, 2, 3],
+                    error: 0.25,
+                    track: vec![
+                        TrackElement {
+                            image: 1,
+                            point2d: 0,
+                        },
+                        TrackElement {
+                            image: 2,
+                            point2d: 0,
+                        },
+                    ],
+                },
+                Point3D {
+                    id: 9,
+                    xyz: [1.0, 2.0, 3.0],
+                    rgb: [255, 255, 255],
+                    error: 0.0,
+                    track: vec![
+                        TrackElement {
+                            image: 2,
+                            point2d: 2,
+                        },
+                        TrackElement {
+                            image: 1,
+                            point2d: 2,
+                        },
+                    ],
+                },
+            ],
+        }
+    }
+
+    fn write_to(dir: &Path, model: &Model) {
+        for (name, text) in write(model) {
+            std::fs::write(dir.join(name), text).unwrap();
+        }
+    }
+
+    #[test]
+    fn text_round_trips_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        write_to(dir.path(), &sample());
+        assert_eq!(read(dir.path()).unwrap(), sample());
+    }
+
+    #[test]
+    fn an_image_without_points_keeps_its_empty_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut m = sample();
+        m.points.clear();
+        for im in &mut m.images {
+            im.points.clear();
+        }
+        write_to(dir.path(), &m);
+        assert_eq!(read(dir.path()).unwrap(), m);
+    }
+
+    #[test]
+    fn bad_lines_name_the_file_line_field_and_what_is_allowed() {
+        // (file, line replaced, its new text, what the error must say)
+        let cases: [(&str, usize, &str, &[&str]); 5] = [
+            (
+                "cameras.txt",
+                4,
+                "1 BROWN 1536 1024 1 2 3",
+                &[
+                    "cameras.txt",
+                    "line 4, field MODEL",
+                    "\"BROWN\"",
+                    "FULL_OPENCV",
+                ],
+            ),
+            (
+                "cameras.txt",
+                4,
+                "1 OPENCV 1536 1024 1 2 3",
+                &["line 4, field PARAMS", "takes 8 parameters, found 3"],
+            ),
+            (
+                "images.txt",
+                5,
+                "1 x 0 0 0 0 0 0 1 IMG_0001",
+                &["images.txt", "line 5, field QW", "\"x\": expected a number"],
+            ),
+            (
+                "images.txt",
+                7,
+                "2 1 0 0 0 0 0 0 1 IMG 0002",
+                &["line 7, field NAME", "spaces"],
+            ),
+            (
+                "points3D.txt",
+                4,
+                "7 -12 40.8 0 1 2 300 0.25 1 0 2 0",
+                &[
+                    "points3D.txt",
+                    "line 4, field B",
+                    "\"300\": expected an integer 0…255",
+                ],
+            ),
+        ];
+        for (file, line, to, wanted) in cases {
+            let dir = tempfile::tempdir().unwrap();
+            write_to(dir.path(), &sample());
+            let path = dir.path().join(file);
+            let mut lines: Vec<String> = std::fs::read_to_string(&path)
+                .unwrap()
+                .lines()
+                .map(String::from)
+                .collect();
+            lines[line - 1] = to.to_string();
+            std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+            let e = read(dir.path()).unwrap_err().to_string();
+            for w in wanted {
+                assert!(e.contains(w), "{file}: {e:?} lacks {w:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_track_that_does_not_match_its_image_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut m = sample();
+        m.points[0].track[1].point2d = 1;
+        write_to(dir.path(), &m);
+        let e = read(dir.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("point 7's track names 2-D point 1 of image 2"),
+            "{e}"
+        );
+    }
+}
