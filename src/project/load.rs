@@ -70,6 +70,9 @@ pub struct Loaded {
     pub(crate) exposures_path: PathBuf,
     /// The measurements file that was read (`packmap import colmap` copies its rows).
     pub(crate) measurements_path: PathBuf,
+    /// `[project] origin` (lat, lon [rad], h [m]) when given: the local level an ECEF project is
+    /// exported to COLMAP in.
+    pub(crate) origin: Option<(f64, f64, f64)>,
     /// Per camera (the order of `net.cameras`), the image size [px] its camera file gives.
     pub(crate) camera_frames: Vec<Option<FramePx>>,
     /// `[project] output_crs` (validated): the outputs add grid coordinates in it.
@@ -318,6 +321,10 @@ pub(crate) fn load_with_exposures(
         exposure_times,
         exposures_path: ep,
         measurements_path: mp,
+        origin: pf
+            .project
+            .origin
+            .map(|o| (o.lat_deg.to_radians(), o.lon_deg.to_radians(), o.h_m)),
         camera_frames,
         output_crs: pf.project.output_crs.clone(),
     })

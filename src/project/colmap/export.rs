@@ -37,7 +37,9 @@ struct EnuFrame {
 }
 
 impl EnuFrame {
-    fn of(net: &Network) -> Self {
+    /// The project's local level; for an ECEF project the local level at `origin` (`[project]
+    /// origin`), else at the mean antenna position of the photos in the model.
+    fn of(net: &Network, origin: Option<(f64, f64, f64)>) -> Self {
         match net.frame {
             MappingFrame::LocalLevel { lat, lon, h } => EnuFrame {
                 lat,
@@ -50,7 +52,7 @@ impl EnuFrame {
                 let active: Vec<_> = net.photos.iter().filter(|p| p.active).collect();
                 let mean = active.iter().map(|p| p.position).sum::<Vector3<f64>>()
                     / active.len().max(1) as f64;
-                let (lat, lon, h) = ecef_to_geodetic_rad(&mean);
+                let (lat, lon, h) = origin.unwrap_or_else(|| ecef_to_geodetic_rad(&mean));
                 EnuFrame {
                     lat,
                     lon,
@@ -151,16 +153,25 @@ pub enum ExportError {
 /// What [`build`] makes: the model, each exported camera's id and refit, and the side files (name, text).
 pub(crate) type Built = (Model, Vec<(String, Fitted)>, [(&'static str, String); 2]);
 
+/// What [`build`] needs besides the network: each camera's image size in px (`None` where its camera
+/// file gives none), the image name to write per photo id (its file name; default the photo id), each
+/// point's mean reprojection error [px] ([`mean_errors`]) and an ECEF project's `[project] origin`.
+pub(crate) struct BuildInputs<'a> {
+    pub(crate) frames: &'a [Option<(u32, u32)>],
+    pub(crate) names: &'a HashMap<String, String>,
+    pub(crate) errors: &'a HashMap<usize, f64>,
+    pub(crate) origin: Option<(f64, f64, f64)>,
+}
+
 /// The COLMAP model of an adjusted network, the text of the two side files, and the camera refits.
-/// `frames` holds each camera's image size in px (`None` where its camera file gives none); `names`
-/// maps a photo id to the image name to write (its file name), defaulting to the photo id.
-pub(crate) fn build(
-    net: &Network,
-    adj: &Adjustment,
-    frames: &[Option<(u32, u32)>],
-    names: &HashMap<String, String>,
-) -> Result<Built, ExportError> {
-    let enu = EnuFrame::of(net);
+pub(crate) fn build(net: &Network, inputs: &BuildInputs) -> Result<Built, ExportError> {
+    let BuildInputs {
+        frames,
+        names,
+        errors,
+        origin,
+    } = inputs;
+    let enu = EnuFrame::of(net, *origin);
     let mut model = Model::default();
     let mut fits = Vec::new();
     let mut camera_ids = HashMap::new();
@@ -237,7 +248,6 @@ pub(crate) fn build(
             points,
         });
     }
-    let errors = mean_errors(net, adj);
     let mut id_rows = Vec::new();
     for (j, p) in net.points.iter().enumerate() {
         let Some(track) = tracks.remove(&j).filter(|_| p.active) else {
@@ -285,7 +295,7 @@ pub(crate) fn build(
 
 /// Each point's mean reprojection error [px] over its rays: the mean length of the image residual
 /// vectors, which is what COLMAP stores as a point's ERROR (`Point3D::Error`).
-fn mean_errors(net: &Network, adj: &Adjustment) -> HashMap<usize, f64> {
+pub(crate) fn mean_errors(net: &Network, adj: &Adjustment) -> HashMap<usize, f64> {
     let mut sums: HashMap<usize, (f64, usize)> = HashMap::new();
     for q in &adj.solution.rows {
         if let Kind::Image(k) = q.kind {
@@ -333,4 +343,160 @@ pub(crate) fn names_from_dir(
                 })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Vector2, Vector3};
+
+    use super::*;
+    use crate::bundle::camera::Interior;
+    use crate::bundle::problem::{Camera as PmCamera, ImageObservation, Photo, Point};
+    use crate::bundle::rotation::nominal_mount;
+
+    /// A level camera looking north (bundle.md §1's unit test) at `position`, with `rotation` = R_M^c,
+    /// and two points 10 m north of it, one 1 m east and 0.5 m up; `to_m` maps local ENU into M.
+    fn network(
+        frame: MappingFrame,
+        to_m: impl Fn(Vector3<f64>) -> Vector3<f64>,
+        r: Matrix3<f64>,
+    ) -> Network {
+        let point = |id: &str, enu: Vector3<f64>| Point {
+            id: id.into(),
+            role: Role::Check,
+            position: to_m(enu),
+            prior: None,
+            fixed: false,
+            known: None,
+            active: true,
+        };
+        let photo = |id: &str| Photo {
+            id: id.into(),
+            camera: 0,
+            position: to_m(Vector3::zeros()),
+            rotation: r,
+            gps: None,
+            attitude: None,
+            active: true,
+        };
+        let obs = |photo, point, u, v| ImageObservation {
+            photo,
+            point,
+            uv: Vector2::new(u, v),
+            sigma: 1.0,
+            active: true,
+            source: None,
+        };
+        Network {
+            frame,
+            cameras: vec![PmCamera::fixed(
+                "cam",
+                Interior::ideal(1000.0, 768.0, 512.0),
+            )],
+            photos: vec![photo("A"), photo("B")],
+            points: vec![
+                point("1", Vector3::new(1.0, 10.0, 0.5)),
+                point("2", Vector3::new(0.0, 10.0, 0.0)),
+            ],
+            image: vec![
+                obs(0, 0, 868.25, 462.0),
+                obs(0, 1, 768.0, 512.0),
+                obs(1, 0, 1.0 / 3.0, 2.0),
+            ],
+            terrestrial: Vec::new(),
+            gnss_offsets: Vec::new(),
+        }
+    }
+
+    fn export(net: &Network, origin: Option<(f64, f64, f64)>) -> Built {
+        build(
+            net,
+            &BuildInputs {
+                frames: &[Some((1536, 1024))],
+                names: &HashMap::new(),
+                errors: &HashMap::new(),
+                origin,
+            },
+        )
+        .expect("exports")
+    }
+
+    /// COLMAP's camera coordinates of the model's point `k` in image `i`: R(q)·X + t.
+    fn in_camera(m: &Model, i: usize, k: usize) -> Vector3<f64> {
+        let [w, x, y, z] = m.images[i].qvec;
+        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+        q * Vector3::from(m.points[k].xyz) + Vector3::from(m.images[i].tvec)
+    }
+
+    #[test]
+    fn colmap_sees_east_as_right_up_as_minus_y_and_north_as_forward() {
+        let (lat, lon, h) = (51.08f64.to_radians(), (-114.13f64).to_radians(), 1100.0);
+        let net = network(
+            MappingFrame::LocalLevel { lat, lon, h },
+            |x| x,
+            nominal_mount(),
+        );
+        let (m, fits, side) = export(&net, None);
+        assert_eq!(fits[0].1.model, "OPENCV");
+        assert_eq!(m.images.len(), 2);
+        assert!((in_camera(&m, 0, 0) - Vector3::new(1.0, -0.5, 10.0)).amax() < 1e-12);
+        assert!((in_camera(&m, 0, 1) - Vector3::new(0.0, 0.0, 10.0)).amax() < 1e-12);
+        // The 2-D points are the measurements, unchanged, and the tracks point at them.
+        assert_eq!(m.images[1].points[0].x, 1.0 / 3.0);
+        let ids: Vec<_> = m.images[0].points.iter().map(|p| p.point3d).collect();
+        assert_eq!(ids, [Some(1), Some(2)]);
+        assert_eq!(
+            m.points[0].track,
+            [
+                TrackElement {
+                    image: 1,
+                    point2d: 0
+                },
+                TrackElement {
+                    image: 2,
+                    point2d: 0
+                }
+            ]
+        );
+        assert_eq!(side[1].1, "point3d_id,point,role\n1,1,check\n2,2,check\n");
+        m.check("test").expect("consistent");
+    }
+
+    #[test]
+    fn an_ecef_project_is_exported_in_the_local_level_at_its_origin() {
+        let (lat, lon, h) = (51.08f64.to_radians(), (-114.13f64).to_radians(), 1100.0);
+        let ll = LocalLevel::at_rad(lat, lon, h);
+        let r = nominal_mount() * ecef_to_enu_rad(lat, lon);
+        let net = network(MappingFrame::Ecef, |x| ll.to_ecef(&x), r);
+        let (m, _, side) = export(&net, Some((lat, lon, h)));
+        assert!((in_camera(&m, 0, 0) - Vector3::new(1.0, -0.5, 10.0)).amax() < 1e-6);
+        assert!((Vector3::from(m.points[0].xyz) - Vector3::new(1.0, 10.0, 0.5)).amax() < 1e-6);
+        assert!(
+            side[0].1.contains("\"project_frame\": \"ecef\""),
+            "{}",
+            side[0].1
+        );
+        // Without [project] origin: the mean antenna position, here the camera itself.
+        let (m, _, _) = export(&net, None);
+        assert!((Vector3::from(m.images[0].tvec)).amax() < 1e-6);
+    }
+
+    #[test]
+    fn image_names_come_from_the_files_named_after_the_photos() {
+        let dir = tempfile::tempdir().unwrap();
+        for f in ["IMG_0001.JPG", "IMG_0002.png", "notes.txt"] {
+            std::fs::write(dir.path().join(f), b"x").unwrap();
+        }
+        let ids = ["IMG_0001".to_string(), "IMG_0002".to_string()];
+        let names = names_from_dir(dir.path(), &ids).unwrap();
+        assert_eq!(names["IMG_0001"], "IMG_0001.JPG");
+        assert_eq!(names["IMG_0002"], "IMG_0002.png");
+        let e = names_from_dir(dir.path(), &["IMG_0003".to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("no image file named IMG_0003.* for photo IMG_0003"),
+            "{e}"
+        );
+    }
 }

@@ -117,7 +117,16 @@ pub fn export_project(
         }
         None => Default::default(),
     };
-    let (model, fits, side) = export::build(&net, &adj, &loaded.camera_frames, &names)?;
+    let errors = export::mean_errors(&net, &adj);
+    let (model, fits, side) = export::build(
+        &net,
+        &export::BuildInputs {
+            frames: &loaded.camera_frames,
+            names: &names,
+            errors: &errors,
+            origin: loaded.origin,
+        },
+    )?;
     let files: Vec<(&str, String)> = text::write(&model).into_iter().chain(side).collect();
     let inputs = input_paths(&loaded);
     for (name, _) in &files {
