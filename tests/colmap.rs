@@ -22,10 +22,11 @@ use packmap::bundle::rotation::from_opk;
 
 const PACKMAP: &str = env!("CARGO_BIN_EXE_packmap");
 
-/// The demo scenario with 200 untargeted features on and around the facade (σ 0.5 px).
+/// The demo scenario with 200 untargeted features on and around the facade (σ 0.5 px), three of
+/// them with an 8 px blunder in the first photo of their track.
 fn scenario_with_features() -> String {
     format!(
-        "{}\n[features]\ncount = 200\nenu_min_m = [-18.0, 39.0, 0.0]\nenu_max_m = [18.0, 46.0, 12.0]\nsigma_px = 0.5\n",
+        "{}\n[features]\ncount = 200\nenu_min_m = [-18.0, 39.0, 0.0]\nenu_max_m = [18.0, 46.0, 12.0]\nsigma_px = 0.5\nblunders = 3\nblunder_px = 8.0\n",
         packmap::sim::scenario::DEMO_TOML
     )
 }
@@ -549,6 +550,25 @@ fn simulated_feature_tracks_join_the_adjustment_and_improve_the_check_points() {
         "check-point RMSE without tie points: horizontal {ha:.4} m, vertical {va:.4} m; with: {hb:.4} m, {vb:.4} m"
     );
     assert_eq!(b["points"], 213);
+    // Data snooping found the three blunders: the first observation of the first three points.
+    let names: HashMap<String, String> = read_images_txt(&features.join("images.txt"))
+        .into_iter()
+        .enumerate()
+        .map(|(k, im)| ((k + 1).to_string(), im.name))
+        .collect();
+    let rejected: Vec<String> = b["rejected_observations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["observation"].as_str().unwrap().to_string())
+        .collect();
+    println!("{} rejections: {rejected:?}", rejected.len());
+    let points3d = std::fs::read_to_string(features.join("points3D.txt")).unwrap();
+    for line in points3d.lines().filter(|l| !l.starts_with('#')).take(3) {
+        let f: Vec<&str> = line.split(' ').collect();
+        let wanted = format!("image point colmap_{} in photo {}", f[0], names[f[8]]);
+        assert!(rejected.contains(&wanted), "{wanted} not in {rejected:?}");
+    }
     assert!(hb <= ha, "horizontal {hb} > {ha}");
     assert!(
         hb.hypot(vb) <= ha.hypot(va),

@@ -6,7 +6,8 @@
 //! Only the tracks of that model carry information: its camera is a `PINHOLE` with the scenario's c,
 //! x_o, y_o, its poses are the identity and its points the truth in the site's ENU frame, none of
 //! which the import reads. Each point's ERROR is the scenario's σ·√(π/2), the mean length of a 2-D
-//! error of σ per axis, so the import recovers σ.
+//! error of σ per axis, so the import recovers σ. Optional blunders (gross errors in x) stand for the
+//! mismatches a real matcher leaves, for data snooping to find.
 
 use nalgebra::Vector3;
 use serde::Deserialize;
@@ -27,6 +28,16 @@ pub(crate) struct Features {
     pub(crate) enu_max_m: [f64; 3],
     /// Image noise of a tracked feature, per axis [px].
     pub(crate) sigma_px: f64,
+    /// Gross errors for data snooping to find (bundle.md §7.4): the first this many tracked points
+    /// have `blunder_px` added to x in the first photo of their track. Default none.
+    #[serde(default)]
+    pub(crate) blunders: usize,
+    #[serde(default = "default_blunder_px")]
+    pub(crate) blunder_px: f64,
+}
+
+fn default_blunder_px() -> f64 {
+    10.0
 }
 
 impl Features {
@@ -46,6 +57,21 @@ impl Features {
                     format!("{b}: expected finite, ≥ enu_min_m[{k}] = {a}, and within 10 km of it"),
                 ));
             }
+        }
+        if self.blunders > self.count {
+            return Err((
+                "features.blunders".into(),
+                format!("{}: expected at most count = {}", self.blunders, self.count),
+            ));
+        }
+        if !(self.blunder_px.is_finite() && self.blunder_px.abs() <= 1000.0) {
+            return Err((
+                "features.blunder_px".into(),
+                format!(
+                    "{}: expected a finite offset within ±1000 px",
+                    self.blunder_px
+                ),
+            ));
         }
         if !(self.sigma_px.is_finite() && self.sigma_px > 0.0 && self.sigma_px <= 100.0) {
             return Err((
@@ -102,6 +128,9 @@ pub(crate) fn model(v: &Survey) -> Option<Model> {
         }
         if seen.len() < 2 {
             continue;
+        }
+        if points.len() < f.blunders {
+            seen[0].1 += f.blunder_px;
         }
         let id = k as u64 + 1;
         let mut track = Vec::new();
@@ -185,6 +214,29 @@ mod tests {
         assert!(!m.points.is_empty() && m.points.len() <= 50);
         assert!(m.points.iter().all(|p| p.track.len() >= 2));
         m.check("features").expect("a consistent model");
+        // Blunders: exactly the first observation of the first tracked points, by exactly the offset.
+        let b = Scenario::parse(
+            &with("count = 50\nenu_min_m = [-18.0, 39.0, 0.0]\nenu_max_m = [18.0, 46.0, 12.0]\nsigma_px = 0.5\nblunders = 3\nblunder_px = 8.0"),
+            "s.toml",
+        )
+        .unwrap();
+        let mb = super::model(&Survey::generate(&b).unwrap()).unwrap();
+        let mut moved = Vec::new();
+        for (i, im) in m.images.iter().enumerate() {
+            for (k, p) in im.points.iter().enumerate() {
+                let q = mb.images[i].points[k];
+                assert_eq!((p.y, p.point3d), (q.y, q.point3d));
+                if q.x != p.x {
+                    assert!((q.x - p.x - 8.0).abs() < 1e-9);
+                    moved.push((p.point3d, im.id));
+                }
+            }
+        }
+        let first = |j: usize| (Some(m.points[j].id), m.points[j].track[0].image);
+        assert_eq!(moved.len(), 3);
+        for j in 0..3 {
+            assert!(moved.contains(&first(j)), "{moved:?}");
+        }
         // The targets' measurements are those of the scenario without features, to the bit.
         let bits =
             |v: &Survey| -> Vec<u64> { v.measurements.iter().map(|m| m.u_px.to_bits()).collect() };
