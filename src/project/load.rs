@@ -15,7 +15,7 @@ use crate::bundle::camera::{IO_NAMES, Interior};
 use crate::bundle::cascade::{CascadeLimits, Removal};
 use crate::bundle::datum::InnerRows;
 use crate::bundle::frames::MappingFrame;
-use crate::bundle::initial::{Source, dlt, intersection, navigation, resection};
+use crate::bundle::initial::{Source, dlt, homography, intersection, navigation, resection};
 use crate::bundle::problem::{
     AttitudeModel, AttitudeObservation, Camera, GnssOffset, GpsObservation, ImageObservation,
     Network, Photo, Point, Role,
@@ -1149,31 +1149,10 @@ pub(crate) struct InitFailure(String);
 /// and the correction is cheap). Returns the antenna position `p = C + R_c^M a` (§3), `R_M^c` and the DLT,
 /// or what was missing.
 fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, InitFailure> {
-    let ph = &net.photos[i];
-    let cam = &net.cameras[ph.camera];
+    let cam = &net.cameras[net.photos[i].camera];
     let io = &cam.interior;
-    let (mut control, mut other) = (0, 0);
-    let mut obs = Vec::new();
-    let mut names = Vec::new();
-    for o in net
-        .image
-        .iter()
-        .filter(|o| o.photo == i && o.active && known[o.point] && net.points[o.point].active)
-    {
-        let pt = &net.points[o.point];
-        names.push(pt.id.clone());
-        if pt.role == Role::Control {
-            control += 1;
-        } else {
-            other += 1;
-        }
-        let (xb, yb) = (o.uv.x - io.values[1], o.uv.y - io.values[2]);
-        // (2.22): u + δx = x_o − c·q1/q3, the pinhole image of the ray.
-        obs.push(dlt::Correspondence {
-            uv: o.uv + io.distortion(xb, yb),
-            xyz: pt.position,
-        });
-    }
+    let (obs, names, control) = super::planar_start::correspondences(net, i, known);
+    let other = obs.len() - control;
     let what = if other == 0 {
         format!("{control} control points")
     } else {
@@ -1188,24 +1167,55 @@ fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, 
             dlt::MIN_POINTS
         )));
     }
-    let (d, left_out) =
-        dlt::dlt_rejecting_blunders(&obs).map_err(|e| InitFailure(format!("{what}: {e}")))?;
+    let (d, left_out) = match dlt::dlt_rejecting_blunders(&obs) {
+        Ok(fit) => fit,
+        // A planar target field (a calibration wall): the plane's homography gives the pose the
+        // DLT cannot (issue 16), with the camera file's c, x_o, y_o.
+        Err(dlt::DltFailure::Coplanar { .. }) => {
+            let v = &io.values;
+            let p = homography::planar_pose(&obs, v[0], (v[1], v[2]))
+                .map_err(|e| InitFailure(format!("{what} on a plane: {e}")))?;
+            return Ok(DltStart {
+                position: p.centre + p.rotation.transpose() * cam.lever_arm,
+                rotation: p.rotation,
+                how: format!(
+                    "planar homography ({} points, c {:.1} px from the camera file, rms {:.1} px)",
+                    p.points, v[0], p.rms_px
+                ),
+            });
+        }
+        Err(e) => return Err(InitFailure(format!("{what}: {e}"))),
+    };
     let position = d.centre + d.rotation.transpose() * cam.lever_arm;
+    // The DLT's c, x_o, y_o approximate the IO of an uncalibrated camera (§6); camera files
+    // always give the IO, so they are only reported.
+    let how = format!(
+        "DLT ({} points, c ≈ {:.1} px, x_o ≈ {:.1}, y_o ≈ {:.1}, rms {:.1} px{})",
+        d.points,
+        d.c,
+        d.xo,
+        d.yo,
+        d.rms_px,
+        if left_out.is_empty() {
+            String::new()
+        } else {
+            let names: Vec<&str> = left_out.iter().map(|&k| names[k].as_str()).collect();
+            format!("; left out as blunders: {}", names.join(", "))
+        }
+    );
     Ok(DltStart {
         position,
         rotation: d.rotation,
-        left_out: left_out.iter().map(|&k| names[k].clone()).collect(),
-        dlt: d,
+        how,
     })
 }
 
-/// A photo's approximation from the DLT: antenna position, `R_M^c`, the fit, and the points it left
-/// out as blunders.
+/// A photo's approximation from the DLT or a planar homography: antenna position, `R_M^c`, and
+/// how it was found (the fit, the points left out as blunders).
 struct DltStart {
     position: Vector3<f64>,
     rotation: Matrix3<f64>,
-    dlt: dlt::Dlt,
-    left_out: Vec<String>,
+    how: String,
 }
 
 /// §6: navigation data, then the DLT, resection and intersection, repeated until nothing changes; whatever
@@ -1221,6 +1231,7 @@ fn initialise(
 ) {
     let mut point_failure: HashMap<usize, String> = HashMap::new();
     let mut photo_failure: HashMap<usize, String> = HashMap::new();
+    super::planar_start::principal_distance_from_planes(net, oriented, known, sources);
     loop {
         let mut changed = false;
         for j in 0..net.points.len() {
@@ -1261,7 +1272,7 @@ fn initialise(
                     Ok(start) => {
                         net.photos[i].position = start.position;
                         net.photos[i].rotation = start.rotation;
-                        from_dlt = Some((start.dlt, start.left_out));
+                        from_dlt = Some(start.how);
                     }
                     Err(e) => {
                         photo_failure.insert(i, format!("no initial orientation — {missing}; {e}"));
@@ -1278,30 +1289,15 @@ fn initialise(
                     sources.push(Source {
                         what: format!("photo {}", net.photos[i].id),
                         source: match &from_dlt {
-                            // The DLT's c, x_o, y_o approximate the IO of an uncalibrated camera (§6);
-                            // camera files always give the IO, so they are only reported.
-                            Some((d, left_out)) => format!(
-                                "DLT ({} points, c ≈ {:.1} px, x_o ≈ {:.1}, y_o ≈ {:.1}, rms {:.1} px{}) refined by space resection",
-                                d.points,
-                                d.c,
-                                d.xo,
-                                d.yo,
-                                d.rms_px,
-                                if left_out.is_empty() {
-                                    String::new()
-                                } else {
-                                    format!("; left out as blunders: {}", left_out.join(", "))
-                                }
-                            ),
+                            Some(how) => format!("{how} refined by space resection"),
                             None => "space resection".into(),
                         },
                     });
                 }
                 Err(e) => {
                     let reason = match &from_dlt {
-                        Some((d, _)) => format!(
-                            "no initial orientation — DLT ({} points, rms {:.1} px), then space resection failed: {e}",
-                            d.points, d.rms_px
+                        Some(how) => format!(
+                            "no initial orientation — {how}, then space resection failed: {e}"
                         ),
                         None => format!("no initial orientation — {e}"),
                     };

@@ -148,7 +148,9 @@ mod tests {
         let anchors: Vec<(f64, f64)> = (0..12)
             .map(|i| (300.0 + 4.0 * (i % 4) as f64, 200.0 + 4.0 * (i / 4) as f64))
             .collect();
-        let texts = ["1", "2", "3", "4", "5", "6", "7", "8", "10", "11", "12", "13"];
+        let texts = [
+            "1", "2", "3", "4", "5", "6", "7", "8", "10", "11", "12", "13",
+        ];
         let p = place(&anchors, &texts, (0.0, 0.0, 760.0, 520.0));
         let b = boxes(&anchors, &texts, &p);
         for i in 0..b.len() {
@@ -168,7 +170,10 @@ mod tests {
                 assert!(!lb.hits(&m), "label {i} covers the marker at {x}: {p:?}");
             }
         }
-        assert!(p.iter().any(|q| q.leader), "the outer rings have leader lines: {p:?}");
+        assert!(
+            p.iter().any(|q| q.leader),
+            "the outer rings have leader lines: {p:?}"
+        );
     }
 
     #[test]

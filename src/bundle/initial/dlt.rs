@@ -92,7 +92,7 @@ impl std::fmt::Display for DltFailure {
 }
 
 /// Hartley (1997) similarity for image points: centroid to the origin, mean distance √2.
-fn normalise_2d(p: &[Vector2<f64>]) -> Option<Matrix3<f64>> {
+pub(crate) fn normalise_2d(p: &[Vector2<f64>]) -> Option<Matrix3<f64>> {
     let m = p.iter().sum::<Vector2<f64>>() / p.len() as f64;
     let d = p.iter().map(|x| (x - m).norm()).sum::<f64>() / p.len() as f64;
     if !(d > 0.0 && d.is_finite()) {

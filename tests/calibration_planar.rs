@@ -1,0 +1,225 @@
+//! A camera calibration on a planar target wall from nothing but image measurements and the targets'
+//! coordinates (issue 16): 20 photos from varied angles and rolls, no exposure position or attitude,
+//! a camera file with a nominal c 3 % off. The DLT refuses every photo (the targets are coplanar);
+//! the loader orients each by the plane's homography and space resection, takes c from the
+//! homographies (Zhang 2000), and the self-calibrating adjustment recovers the interior orientation
+//! of the truth within its σ.
+
+mod support;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+use packmap::bundle::adjust;
+use packmap::bundle::camera::{self, C, IO_NAMES, K1, K2, XO, YO};
+use packmap::project::load;
+use support::bundle_sim::{EXPOSURES_HEADER, Rng, dc260};
+
+const WIDTH: f64 = 1536.0;
+const HEIGHT: f64 = 1024.0;
+const SIGMA_PX: f64 = 0.3;
+const ESTIMATED: [usize; 5] = [C, XO, YO, K1, K2];
+
+/// `R_M^c` of a camera at `centre` looking at `target`, rows (left, up, forward) (bundle.md §1),
+/// turned by `roll` about its axis.
+fn look_at(centre: &Vector3<f64>, target: &Vector3<f64>, roll: f64) -> Matrix3<f64> {
+    let fwd = (target - centre).normalize();
+    let left = Vector3::z().cross(&fwd).normalize();
+    let up = fwd.cross(&left);
+    let r = Matrix3::from_rows(&[left.transpose(), up.transpose(), fwd.transpose()]);
+    let (s, c) = roll.sin_cos();
+    Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0) * r
+}
+
+/// The wall: 9 × 6 targets 0.5 m apart in the plane y = 3 m (a checkerboard-like field).
+fn targets() -> Vec<(String, Vector3<f64>)> {
+    let mut t = Vec::new();
+    for i in 0..9 {
+        for k in 0..6 {
+            t.push((
+                format!("T{}", 10 * i + k + 11),
+                Vector3::new(-2.0 + 0.5 * i as f64, 3.0, 0.5 * k as f64),
+            ));
+        }
+    }
+    t
+}
+
+/// 20 photos on a cone around the wall's centre: 3–4 m away, ±40° across, −15…+25° up, rolled by
+/// 0, 90, 180, 270° in turn (a calibration's usual geometry: decorrelates x_o, y_o from the poses).
+fn photos(rng: &mut Rng) -> Vec<(String, Vector3<f64>, Matrix3<f64>)> {
+    let centre = Vector3::new(0.0, 3.0, 1.25);
+    (0..20)
+        .map(|k| {
+            let across = (-40.0 + 80.0 * k as f64 / 19.0 + rng.range(-3.0, 3.0)).to_radians();
+            let up = (-15.0 + 40.0 * ((k * 7) % 20) as f64 / 19.0).to_radians();
+            let d = rng.range(3.0, 4.0);
+            let c = centre
+                + d * Vector3::new(across.sin() * up.cos(), -across.cos() * up.cos(), up.sin());
+            let aim = centre + Vector3::new(rng.range(-0.4, 0.4), 0.0, rng.range(-0.3, 0.3));
+            let roll = std::f64::consts::FRAC_PI_2 * (k % 4) as f64 + rng.range(-0.05, 0.05);
+            (format!("IMG_{:02}", k + 1), c, look_at(&c, &aim, roll))
+        })
+        .collect()
+}
+
+struct Truth {
+    photos: Vec<(String, Vector3<f64>, Matrix3<f64>)>,
+}
+
+/// Write the project: camera file with c 3 % off, no distortion and the principal point at the
+/// image centre; exposures with no position or attitude; measurements with σ 0.3 px noise; every
+/// target as control at 0.5 mm.
+fn write_project(dir: &Path, seed: u64) -> Truth {
+    let mut rng = Rng::new(seed);
+    let io = dc260();
+    let targets = targets();
+    let photos = photos(&mut rng);
+    let mut ex = String::from(EXPOSURES_HEADER);
+    let mut m = String::from("photo,point,x_px,y_px\n");
+    for (id, c, r) in &photos {
+        let _ = writeln!(ex, "{id},cal,,,,,,,,,,,,,true,");
+        for (t, x) in &targets {
+            let Some(uv) = camera::image_of(&io, &(r * (x - c))) else {
+                continue;
+            };
+            if !(0.0..WIDTH).contains(&uv.x) || !(0.0..HEIGHT).contains(&uv.y) {
+                continue;
+            }
+            let uv = uv + Vector2::new(rng.normal(), rng.normal()) * SIGMA_PX;
+            let _ = writeln!(m, "{id},{t},{:.4},{:.4}", uv.x, uv.y);
+        }
+    }
+    let mut control = String::from("point,role,x,y,z,sx,sy,sz\n");
+    for (t, x) in &targets {
+        let _ = writeln!(
+            control,
+            "{t},control,{},{},{},0.0005,0.0005,0.0005",
+            x.x, x.y, x.z
+        );
+    }
+    let files = [
+        ("exposures.csv", ex),
+        ("measurements.csv", m),
+        ("control.csv", control),
+        (
+            "cal.toml",
+            format!(
+                "[camera]\nid = \"cal\"\nwidth_px = 1536\nheight_px = 1024\n\n[interior]\nc = {}\nxo = 768.0\nyo = 512.0\n\n[lever_arm]\nxyz_m = [0.0, 0.0, 0.0]\n\n[boresight]\nomega_phi_kappa_deg = [-90.0, 0.0, 180.0]\n",
+                io.values[C] * 0.97
+            ),
+        ),
+        (
+            "project.toml",
+            format!(
+                "[project]\nname = \"wall\"\nframe = \"local_level\"\norigin = {{ lat_deg = 51.08, lon_deg = -114.13, h_m = 1100.0 }}\n\n[inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"measurements.csv\"\ncontrol = \"control.csv\"\ncameras = [\"cal.toml\"]\n\n[observations]\nimage.sigma_px = {SIGMA_PX}\n\n[cameras.cal]\nestimate.interior = [\"c\", \"xo\", \"yo\", \"k1\", \"k2\"]\n"
+            ),
+        ),
+    ];
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).expect("write");
+    }
+    Truth { photos }
+}
+
+#[test]
+fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
+    let tmp = support::external::temp_dir("planar-calibration");
+    let truth = write_project(tmp.path(), 5);
+    let loaded = load::load(&tmp.path().join("project.toml")).expect("loads");
+    assert!(
+        loaded.removals.is_empty(),
+        "nothing dropped: {:?}",
+        loaded.removals
+    );
+    // c from the homographies, used in place of the camera file's 3 % wrong value.
+    let camera = loaded
+        .sources
+        .iter()
+        .find(|s| s.what == "camera cal")
+        .expect("a c from the homographies");
+    eprintln!("{}", camera.source);
+    assert!(
+        camera.source.contains("used as its approximation"),
+        "{}",
+        camera.source
+    );
+    let c0 = loaded.net.cameras[0].interior.values[C];
+    let c_true = dc260().values[C];
+    assert!(
+        (c0 - c_true).abs() < 0.01 * c_true,
+        "c from the homographies {c0:.1} px, truth {c_true} px"
+    );
+    for (i, (id, centre, r)) in truth.photos.iter().enumerate() {
+        let s = loaded
+            .sources
+            .iter()
+            .rev()
+            .find(|s| s.what == format!("photo {id}"))
+            .expect("a source");
+        assert!(
+            s.source.starts_with("planar homography (")
+                && s.source.ends_with("refined by space resection"),
+            "photo {id}: {}",
+            s.source
+        );
+        let ph = &loaded.net.photos[i];
+        assert_eq!(&ph.id, id);
+        // Resection with a pinhole start and the approximate c: centimetres, tenths of a degree.
+        let e = (ph.position - centre).norm();
+        let angle = packmap::bundle::rotation::log(&(ph.rotation * r.transpose())).norm();
+        assert!(e < 0.05, "photo {id}: {e:.3} m from the truth");
+        assert!(
+            angle < 0.5f64.to_radians(),
+            "photo {id}: {angle:.4} rad from the truth"
+        );
+    }
+
+    let mut net = loaded.net.clone();
+    let adj = adjust::adjust(&mut net, &loaded.options).expect("adjusts");
+    let sol = &adj.solution;
+    assert_eq!(sol.termination, adjust::Termination::Converged);
+    assert!((0.85..1.15).contains(&sol.sigma0), "σ0 {}", sol.sigma0);
+    let io = &net.cameras[0].interior;
+    let truth_io = dc260();
+    for k in ESTIMATED {
+        let col = sol.layout.interior[0][k].expect("estimated");
+        // A posteriori: σ0 scales the cofactor (the project's default scale_covariance).
+        let s = sol.sigma0 * sol.cofactors.q22[(col, col)].max(0.0).sqrt();
+        let e = io.values[k] - truth_io.values[k];
+        eprintln!(
+            "{}: {:.6e} ± {:.2e} (truth {:.6e}, {:+.2} σ)",
+            IO_NAMES[k],
+            io.values[k],
+            s,
+            truth_io.values[k],
+            e / s
+        );
+        assert!(e.abs() < 4.0 * s, "{}: error {e:e} vs σ {s:e}", IO_NAMES[k]);
+    }
+
+    // The same through the command a user runs: a camera file with c, x_o, y_o, k1, k2 and σ.
+    let out = tmp.path().join("calibrated.toml");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .args(["calibrate", "camera", "--project"])
+        .arg(tmp.path().join("project.toml"))
+        .args(["--estimate", "c,xo,yo,k1,k2", "-o"])
+        .arg(&out)
+        .output()
+        .expect("run packmap calibrate camera");
+    assert!(
+        run.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let file: toml::Value = toml::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    for k in ESTIMATED {
+        let name = IO_NAMES[k];
+        let v = file["interior"][name].as_float().expect("a value");
+        let s = file["interior"]["sigma"][name].as_float().expect("a σ");
+        let e = v - truth_io.values[k];
+        assert!(e.abs() < 4.0 * s, "{out:?} {name}: error {e:e} vs σ {s:e}");
+    }
+}
