@@ -47,7 +47,9 @@ fn every_help_page_has_an_example_and_described_options() {
         if !text.contains("Example") {
             problems.push(format!("{args:?}: no example"));
         }
-        if text.contains("bundle.md §8") || text.contains("(cli.md)") {
+        // The specs (bundle.md, attitude.md, …) stay in the source tree; help points to the README
+        // or the thesis instead.
+        if text.contains(".md §") || text.contains("(cli.md)") {
             problems.push(format!("{args:?}: cites a spec file that does not ship"));
         }
         // In the long form an option's description follows its line; an empty one is a blank line

@@ -34,7 +34,7 @@ pub(crate) enum CalibrateCommand {
     Camera(CameraArgs),
 }
 
-/// Six-position accelerometer calibration from raw compass records (attitude.md §4.1; thesis §5.3.3).
+/// Six-position accelerometer calibration from raw compass records (thesis §5.3.3).
 ///
 /// Put the compass on each axis up and down (±x, ±y, ±z), at least 10 s each, with the DMC in raw-data
 /// mode. The static periods are found automatically, classified by axis, pooled, and bias and scale
@@ -70,7 +70,7 @@ pub(crate) struct AccelArgs {
     /// Receiver family of a `.gps` stream: `oem4` (OEM4 … OEM7, PASSCOMx) or `oem3` (COMnB).
     #[arg(long, default_value = "oem4")]
     pub(crate) family: String,
-    /// A TOML file with the raw record layout (`[[attitude.dmc.records]]`, attitude.md §2.1); default:
+    /// A TOML file with the raw record layout (`[[attitude.dmc.records]]`, the form of the project file's `[attitude.dmc]`); default:
     /// the spec's placeholder layout.
     #[arg(long)]
     pub(crate) layout: Option<PathBuf>,
@@ -250,13 +250,13 @@ pub(crate) fn accel_report(
     }
     s.push_str(
         "(σ by full error propagation of the six position means; an even second-order error k2·a² is \
-         absorbed into the bias as ≈ k2·g², attitude.md §4.1)\n",
+         absorbed into the bias as ≈ k2·g², thesis §5.3.3)\n",
     );
     s
 }
 
-/// Boresight and lever arm from exposures of a known target field (attitude.md §2.4; bundle.md §3.2,
-/// §3.3; thesis eq. 3.29 with the factor order corrected).
+/// Boresight and lever arm from exposures of a known target field (thesis eqs. 3.15–3.20
+/// and 3.29, with the factor order of 3.29 corrected).
 ///
 /// Input: a CSV of the exposures' adjusted orientations (from an adjustment on the targets, without
 /// the compass and GPS observations) and their compass attitudes; header names fixed, order free:
@@ -269,7 +269,7 @@ pub(crate) fn accel_report(
 /// Per exposure R_b^c = R_ll^c·(R_ll^b)ᵀ; the exposures are averaged as rotations (the SVD projection
 /// of the mean matrix onto SO(3), not a mean of Euler angles), with the residual spread per body axis.
 /// The lever arm is a = R_M^c·(p_antenna − r_c), averaged. The output file holds [boresight] and
-/// [lever_arm] in the camera file's form (bundle.md §2.3).
+/// [lever_arm] in the camera file's form (README, "Camera files").
 ///
 /// Or, with --project, a target-field project (as `packmap adjust` reads it: exposures.csv with GPS and compass,
 /// measurements.csv, control.csv with the targets, camera file): it is adjusted on its targets alone
@@ -415,11 +415,12 @@ pub(crate) fn boresight_report(
 /// Compares calibrations in the form of the thesis' Table 6.1: focal length, principal point and
 /// distortion of each calibration with σ, their mean and sample σ, and how far the distortion corrections
 /// differ at the image corners. Optionally write a camera file with the mean as [interior] and the
-/// sample σ as [interior.sigma] priors (bundle.md §2.3), other tables from the first file.
+/// sample σ as [interior.sigma] priors (README, "Camera files"), other tables from the first file.
 ///
-/// Each input is a camera file (bundle.md §2.3), e.g. one written by a self-calibration.
+/// Each input is a camera file (README, "Camera files"), e.g. one written by a self-calibration.
 ///
-/// With --project: self-calibration on a target field (bundle.md §2.2; thesis §6.1.1). The project
+/// With --project: self-calibration on a target field (thesis §6.1.1); a planar
+/// wall needs no exposure positions or attitudes (each photo is posed from its homography). The project
 /// (as `packmap adjust` reads it) is adjusted on its targets with the camera's interior orientation estimated (--estimate),
 /// GPS and compass observations set aside; the camera file is written with the estimated [interior] and
 /// its σ as [interior.sigma].

@@ -41,7 +41,7 @@ pub struct DecodeArgs {
     /// The compass decoder for that port.
     #[arg(long, value_enum, default_value = "leica-dmc")]
     pub(crate) compass_decoder: CompassChoice,
-    /// The compass port's baud rate (byte times inside a chunk, attitude.md §1.2).
+    /// The compass port's baud rate (it times the bytes inside a pass-through chunk).
     #[arg(long, default_value_t = 9600)]
     pub(crate) compass_baud: u32,
 }
