@@ -199,6 +199,8 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
         assert!(e.abs() < 4.0 * s, "{}: error {e:e} vs σ {s:e}", IO_NAMES[k]);
     }
 
+    report_follows_the_precision(tmp.path());
+
     // The same through the command a user runs: a camera file with c, x_o, y_o, k1, k2 and σ.
     let out = tmp.path().join("calibrated.toml");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
@@ -222,4 +224,68 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
         let e = v - truth_io.values[k];
         assert!(e.abs() < 4.0 * s, "{out:?} {name}: error {e:e} vs σ {s:e}");
     }
+}
+
+/// `packmap adjust` on the wall: the targets' σ are tenths of a millimetre, so report.txt and
+/// report.html give lengths in mm with two significant figures of σ, the report lists every photo's
+/// perspective centre and ω φ κ with σ, and points.csv keeps every digit (issue 16, item 3).
+fn report_follows_the_precision(dir: &Path) {
+    let out = dir.join("adjusted");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .args(["adjust", "--project"])
+        .arg(dir.join("project.toml"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .expect("run packmap adjust");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report = std::fs::read_to_string(out.join("report.txt")).unwrap();
+    let points = &report[report.find("\nPoints [mm]").expect("points in mm")..];
+    let row = points.lines().nth(3).expect("a point row");
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    // point, role, x, y, z, se, sn, su: σ of tenths of a millimetre, to two significant figures.
+    let significant = |s: &str| {
+        s.chars()
+            .filter(char::is_ascii_digit)
+            .skip_while(|c| *c == '0')
+            .count()
+    };
+    for sigma in &cells[5..8] {
+        let v: f64 = sigma.parse().unwrap();
+        assert!(v > 0.01 && v < 1.0 && significant(sigma) >= 2, "{row}");
+    }
+    let exposures = &report[report
+        .find("\nExposures (perspective centres [mm]")
+        .expect("an exposures table")..];
+    let rows: Vec<&str> = exposures
+        .lines()
+        .skip(3)
+        .take_while(|l| l.starts_with("  IMG_"))
+        .collect();
+    assert_eq!(rows.len(), 20, "{exposures}");
+    for row in rows {
+        let c: Vec<f64> = row
+            .split_whitespace()
+            .skip(1)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        // x y z sx sy sz [mm], ω φ κ σω σφ σκ [°]: positive σ of millimetres and hundredths of a degree.
+        assert!(c[3..6].iter().all(|s| *s > 0.01 && *s < 50.0), "{row}");
+        assert!(c[9..12].iter().all(|s| *s > 0.0 && *s < 1.0), "{row}");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("<th>σE [mm]</th>"),
+        "the HTML points table in mm"
+    );
+    // Every digit in the CSV: the σ of each point read back equals the report's to its rounding,
+    // with more digits than the report's three decimals.
+    let csv = std::fs::read_to_string(out.join("points.csv")).unwrap();
+    let first = csv.lines().nth(1).unwrap();
+    let se_csv = first.split(',').nth(8).unwrap();
+    assert!(se_csv.len() > 8, "points.csv rounds σ: {first}");
 }

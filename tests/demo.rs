@@ -102,7 +102,7 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
     );
     assert!(html.contains(">N</text>"), "a north arrow");
     // The points table holds every point with the σ, rays and check differences of points.csv
-    // (issue 18), to its 4 decimals.
+    // (issue 18), to 4 decimals in metres (the demo's σ are decimetres).
     let points_csv = std::fs::read_to_string(out.join("points.csv")).unwrap();
     let table = &html[html.find("<h2>Points</h2>").expect("a points table")..];
     let table = &table[..table.find("</table>").expect("the table ends")];
@@ -112,7 +112,11 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
     for row in rows {
         let f: Vec<&str> = row.split(',').collect();
         // point, role, x, y, z, σE, σN, σU, rays, then (after the widest angle) dE, dN, dU.
-        let cell = |k: usize| format!("<td>{}</td>", f[k]);
+        // points.csv carries every digit; the table shows the demo's σ of decimetres in m to 4.
+        let cell = |k: usize| match f[k].parse::<f64>() {
+            Ok(v) if k != 11 => format!("<td>{v:.4}</td>"),
+            _ => format!("<td>{}</td>", f[k]),
+        };
         let head = [2, 3, 4, 8, 9, 10, 11].iter().map(|&k| cell(k)).fold(
             format!(
                 "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td>",

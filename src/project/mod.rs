@@ -13,6 +13,7 @@ pub mod exposures_columns;
 pub(crate) mod grid;
 pub mod load;
 pub(crate) mod output;
+pub(crate) mod photo_table;
 pub(crate) mod planar_start;
 pub mod schema;
 pub(crate) mod terrestrial;

@@ -224,7 +224,9 @@ fn points_csv(net: &Network, res: &Results) -> String {
             Role::Control => "control",
             Role::Check => "check",
         };
-        let f4 = |v: f64| format!("{v:.4}");
+        // Every digit (the shortest string that reads back to the same double): a close-range
+        // project's σ of 0.04 mm must survive the file (issue 16).
+        let f4 = |v: f64| format!("{v}");
         let check: [String; 3] = match p.check {
             Some(d) => [f4(d.x), f4(d.y), f4(d.z)],
             None => Default::default(),
@@ -242,8 +244,8 @@ fn points_csv(net: &Network, res: &Results) -> String {
             f4(sd(&p.cov_enu, 1)),
             f4(sd(&p.cov_enu, 2)),
             p.rays.to_string(),
-            format!("{:.2}", p.max_angle_deg),
-            format!("{:.3}", p.rms_px),
+            format!("{}", p.max_angle_deg),
+            format!("{}", p.rms_px),
         ];
         row.extend(check);
         if let Some(g) = grid_rows.and_then(|rows| rows.get(i)) {
@@ -293,8 +295,9 @@ fn orientations_csv(net: &Network, sol: &crate::bundle::adjust::Solution, scale:
         let r_ll_m = net.frame.local_level_to_mapping(&ph.position);
         let rpy = rotation::to_roll_pitch_yaw(&(cam.boresight.transpose() * ph.rotation * r_ll_m));
         let s = |k: usize| (sol.cofactors.q22[(c + k, c + k)] * scale).max(0.0).sqrt();
-        let f4 = |v: f64| format!("{v:.4}");
-        let f5 = |v: f64| format!("{v:.5}");
+        // Every digit, as points.csv.
+        let f4 = |v: f64| format!("{v}");
+        let f5 = f4;
         Some(vec![
             ph.id.clone(),
             cam.id.clone(),
@@ -443,6 +446,7 @@ fn report(loaded: &Loaded, net: &Network, adj: &Adjustment, res: &Results, secon
     report_cameras(&mut r, net, sol, res);
     report_attitude_means(&mut r, net, sol);
     report_points(&mut r, net, &res.points);
+    super::photo_table::report_photos(&mut r, net, sol, res.scale);
     if let Some(g) = &res.grid {
         r.push_str(&crate::report::grid::text(g));
     }
@@ -740,23 +744,36 @@ fn report_attitude_means(r: &mut String, net: &Network, sol: &crate::bundle::adj
 }
 
 fn report_points(r: &mut String, net: &Network, points: &[PointResult]) {
+    // m or mm, with the digits the smallest σ needs (issue 16).
+    let f = crate::report::precision::LengthFormat::for_sigmas(
+        points
+            .iter()
+            .flat_map(|p| (0..3).map(|k| sd(&p.cov_enu, k)).collect::<Vec<_>>()),
+    );
     let _ = writeln!(
         r,
-        "\nPoints\n  point        role         x            y            z       se      sn      su  rays  angle  rms_px"
+        "\nPoints [{}]\n  point        role     {:>14} {:>14} {:>14} {:>9} {:>9} {:>9}  rays  angle  rms_px",
+        f.unit(),
+        "x",
+        "y",
+        "z",
+        "se",
+        "sn",
+        "su"
     );
     for p in points {
         let pt = &net.points[p.index];
         let _ = writeln!(
             r,
-            "  {:10} {:8} {:12.4} {:12.4} {:12.4} {:7.4} {:7.4} {:7.4} {:5} {:6.1} {:7.3}",
+            "  {:10} {:8} {} {} {} {} {} {} {:5} {:6.1} {:7.3}",
             pt.id,
             pt.role.name(),
-            pt.position.x,
-            pt.position.y,
-            pt.position.z,
-            sd(&p.cov_enu, 0),
-            sd(&p.cov_enu, 1),
-            sd(&p.cov_enu, 2),
+            f.cell(pt.position.x, 14),
+            f.cell(pt.position.y, 14),
+            f.cell(pt.position.z, 14),
+            f.cell(sd(&p.cov_enu, 0), 9),
+            f.cell(sd(&p.cov_enu, 1), 9),
+            f.cell(sd(&p.cov_enu, 2), 9),
             p.rays,
             p.max_angle_deg,
             p.rms_px

@@ -8,6 +8,7 @@ pub(crate) mod grid;
 pub(crate) mod html;
 pub(crate) mod labels;
 pub(crate) mod points_table;
+pub(crate) mod precision;
 pub(crate) mod quality_plots;
 pub(crate) mod rays;
 pub mod svg;

@@ -104,7 +104,20 @@ pub(crate) fn html(h: &mut String, d: &ReportData) {
     if d.points.is_empty() {
         return;
     }
-    let (x, y, _) = d.plan_axes;
+    // Lengths in m or mm with the digits the smallest σ needs (issue 16).
+    let f = super::precision::LengthFormat::for_sigmas(d.points.iter().flat_map(|p| {
+        [
+            p.cov_en[(0, 0)].max(0.0).sqrt(),
+            p.cov_en[(1, 1)].max(0.0).sqrt(),
+            p.su_m,
+        ]
+    }));
+    let u = f.unit();
+    let unit = format!("[{u}]");
+    let (x, y) = (
+        d.plan_axes.0.replace("[m]", &unit),
+        d.plan_axes.1.replace("[m]", &unit),
+    );
     let grid = d.grid.as_ref().map(|g| {
         let values: std::collections::HashMap<&str, _> = g
             .rows
@@ -115,22 +128,26 @@ pub(crate) fn html(h: &mut String, d: &ReportData) {
     });
     let grid_heads = grid.as_ref().map_or_else(String::new, |(code, _)| {
         format!(
-            "<th>{0} easting [m]</th><th>{0} northing [m]</th>",
+            "<th>{0} easting [{u}]</th><th>{0} northing [{u}]</th>",
             esc(code)
         )
     });
     let _ = writeln!(
         h,
-        "<h2>Points</h2>\n<table class=\"sortable\"><tr><th class=\"l\">point</th><th class=\"l\">role</th><th>{}</th><th>{}</th><th>up [m]</th>{grid_heads}<th>σE [m]</th><th>σN [m]</th><th>σU [m]</th><th>rays</th><th>widest angle [°]</th><th>dE [m]</th><th>dN [m]</th><th>dU [m]</th><th>|dH| [m]</th><th class=\"l\">flags</th></tr>",
-        esc(x),
-        esc(y)
+        "<h2>Points</h2>\n<table class=\"sortable\"><tr><th class=\"l\">point</th><th class=\"l\">role</th><th>{}</th><th>{}</th><th>up [{u}]</th>{grid_heads}<th>σE [{u}]</th><th>σN [{u}]</th><th>σU [{u}]</th><th>rays</th><th>widest angle [°]</th><th>dE [{u}]</th><th>dN [{u}]</th><th>dU [{u}]</th><th>|dH| [{u}]</th><th class=\"l\">flags</th></tr>",
+        esc(&x),
+        esc(&y)
     );
     for p in order(&d.points) {
         let se = p.cov_en[(0, 0)].max(0.0).sqrt();
         let sn = p.cov_en[(1, 1)].max(0.0).sqrt();
         let grid_cells = grid.as_ref().map_or_else(String::new, |(_, values)| {
             match values.get(p.id.as_str()).copied().flatten() {
-                Some(v) => format!("<td>{:.4}</td><td>{:.4}</td>", v.easting_m, v.northing_m),
+                Some(v) => format!(
+                    "<td>{}</td><td>{}</td>",
+                    f.value(v.easting_m),
+                    f.value(v.northing_m)
+                ),
                 None => "<td></td><td></td>".into(),
             }
         });
@@ -138,24 +155,26 @@ pub(crate) fn html(h: &mut String, d: &ReportData) {
             || "<td></td><td></td><td></td><td></td>".to_string(),
             |c| {
                 format!(
-                    "<td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td>",
-                    c.x,
-                    c.y,
-                    c.z,
-                    c.x.hypot(c.y)
+                    "<td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
+                    f.value(c.x),
+                    f.value(c.y),
+                    f.value(c.z),
+                    f.value(c.x.hypot(c.y))
                 )
             },
         );
         let flags = flags(p).join("; ");
         let _ = writeln!(
             h,
-            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td>{grid_cells}<td>{se:.4}</td><td>{sn:.4}</td><td>{:.4}</td><td>{}</td><td>{:.1}</td>{check}<td class=\"l\">{}</td></tr>",
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td>{grid_cells}<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td>{check}<td class=\"l\">{}</td></tr>",
             esc(&p.id),
             p.role.name(),
-            p.enu.x,
-            p.enu.y,
-            p.enu.z,
-            p.su_m,
+            f.value(p.enu.x),
+            f.value(p.enu.y),
+            f.value(p.enu.z),
+            f.value(se),
+            f.value(sn),
+            f.value(p.su_m),
             p.geometry.rays,
             p.geometry.max_angle_deg,
             esc(&flags)
@@ -165,7 +184,7 @@ pub(crate) fn html(h: &mut String, d: &ReportData) {
         "</table>\n<p class=\"cap\">Check points first, the largest horizontal error first; click \
          a column's header to sort by it. σ from the adjustment (a posteriori when the project \
          scales by σ̂0²); d = adjusted − known, for check points only; widest angle: the largest \
-         angle between two rays of the point. The same values as points.csv.</p>\n",
+         angle between two rays of the point. The values of points.csv, which carries every digit.</p>\n",
     );
     h.push_str(SORT_SCRIPT);
 }

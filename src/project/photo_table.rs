@@ -1,0 +1,106 @@
+//! report.txt's exposures table (bundle.md §8; issue 16: per-photo ω φ κ σ were written nowhere):
+//! each adjusted photo's perspective centre and ω φ κ with their σ, propagated from the photo's
+//! 6 × 6 cofactor block (position and rotation increments) through the Jacobian of
+//! (r_c, ω φ κ) = (p − Rᵀa, opk(R)), taken by central differences.
+
+use std::fmt::Write as _;
+
+use nalgebra::{Matrix6, SMatrix, Vector3, Vector6};
+
+use crate::bundle::adjust::Solution;
+use crate::bundle::problem::Network;
+use crate::bundle::rotation;
+use crate::report::precision::{LengthFormat, decimals_for};
+
+/// Perspective centre and ω φ κ [rad] of a photo at `position`, `rot`, lever arm `a`.
+fn centre_and_angles(
+    position: &Vector3<f64>,
+    rot: &nalgebra::Matrix3<f64>,
+    a: &Vector3<f64>,
+) -> Vector6<f64> {
+    let pc = position - rot.transpose() * a;
+    let (o, f, k) = rotation::to_opk(rot);
+    Vector6::new(pc.x, pc.y, pc.z, o, f, k)
+}
+
+/// One photo's adjusted (r_c, ω φ κ) and their σ (m, rad), or None when it was not adjusted.
+fn photo_values(
+    net: &Network,
+    sol: &Solution,
+    scale: f64,
+    i: usize,
+) -> Option<(Vector6<f64>, Vector6<f64>)> {
+    let (cp, cr) = (sol.layout.photo_position[i]?, sol.layout.photo_rotation[i]?);
+    let ph = &net.photos[i];
+    let a = net.cameras[ph.camera].lever_arm;
+    let x = centre_and_angles(&ph.position, &ph.rotation, &a);
+    let cols = [cp, cp + 1, cp + 2, cr, cr + 1, cr + 2];
+    let q = Matrix6::from_fn(|r, c| sol.cofactors.q22[(cols[r], cols[c])] * scale);
+    // Central differences: 1e-6 m and 1e-6 rad are far inside the linear range and far above
+    // rounding for coordinates of 10⁶ m.
+    let h = 1e-6;
+    let mut jac = SMatrix::<f64, 6, 6>::zeros();
+    for k in 0..6 {
+        let step = |s: f64| {
+            let mut d = Vector6::zeros();
+            d[k] = s;
+            let p = ph.position + Vector3::new(d[0], d[1], d[2]);
+            let r = rotation::update(&ph.rotation, &Vector3::new(d[3], d[4], d[5]));
+            centre_and_angles(&p, &r, &a)
+        };
+        let mut diff = step(h) - step(-h);
+        // ω and κ wrap at ±180°: a difference across the cut is the short way round.
+        for a in 3..6 {
+            diff[a] = rotation::wrap(diff[a]);
+        }
+        jac.set_column(k, &(diff / (2.0 * h)));
+    }
+    let cov = jac * q * jac.transpose();
+    let sigma = Vector6::from_fn(|k, _| cov[(k, k)].max(0.0).sqrt());
+    Some((x, sigma))
+}
+
+/// `Exposures`: photo, perspective centre and σ in the report's length unit, ω φ κ and σ in degrees.
+pub(super) fn report_photos(r: &mut String, net: &Network, sol: &Solution, scale: f64) {
+    let rows: Vec<(usize, Vector6<f64>, Vector6<f64>)> = (0..net.photos.len())
+        .filter_map(|i| photo_values(net, sol, scale, i).map(|(x, s)| (i, x, s)))
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    let lengths = LengthFormat::for_sigmas(
+        rows.iter()
+            .flat_map(|(_, _, s)| s.rows(0, 3).iter().copied().collect::<Vec<_>>()),
+    );
+    let deg = decimals_for(
+        rows.iter().flat_map(|(_, _, s)| {
+            s.rows(3, 3)
+                .iter()
+                .map(|v| v.to_degrees())
+                .collect::<Vec<_>>()
+        }),
+        3,
+    );
+    let u = lengths.unit();
+    let _ = writeln!(
+        r,
+        "\nExposures (perspective centres [{u}], ω φ κ [°], σ a posteriori where the project scales by σ̂0²)\n  photo        {:>14} {:>14} {:>14} {:>8} {:>8} {:>8} {:>11} {:>11} {:>11} {:>7} {:>7} {:>7}",
+        "x", "y", "z", "sx", "sy", "sz", "omega", "phi", "kappa", "s_om", "s_phi", "s_kap"
+    );
+    for (i, x, s) in rows {
+        let _ = write!(r, "  {:12}", net.photos[i].id);
+        for k in 0..3 {
+            let _ = write!(r, " {}", lengths.cell(x[k], 14));
+        }
+        for k in 0..3 {
+            let _ = write!(r, " {}", lengths.cell(s[k], 8));
+        }
+        for k in 3..6 {
+            let _ = write!(r, " {:>11.*}", deg, x[k].to_degrees());
+        }
+        for k in 3..6 {
+            let _ = write!(r, " {:>7.*}", deg, s[k].to_degrees());
+        }
+        r.push('\n');
+    }
+}
