@@ -49,6 +49,10 @@ pub struct SimulateArgs {
     /// DIR/images/PHOTO.png, with their exact target centres in DIR/images/targets.csv.
     #[arg(long, conflicts_with = "serve")]
     pub(crate) images: bool,
+    /// With --images: draw dark discs on light cards (printed targets) instead of light discs on dark
+    /// cards.
+    #[arg(long, requires = "images")]
+    pub(crate) dark_targets: bool,
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
@@ -108,7 +112,14 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             &done.survey,
             &images,
             crate::sim::render::TARGET_DIAMETER_M,
-            &crate::sim::render::Degradation::default(),
+            &crate::sim::render::Degradation {
+                polarity: if args.dark_targets {
+                    crate::imaging::centring::Polarity::Dark
+                } else {
+                    crate::imaging::centring::Polarity::Light
+                },
+                ..crate::sim::render::Degradation::default()
+            },
         )?;
         println!("rendered {n} photos → {}", images.display());
     }

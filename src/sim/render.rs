@@ -1,6 +1,7 @@
 //! Rendered photos of a simulated survey (issue 9): circular targets — a bright disc on a dark square
-//! card — on a facade, with the degradations the thesis describes for its test images (Figure 6.12):
-//! blur, noise and uneven exposure. Each pixel is rendered through the bundle.md §2.1 camera model
+//! card, or with `Polarity::Dark` a dark disc on a light card (issue 18) — on a facade, with the
+//! degradations the thesis describes for its test images (Figure 6.12): blur, noise and uneven
+//! exposure. Each pixel is rendered through the bundle.md §2.1 camera model
 //! (the *backward* model maps a pixel straight to its ray, so no inversion is needed), so the target
 //! centres are known to the precision of the projection and the picker and the centring have test
 //! images with a truth.
@@ -12,6 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::rng::Rng;
 use super::survey::Survey;
 use crate::bundle::camera::{Interior, image_of};
+use crate::imaging::centring::Polarity;
 use crate::imaging::centring::ellipse::Ellipse;
 use crate::imaging::raster::Gray;
 
@@ -24,9 +26,17 @@ const SUPERSAMPLE: usize = 8;
 /// Diameter of the demo's targets (m): 25–30 px at the demo's 40 m with c ≈ 1702 px.
 pub const TARGET_DIAMETER_M: f64 = 0.7;
 
-/// Grey levels of the scene before exposure.
-const DISC: f32 = 0.92;
-const CARD: f32 = 0.06;
+/// Grey levels of the scene before exposure: the light and the dark side of a target.
+const LIGHT: f32 = 0.92;
+const DARK: f32 = 0.06;
+
+/// The levels (disc, card) of a target of `polarity`.
+fn target_levels(polarity: Polarity) -> (f32, f32) {
+    match polarity {
+        Polarity::Light => (LIGHT, DARK),
+        Polarity::Dark => (DARK, LIGHT),
+    }
+}
 
 /// How a photo is degraded.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +50,8 @@ pub struct Degradation {
     /// Left-to-right change of the exposure (an unevenly lit facade).
     pub gradient: f64,
     pub seed: u64,
+    /// The targets' polarity (not a degradation, but drawn with them): light discs by default.
+    pub polarity: Polarity,
 }
 
 impl Default for Degradation {
@@ -50,6 +62,7 @@ impl Default for Degradation {
             vignetting: 0.3,
             gradient: 0.25,
             seed: 2001,
+            polarity: Polarity::Light,
         }
     }
 }
@@ -58,7 +71,7 @@ impl Default for Degradation {
 /// level there (`None` = not on the target, the background shows).
 trait Footprint {
     fn bbox(&self) -> (f64, f64, f64, f64);
-    fn level(&self, u: f64, v: f64) -> Option<f32>;
+    fn level(&self, u: f64, v: f64, polarity: Polarity) -> Option<f32>;
 }
 
 /// The facade: a soft, low-contrast pattern so that the background is not flat.
@@ -89,7 +102,7 @@ fn render(width: usize, height: usize, targets: &[&dyn Footprint], d: &Degradati
                     for si in 0..SUPERSAMPLE {
                         let u = i as f64 + (si as f64 + 0.5) * step;
                         let v = j as f64 + (sj as f64 + 0.5) * step;
-                        match t.level(u, v) {
+                        match t.level(u, v, d.polarity) {
                             Some(l) => {
                                 sum += l;
                                 hit = true;
@@ -166,15 +179,16 @@ impl Footprint for PlaneTarget {
         (self.0.cx - r, self.0.cy - r, self.0.cx + r, self.0.cy + r)
     }
 
-    fn level(&self, u: f64, v: f64) -> Option<f32> {
+    fn level(&self, u: f64, v: f64, polarity: Polarity) -> Option<f32> {
+        let (disc, card) = target_levels(polarity);
         let e = &self.0;
         let (dx, dy) = (u - e.cx, v - e.cy);
         let (c, s) = (e.theta.cos(), e.theta.sin());
         let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
         if (x / e.a).powi(2) + (y / e.b).powi(2) <= 1.0 {
-            Some(DISC)
+            Some(disc)
         } else if x.abs() <= 1.7 * e.a && y.abs() <= 1.7 * e.b {
-            Some(CARD)
+            Some(card)
         } else {
             None
         }
@@ -206,7 +220,8 @@ impl Footprint for SceneTarget<'_> {
         self.bbox
     }
 
-    fn level(&self, u: f64, v: f64) -> Option<f32> {
+    fn level(&self, u: f64, v: f64, polarity: Polarity) -> Option<f32> {
+        let (disc, card) = target_levels(polarity);
         let io = &self.io.values;
         let (xb, yb) = (u - io[1], v - io[2]);
         // bundle.md §2.1: the corrected image vector (−(x̄+δx), −(ȳ+δy), c) is the ray in the camera
@@ -225,9 +240,9 @@ impl Footprint for SceneTarget<'_> {
         let p = self.camera + ray * lambda - self.centre;
         let (s, t) = (self.e1.dot(&p), self.e2.dot(&p));
         if s * s + t * t <= self.radius * self.radius {
-            Some(DISC)
+            Some(disc)
         } else if s.abs() <= self.card && t.abs() <= self.card {
-            Some(CARD)
+            Some(card)
         } else {
             None
         }

@@ -1,7 +1,9 @@
 //! The approximate target: the bright connected region at the click, found by an Otsu threshold in a
 //! window around it. Its centroid and second moments seed the edge search (the thesis' picker also
-//! starts from a rough blob before the sub-pixel edges).
+//! starts from a rough blob before the sub-pixel edges). A dark target is found the same way in the
+//! inverted window.
 
+use super::Polarity;
 use crate::imaging::raster::Gray;
 
 /// The rough target: centroid, the semi-axes and direction from the second moments, its area.
@@ -52,14 +54,16 @@ fn otsu(levels: &[f32]) -> f32 {
     (best_k as f32 + 0.5) / 255.0
 }
 
-/// The bright region nearest the click `(u, v)` inside a square window of half-size `half` px.
+/// The target region nearest the click `(u, v)` inside a square window of half-size `half` px: bright
+/// for a light target, dark for a dark one (levels are inverted, so `bright` and `dark` below are of
+/// the inverted levels and their difference is the contrast either way).
 /// `None` if the window is off the image, has no contrast or holds no bright region within `half` of
 /// the click.
 ///
 /// A target card on a facade gives three levels (dark card, mid background, bright disc), and Otsu's
 /// single split may put the background with the disc. So when the region found reaches the window's
 /// border, the bright class is split again (multi-level Otsu, one level at a time), up to three times.
-pub(crate) fn find(img: &Gray, u: f64, v: f64, half: f64) -> Option<Blob> {
+pub(crate) fn find(img: &Gray, u: f64, v: f64, half: f64, polarity: Polarity) -> Option<Blob> {
     let i0 = ((u - half).floor().max(0.0)) as usize;
     let j0 = ((v - half).floor().max(0.0)) as usize;
     let i1 = ((u + half).ceil().min(img.width as f64)) as usize;
@@ -76,6 +80,11 @@ pub(crate) fn find(img: &Gray, u: f64, v: f64, half: f64) -> Option<Blob> {
     let mut levels = Vec::with_capacity(w.w * w.h);
     for j in j0..j1 {
         levels.extend_from_slice(&img.data[j * img.width + i0..j * img.width + i1]);
+    }
+    if polarity == Polarity::Dark {
+        for g in &mut levels {
+            *g = 1.0 - *g;
+        }
     }
     let mut t = otsu(&levels);
     let mut last = None;
@@ -236,7 +245,7 @@ mod tests {
                 }
             }
         }
-        let b = find(&g, 27.0, 23.0, 20.0).expect("blob");
+        let b = find(&g, 27.0, 23.0, 20.0, Polarity::Light).expect("blob");
         assert!(
             (b.cx - 30.0).abs() < 0.1 && (b.cy - 25.0).abs() < 0.1,
             "{b:?}"
@@ -246,5 +255,11 @@ mod tests {
             "{b:?}"
         );
         assert!(!b.touches_image_edge && !b.touches_window_edge);
+        // The same disc dark on light is found in the inverted window, not as the surround.
+        for l in &mut g.data {
+            *l = 1.0 - *l;
+        }
+        let d = find(&g, 27.0, 23.0, 20.0, Polarity::Dark).expect("dark blob");
+        assert_eq!((d.cx, d.cy, d.a, d.b), (b.cx, b.cy, b.a, b.b));
     }
 }

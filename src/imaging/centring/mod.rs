@@ -2,6 +2,8 @@
 //! points on rays from a rough centre by the moment-preserving detector (Tabatabai & Mitchell 1984),
 //! then a least-squares ellipse fit (Cosandier & Chapman 1992) whose centre is the measurement and whose
 //! covariance is its uncertainty. A poor fit is refused with the reason, never returned silently.
+//! Targets may be light on a dark surround or dark on a light one: the polarity is given, or read at
+//! the click (the user clicks on the target), and a refusal in that polarity tries the other one.
 
 pub(crate) mod blob;
 pub mod ellipse;
@@ -10,9 +12,31 @@ pub(crate) mod moment;
 use crate::imaging::raster::Gray;
 use ellipse::Ellipse;
 
+/// Which way a target's contrast goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Polarity {
+    /// A light disc on a dark surround (retro-reflective targets, the demo's cards).
+    #[default]
+    Light,
+    /// A dark disc on a light surround (printed targets).
+    Dark,
+}
+
+impl Polarity {
+    fn other(self) -> Polarity {
+        match self {
+            Polarity::Light => Polarity::Dark,
+            Polarity::Dark => Polarity::Light,
+        }
+    }
+}
+
 /// Limits of the centring.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
+    /// The targets' polarity; `None` reads it at the click.
+    pub polarity: Option<Polarity>,
     /// How far from the click the target may be (px).
     pub(crate) search_radius_px: f64,
     /// Rays cast from the rough centre.
@@ -29,9 +53,20 @@ pub struct Options {
     pub(crate) min_axis_ratio: f64,
 }
 
+impl Options {
+    /// The default limits for targets of one polarity only.
+    pub fn for_polarity(polarity: Polarity) -> Options {
+        Options {
+            polarity: Some(polarity),
+            ..Options::default()
+        }
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Options {
+            polarity: None,
             search_radius_px: 40.0,
             rays: 120,
             max_sigma0_px: 0.35,
@@ -51,12 +86,13 @@ pub struct Centre {
     pub sigma_x: f64,
     pub sigma_y: f64,
     pub(crate) cov_xy: f64,
-    pub(crate) semi_major_px: f64,
-    pub(crate) semi_minor_px: f64,
+    pub semi_major_px: f64,
+    pub semi_minor_px: f64,
     pub(crate) angle_deg: f64,
     /// a-posteriori σ of one edge point (px).
     pub(crate) sigma0_px: f64,
     pub(crate) edge_points: usize,
+    pub polarity: Polarity,
 }
 
 /// Why a click could not be centred.
@@ -69,13 +105,13 @@ pub enum Refusal {
         width: usize,
         height: usize,
     },
-    #[error("no bright target within {0:.0} px of the click")]
+    #[error("no circular target within {0:.0} px of the click")]
     NoTarget(f64),
     #[error(
         "the target is cut by the image edge: its centre cannot be found from a partial ellipse"
     )]
     CutByImageEdge,
-    #[error("the bright region is larger than the search window: not a compact circular target")]
+    #[error("the target region is larger than the search window: not a compact circular target")]
     TooLarge,
     #[error("the target is too small ({0:.1} px semi-minor axis; at least {1:.1} px needed)")]
     TooSmall(f64, f64),
@@ -106,6 +142,7 @@ fn edge_points(
     guess: &Ellipse,
     rays: usize,
     min_contrast: f64,
+    polarity: Polarity,
 ) -> Result<Vec<(f64, f64)>, Refusal> {
     const STEP: f64 = 0.25;
     let mut pts = Vec::with_capacity(rays);
@@ -122,6 +159,8 @@ fn edge_points(
         for j in 0..n {
             let t = t0 + (j as f64 + 0.5) * STEP;
             match img.bilinear(guess.cx + t * c, guess.cy + t * s) {
+                // A dark target's profile is inverted, so that it too starts on the high level.
+                Some(g) if polarity == Polarity::Dark => profile.push(1.0 - g),
                 Some(g) => profile.push(g),
                 None => return Err(Refusal::CutByImageEdge),
             }
@@ -139,7 +178,33 @@ fn edge_points(
     Ok(pts)
 }
 
-/// Centre the circular target nearest the click `(u, v)` (image frame of bundle.md §1).
+/// The polarity a click shows: light when the 3×3 pixels at the click are brighter than the middle of
+/// the levels in the search window (the user clicks on the target, not on its surround).
+fn polarity_at(img: &Gray, u: f64, v: f64, half: f64) -> Polarity {
+    let (mut lo, mut hi, mut at, mut n) = (f32::MAX, f32::MIN, 0.0f32, 0.0f32);
+    let (i, j) = (u.floor() as i64, v.floor() as i64);
+    let r = half.round() as i64;
+    let (w, h) = (img.width as i64, img.height as i64);
+    for y in (j - r).max(0)..(j + r + 1).min(h) {
+        for x in (i - r).max(0)..(i + r + 1).min(w) {
+            let g = img.data[(y * w + x) as usize];
+            lo = lo.min(g);
+            hi = hi.max(g);
+            if (x - i).abs() <= 1 && (y - j).abs() <= 1 {
+                at += g;
+                n += 1.0;
+            }
+        }
+    }
+    if n > 0.0 && at / n < 0.5 * (lo + hi) {
+        Polarity::Dark
+    } else {
+        Polarity::Light
+    }
+}
+
+/// Centre the circular target nearest the click `(u, v)` (image frame of bundle.md §1), of the
+/// polarity of `opt` or, without one, of the polarity at the click and then the other one.
 pub fn centre(img: &Gray, u: f64, v: f64, opt: &Options) -> Result<Centre, Refusal> {
     if !(u >= 0.0 && v >= 0.0 && u <= img.width as f64 && v <= img.height as f64) {
         return Err(Refusal::OutsideImage {
@@ -149,9 +214,27 @@ pub fn centre(img: &Gray, u: f64, v: f64, opt: &Options) -> Result<Centre, Refus
             height: img.height,
         });
     }
+    match opt.polarity {
+        Some(p) => centre_polarity(img, u, v, opt, p),
+        None => {
+            let first = polarity_at(img, u, v, opt.search_radius_px);
+            centre_polarity(img, u, v, opt, first)
+                .or_else(|e| centre_polarity(img, u, v, opt, first.other()).map_err(|_| e))
+        }
+    }
+}
+
+fn centre_polarity(
+    img: &Gray,
+    u: f64,
+    v: f64,
+    opt: &Options,
+    polarity: Polarity,
+) -> Result<Centre, Refusal> {
     let mut half = opt.search_radius_px;
     let blob = loop {
-        let b = blob::find(img, u, v, half).ok_or(Refusal::NoTarget(opt.search_radius_px))?;
+        let b =
+            blob::find(img, u, v, half, polarity).ok_or(Refusal::NoTarget(opt.search_radius_px))?;
         if b.touches_image_edge {
             return Err(Refusal::CutByImageEdge);
         }
@@ -184,7 +267,7 @@ pub fn centre(img: &Gray, u: f64, v: f64, opt: &Options) -> Result<Centre, Refus
     // Two passes: the second casts its rays from the first fit, so every band is centred on its edge
     // (the moment-preserving estimate is unbiased for a blurred step centred in its window).
     for _ in 0..2 {
-        let pts = edge_points(img, &guess, opt.rays, opt.min_contrast)?;
+        let pts = edge_points(img, &guess, opt.rays, opt.min_contrast, polarity)?;
         if pts.len() < needed {
             return Err(Refusal::TooFewEdges {
                 found: pts.len(),
@@ -243,5 +326,6 @@ pub fn centre(img: &Gray, u: f64, v: f64, opt: &Options) -> Result<Centre, Refus
         angle_deg: e.theta.to_degrees(),
         sigma0_px: f.sigma0,
         edge_points: f.points,
+        polarity,
     })
 }
