@@ -12,6 +12,7 @@ pub mod exposures_columns;
 pub(crate) mod grid;
 pub mod load;
 pub(crate) mod output;
+pub(crate) mod residuals_csv;
 pub mod schema;
 pub(crate) mod terrestrial;
 

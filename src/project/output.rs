@@ -1,5 +1,5 @@
 //! Result files of `packmap adjust` (bundle.md §8): summary.json, points.csv, points.geojson,
-//! orientations.csv and report.txt.
+//! orientations.csv, residuals.csv (per image measurement, for the picker) and report.txt.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -178,6 +178,10 @@ pub(crate) fn write(
         None => None,
     };
     std::fs::write(dir.join("points.csv"), points_csv(net, &res))?;
+    std::fs::write(
+        dir.join("residuals.csv"),
+        super::residuals_csv::residuals_csv(net, &adj.solution),
+    )?;
     std::fs::write(
         dir.join("points.geojson"),
         serde_json::to_string_pretty(&points_geojson(net, &res))?,
