@@ -12,7 +12,8 @@ use crate::pick::server::{self, state::AppState, state::Settings};
 ///
 /// Example: `packmap simulate --images -o /tmp/demo && packmap pick --project /tmp/demo/project.toml`,
 /// then open the printed `http://127.0.0.1:PORT/?token=…` URL; Export writes `measurements.csv` for
-/// `packmap adjust`.
+/// `packmap adjust`. After `packmap adjust --project /tmp/demo/project.toml -o /tmp/demo/adjusted`,
+/// `packmap pick --project /tmp/demo/project.toml --adjusted /tmp/demo/adjusted` shows the residuals.
 #[derive(Debug, clap::Args)]
 pub struct PickArgs {
     /// The project file (TOML, as `packmap adjust` reads it); the database `NAME.pick.sqlite` is kept
@@ -34,6 +35,11 @@ pub struct PickArgs {
     /// Object points to back-project, e.g. an adjustment's `points.csv` (default: `[inputs] control`).
     #[arg(long)]
     pub(crate) points: Option<PathBuf>,
+    /// An adjustment's output directory (`packmap adjust -o DIR`): the page shows each measurement's
+    /// residual and each point's σ from its residuals.csv and points.csv, and back-projects with its
+    /// orientations.csv and points.csv (unless --orientations or --points name others).
+    #[arg(long, value_name = "DIR")]
+    pub(crate) adjusted: Option<PathBuf>,
     /// The database (default: beside the project file).
     #[arg(long)]
     pub(crate) database: Option<PathBuf>,
@@ -56,6 +62,7 @@ pub fn run(args: PickArgs) -> anyhow::Result<()> {
         orientations: args.orientations,
         points: args.points,
         database: args.database,
+        adjusted: args.adjusted,
         sigma_floor_px: args.sigma_floor_px,
     };
     let state = AppState::load(&settings)
@@ -64,18 +71,34 @@ pub fn run(args: PickArgs) -> anyhow::Result<()> {
     let export_path = state.export_path.clone();
     let oriented = state.orientations.len();
     let addr = SocketAddr::from((Ipv4Addr::LOCALHOST, args.port));
-    let running = server::spawn(state, addr).context("starting the picker")?;
+    let database = state.database_path.clone();
+    let adjustment = state.adjusted.as_ref().map(|a| a.dir.clone());
+    let running = server::spawn_until_interrupted(state, addr).context("starting the picker")?;
     println!(
         "packmap pick: {photos} photos ({oriented} oriented) of {}",
         args.project.display()
     );
     println!("open {}", running.url());
+    match &adjustment {
+        Some(dir) => println!(
+            "residuals and point σ from the adjustment in {}",
+            dir.display()
+        ),
+        None => println!(
+            "no adjustment loaded (--adjusted DIR, the -o directory of packmap adjust, shows residuals and σ)"
+        ),
+    }
     println!(
-        "Export in the page writes {}; Ctrl-C here stops the server (measurements stay in its database)",
-        export_path.display()
+        "Export in the page writes {}; Stop in the page or Ctrl-C here stops the server (measurements stay in {})",
+        export_path.display(),
+        database.display()
     );
     use std::io::Write as _;
     let _ = std::io::stdout().flush();
     running.wait().context("serving the picker")?;
+    println!(
+        "packmap pick: stopped; measurements are in {}",
+        database.display()
+    );
     Ok(())
 }

@@ -10,6 +10,9 @@ use serde::Serialize;
 
 use super::measurements_csv::{self, Row, valid_name};
 
+mod undo;
+pub(crate) use undo::UndoStatus;
+
 #[derive(Debug, thiserror::Error)]
 pub enum DbError {
     #[error("database: {0}")]
@@ -18,6 +21,10 @@ pub enum DbError {
     NotFound(String),
     #[error("{0}")]
     Invalid(String),
+    /// The request cannot apply to the database's state (nothing to undo, or the measurement changed
+    /// since the step to undo).
+    #[error("{0}")]
+    Conflict(String),
     #[error(transparent)]
     Csv(#[from] measurements_csv::CsvError),
 }
@@ -92,7 +99,7 @@ pub struct Measurement {
 pub struct HistoryEntry {
     pub(crate) id: i64,
     pub(crate) at: String,
-    /// `create`, `replace`, `move`, `delete`, `import`.
+    /// `create`, `replace`, `move`, `delete`, `import`, or `undo` / `redo` of an earlier row.
     pub(crate) action: String,
     pub(crate) measurement: i64,
     pub(crate) image: String,
@@ -248,19 +255,62 @@ fn get_measurement(tx: &Connection, id: i64) -> Result<Measurement> {
     .ok_or_else(|| DbError::NotFound(format!("measurement {id}")))
 }
 
+/// The columns of a history row that [`history_entry`] reads, in its order.
+const HISTORY_COLUMNS: &str =
+    "id, at, action, measurement_id, image, point, old_x, old_y, new_x, new_y,
+                               old_sigma, new_sigma, method";
+
+/// A history row selected with [`HISTORY_COLUMNS`] first (the undo stack reads more after them).
+fn history_entry(r: &rusqlite::Row<'_>) -> rusqlite::Result<HistoryEntry> {
+    let pair = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(x, y)| [x, y]);
+    Ok(HistoryEntry {
+        id: r.get(0)?,
+        at: r.get(1)?,
+        action: r.get(2)?,
+        measurement: r.get(3)?,
+        image: r.get(4)?,
+        point: r.get(5)?,
+        old: pair(r.get(6)?, r.get(7)?),
+        new: pair(r.get(8)?, r.get(9)?),
+        old_sigma: r.get(10)?,
+        new_sigma: r.get(11)?,
+        method: r.get(12)?,
+    })
+}
+
+/// Who made a change: a user's edit can be undone; an import cannot (and ends what undo reaches); an
+/// undo or redo reverts the history row it names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Origin {
+    User,
+    Import,
+    Revert(i64),
+}
+
+/// Writes a change to the history. A user's edit goes on the undo stack and clears the redo stack
+/// (the steps undone before it can no longer be redone on top of it).
 fn record(
     tx: &Transaction<'_>,
     action: &str,
     old: Option<&Measurement>,
     new: Option<&Measurement>,
+    origin: Origin,
 ) -> Result<()> {
     let Some(any) = new.or(old) else {
         return Ok(());
     };
+    let (state, reverts) = match origin {
+        Origin::User => {
+            undo::clear_redo(tx)?;
+            (undo::APPLIED, None)
+        }
+        Origin::Import => (undo::FINAL, None),
+        Origin::Revert(row) => (undo::FINAL, Some(row)),
+    };
     tx.execute(
         "INSERT INTO history (at, action, measurement_id, image, point, old_x, old_y, old_sigma,
-                              new_x, new_y, new_sigma, method)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)",
+                              new_x, new_y, new_sigma, method, old_method, old_created, undo, reverts)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)",
         params![
             now_utc(),
             action,
@@ -274,6 +324,10 @@ fn record(
             new.map(|m| m.y),
             new.and_then(|m| m.sigma),
             any.method.as_str(),
+            old.map(|m| m.method.as_str()),
+            old.map(|m| m.created.as_str()),
+            state,
+            reverts,
         ],
     )?;
     Ok(())
@@ -307,8 +361,12 @@ fn upsert(
     y: f64,
     sigma: Option<f64>,
     method: Method,
-    action_new: &str,
+    origin: Origin,
 ) -> Result<(Measurement, Option<Measurement>)> {
+    let action_new = match origin {
+        Origin::Import => "import",
+        Origin::User | Origin::Revert(_) => "create",
+    };
     check_position(x, y, sigma)?;
     let img = image_id(tx, image)?;
     let pt = ensure_point(tx, point)?;
@@ -328,7 +386,7 @@ fn upsert(
                 params![id, x, y, sigma, method.as_str(), now],
             )?;
             let new = get_measurement(tx, id)?;
-            record(tx, "replace", Some(&old), Some(&new))?;
+            record(tx, "replace", Some(&old), Some(&new), origin)?;
             Ok((new, Some(old)))
         }
         None => {
@@ -338,7 +396,7 @@ fn upsert(
                 params![img, pt, x, y, sigma, method.as_str(), now],
             )?;
             let new = get_measurement(tx, tx.last_insert_rowid())?;
-            record(tx, action_new, None, Some(&new))?;
+            record(tx, action_new, None, Some(&new), origin)?;
             Ok((new, None))
         }
     }
@@ -368,6 +426,7 @@ impl Database {
         conn.busy_timeout(std::time::Duration::from_secs(5))?;
         let _: String = conn.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
         conn.execute_batch(SCHEMA)?;
+        undo::migrate(&conn)?;
         Ok(Database { conn })
     }
 
@@ -488,7 +547,7 @@ impl Database {
         method: Method,
     ) -> Result<Measurement> {
         let tx = self.conn.transaction()?;
-        let (m, _) = upsert(&tx, image, point, x, y, sigma, method, "create")?;
+        let (m, _) = upsert(&tx, image, point, x, y, sigma, method, Origin::User)?;
         tx.commit()?;
         Ok(m)
     }
@@ -509,7 +568,7 @@ impl Database {
             params![id, x, y, sigma.or(old.sigma), now_utc()],
         )?;
         let new = get_measurement(&tx, id)?;
-        record(&tx, "move", Some(&old), Some(&new))?;
+        record(&tx, "move", Some(&old), Some(&new), Origin::User)?;
         tx.commit()?;
         Ok(new)
     }
@@ -519,34 +578,18 @@ impl Database {
         let tx = self.conn.transaction()?;
         let old = get_measurement(&tx, id)?;
         tx.execute("DELETE FROM measurements WHERE id = ?1", [id])?;
-        record(&tx, "delete", Some(&old), None)?;
+        record(&tx, "delete", Some(&old), None, Origin::User)?;
         tx.commit()?;
         Ok(old)
     }
 
     /// The newest `limit` history entries, newest first (all of one measurement with `measurement`).
     pub fn history(&self, measurement: Option<i64>, limit: usize) -> Result<Vec<HistoryEntry>> {
-        let mut st = self.conn.prepare(
-            "SELECT id, at, action, measurement_id, image, point, old_x, old_y, new_x, new_y,
-                    old_sigma, new_sigma, method
-             FROM history WHERE (?1 IS NULL OR measurement_id = ?1) ORDER BY id DESC LIMIT ?2",
-        )?;
-        let rows = st.query_map(params![measurement, limit as i64], |r| {
-            let pair = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(x, y)| [x, y]);
-            Ok(HistoryEntry {
-                id: r.get(0)?,
-                at: r.get(1)?,
-                action: r.get(2)?,
-                measurement: r.get(3)?,
-                image: r.get(4)?,
-                point: r.get(5)?,
-                old: pair(r.get(6)?, r.get(7)?),
-                new: pair(r.get(8)?, r.get(9)?),
-                old_sigma: r.get(10)?,
-                new_sigma: r.get(11)?,
-                method: r.get(12)?,
-            })
-        })?;
+        let mut st = self.conn.prepare(&format!(
+            "SELECT {HISTORY_COLUMNS}
+             FROM history WHERE (?1 IS NULL OR measurement_id = ?1) ORDER BY id DESC LIMIT ?2"
+        ))?;
+        let rows = st.query_map(params![measurement, limit as i64], history_entry)?;
         Ok(rows.collect::<rusqlite::Result<_>>()?)
     }
 
@@ -599,6 +642,9 @@ impl Database {
                 s.unchanged += 1;
                 continue;
             }
+            if s.added + s.replaced == 0 {
+                undo::end_at_import(&tx)?;
+            }
             let (_, old) = upsert(
                 &tx,
                 &r.photo,
@@ -607,7 +653,7 @@ impl Database {
                 r.y_px,
                 r.sigma_px,
                 Method::Imported,
-                "import",
+                Origin::Import,
             )?;
             if old.is_some() {
                 s.replaced += 1;

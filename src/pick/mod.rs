@@ -2,6 +2,7 @@
 //! SQLite project database: view photos, measure points (automatically centred on circular targets),
 //! see epipolar lines and back-projected points, export `measurements.csv` (bundle.md §8).
 
+pub(crate) mod adjusted;
 pub mod db;
 pub mod geometry;
 pub(crate) mod inputs;

@@ -281,3 +281,84 @@ pub fn start(
     client.wait_ready();
     (running, client, f)
 }
+
+/// Runs `packmap ARGS`; panics with its output when it fails.
+pub fn run_packmap(args: &[&str]) {
+    let out = super::daemon::packmap(args, &std::env::temp_dir());
+    assert!(
+        out.status.success(),
+        "packmap {args:?}: {}",
+        super::daemon::text(&out)
+    );
+}
+
+/// The demo survey simulated into `dir` with rendered photos (`--dark-targets` with `dark`) and
+/// post-processed into `dir/out` (whose residuals.csv, points.csv and orientations.csv the picker's
+/// `--adjusted` reads): returns the project file and the adjustment's directory.
+pub fn simulated_adjustment(dir: &Path, dark: bool) -> (PathBuf, PathBuf) {
+    let project = dir.join("project.toml");
+    let out = dir.join("out");
+    let utf8 = |p: &Path| p.to_str().expect("a UTF-8 temporary path").to_string();
+    let mut sim = vec!["simulate", "--images"];
+    if dark {
+        sim.push("--dark-targets");
+    }
+    let d = utf8(dir);
+    sim.extend(["-o", &d]);
+    run_packmap(&sim);
+    run_packmap(&[
+        "postprocess",
+        "--project",
+        &utf8(&project),
+        "-o",
+        &utf8(&out),
+    ]);
+    (project, out)
+}
+
+/// `project` served on a loopback port (with the adjustment in `adjusted`, as `packmap pick
+/// --adjusted` does), once it answers: the server and a client with its token.
+pub fn serve(project: &Path, adjusted: Option<&Path>) -> (packmap::pick::server::Running, Client) {
+    use packmap::pick::server::{self, state::AppState, state::Settings};
+    let state = AppState::load(&Settings {
+        project: project.to_path_buf(),
+        adjusted: adjusted.map(Path::to_path_buf),
+        sigma_floor_px: 0.1,
+        ..Settings::default()
+    })
+    .expect("load the project");
+    let running = server::spawn(state, "127.0.0.1:0".parse().expect("addr")).expect("spawn");
+    let client = Client {
+        addr: running.addr,
+        token: running.token.clone(),
+    };
+    client.wait_ready();
+    (running, client)
+}
+
+/// The exact target centres of a `targets.csv`: (photo, point) → (u, v).
+pub fn target_centres(path: &Path) -> std::collections::HashMap<(String, String), (f64, f64)> {
+    let text = std::fs::read_to_string(path).expect("targets.csv");
+    text.lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let (u, v) = (f.get(2)?.parse().ok()?, f.get(3)?.parse().ok()?);
+            Some(((f.first()?.to_string(), f.get(1)?.to_string()), (u, v)))
+        })
+        .collect()
+}
+
+/// Waits (at most `within`) for a server to end by itself, as after `POST /api/stop`: its end is
+/// received from a thread that joins it, so the wait is on the event, not a polling loop.
+pub fn wait_until_ended(running: packmap::pick::server::Running, within: Duration) {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(running.wait().map_err(|e| e.to_string()));
+    });
+    match rx.recv_timeout(within) {
+        Ok(Ok(())) => {}
+        Ok(Err(e)) => panic!("the server ended with an error: {e}"),
+        Err(_) => panic!("the server did not end within {within:?}"),
+    }
+}

@@ -17,6 +17,7 @@ const S = {
   epipolar: null,       // {image, point, lines: {name: [[[u,v]...]...]}}
   back: [],
   lastCentre: null,     // {image, centre}
+  adjustment: null,     // the current photo's residuals and point σ (GET /api/adjustment)
   view: { scale: 1, ox: 0, oy: 0 },
   levels: new Map(),    // "id/k" -> HTMLImageElement (loaded)
   ready: false,
@@ -190,6 +191,10 @@ async function loadProject() {
   S.images = S.project.images.slice().sort((a, b) => NATURAL.compare(a.name, b.name));
   S.project.points.sort((a, b) => NATURAL.compare(a.name, b.name));
   $('project').textContent = S.project.name;
+  $('export-path').textContent = '→ ' + S.project.export_path;
+  $('export-path').title = 'Export writes here (a different file already there is kept as .bak-N)';
+  $('export-note').textContent = `Export writes ${S.project.export_path}. Stop (top right), or Ctrl-C in the terminal that started packmap pick, stops the server; measurements are kept in ${S.project.database}.`;
+  showAdjustment();
   const list = $('images');
   list.innerHTML = '';
   for (const img of S.images) {
@@ -211,10 +216,53 @@ async function loadProject() {
   }
 }
 
+// The adjustment's fit of each measurement of the current photo ({residuals, points} or null).
+async function loadAdjustment() {
+  S.adjustment = null;
+  if (!S.project.adjustment) return;
+  try { S.adjustment = await api('/api/adjustment?image=' + encodeURIComponent(S.current.name)); } catch (e) { status(e.message, true); }
+}
+
+// A number to n decimals; '–' for none, and no '-0.00' for a tiny negative.
+function fixed(x, n) {
+  if (x == null || !Number.isFinite(x)) return '–';
+  const t = x.toFixed(n);
+  return Number(t) === 0 ? (0).toFixed(n) : t;
+}
+
+// The residual and σ cells of one measurement: vx, vy, |v|, w [px and unitless], σE, σN, σU [m].
+function adjustmentCells(m) {
+  const a = S.adjustment;
+  const r = a && a.residuals[m.point];
+  const p = a && a.points[m.point];
+  const cells = [];
+  if (!r) cells.push(['not in the adjustment', 4, 'adj none']);
+  else if (r.status !== 'used') cells.push(['excluded (see report.txt)', 4, 'adj excluded']);
+  else {
+    // The residual belongs to the position the adjustment used: a measurement moved since is marked.
+    const stale = Math.hypot(m.x - r.x_px, m.y - r.y_px) > 1e-3;
+    const cls = 'adj v' + (stale ? ' stale' : '') + (Math.abs(r.w) > 3.29 ? ' large-w' : '');
+    for (const [x, n] of [[r.vx_px, 2], [r.vy_px, 2], [r.v_px, 2], [r.w, 2]]) cells.push([fixed(x, n), 1, cls]);
+  }
+  for (const x of p ? [p.se_m, p.sn_m, p.su_m] : [null, null, null]) cells.push([fixed(x, 3), 1, 'adj sigma']);
+  return cells;
+}
+
+// Says which adjustment the residual and σ columns come from, or that there is none.
+function showAdjustment() {
+  const a = S.project.adjustment;
+  $('measurements').classList.toggle('with-adjustment', !!a);
+  $('adjustment-note').textContent = a
+    ? `Residuals (v = adjusted − measured, px; w: Baarda's w, |w| > 3.29 flagged) and point σ (m) from ${a.source}` + (a.sigma0 != null ? `, σ0 ${a.sigma0.toFixed(3)}` : '') + '.'
+    : 'No adjustment loaded: start packmap pick with --adjusted DIR (the -o directory of packmap adjust) to see each measurement\'s residual and each point\'s σ.';
+  $('adjustment-note').className = 'keys' + (a ? '' : ' none');
+}
+
 async function refresh() {
   if (!S.current) return;
   S.measurements = await api('/api/measurements?image=' + encodeURIComponent(S.current.name));
   S.measurements.sort((a, b) => NATURAL.compare(a.point, b.point));
+  await loadAdjustment();
   const tbody = $('measurements').querySelector('tbody');
   tbody.innerHTML = '';
   for (const m of S.measurements) {
@@ -222,9 +270,14 @@ async function refresh() {
     tr.dataset.id = m.id;
     tr.dataset.method = m.method;
     if (m.id === S.selected) tr.className = 'selected';
-    for (const t of [m.point, m.x.toFixed(2), m.y.toFixed(2), m.method]) {
+    const cells = [[m.point, 1, ''], [m.x.toFixed(2), 1, ''], [m.y.toFixed(2), 1, ''], [m.method, 1, '']];
+    if (S.project.adjustment) cells.push(...adjustmentCells(m));
+    for (const [t, span, cls] of cells) {
       const td = document.createElement('td');
       td.textContent = t;
+      if (span > 1) td.colSpan = span;
+      if (cls) td.className = cls;
+      if (cls.includes('stale')) td.title = 'moved since the adjustment: this is the residual of the position it used';
       tr.appendChild(td);
     }
     const td = document.createElement('td');
@@ -244,7 +297,46 @@ async function refresh() {
   for (const li of $('images').children) {
     if (li.dataset.name === S.current.name) li.lastChild.textContent = S.measurements.length;
   }
+  await undoState();
   draw();
+}
+
+// ---- undo, redo, stop -------------------------------------------------------------------------
+const stepText = (s) => `${s.action} of ${s.point} in ${s.image}`;
+
+async function undoState() {
+  try {
+    const u = await api('/api/undo');
+    S.undo = u;
+    $('undo').disabled = !u.undo;
+    $('redo').disabled = !u.redo;
+    $('undo').title = u.undo ? `undo the ${stepText(u.undo)} (Ctrl+Z; ${u.undo_depth} steps)` : 'nothing to undo';
+    $('redo').title = u.redo ? `redo the ${stepText(u.redo)} (Ctrl+Shift+Z; ${u.redo_depth} steps)` : 'nothing to redo';
+  } catch (e) { status(e.message, true); }
+}
+
+async function undoRedo(which) {
+  try {
+    const r = await api('/api/' + which, { method: 'POST' });
+    status(`${which === 'undo' ? 'undid' : 'redid'} the ${stepText(r.step)}`);
+    // Show the photo the step changed, so the change is seen.
+    if (!S.current || S.current.name !== r.step.image) await show(r.step.image);
+    S.selected = r.measurement ? r.measurement.id : null;
+    S.epipolar = null;
+    await refresh();
+  } catch (e) { status(e.message, true); await undoState(); }
+}
+
+async function stopServer() {
+  if (!confirm('Stop the picker? The server ends as with Ctrl-C in its terminal; measurements stay in its database.')) return;
+  try {
+    const r = await api('/api/stop', { method: 'POST' });
+    document.body.classList.add('is-stopped');
+    const box = $('stopped');
+    box.textContent = `The picker has stopped. Measurements are kept in ${r.database}; Export writes ${r.export_path}. Run packmap pick again to continue.`;
+    box.hidden = false;
+    status('stopped');
+  } catch (e) { status(e.message, true); }
 }
 
 async function show(name) {
@@ -370,6 +462,14 @@ window.addEventListener('keydown', (ev) => {
     if (ev.key === 'Enter' || ev.key === 'Escape') ev.target.blur();
     return;
   }
+  if ((ev.ctrlKey || ev.metaKey) && !ev.altKey) {
+    const k = ev.key.toLowerCase();
+    if (k === 'z') undoRedo(ev.shiftKey ? 'redo' : 'undo');
+    else if (k === 'y') undoRedo('redo');
+    else return;
+    ev.preventDefault();
+    return;
+  }
   const c = { x: canvas.width / 2, y: canvas.height / 2 };
   const i = S.images.findIndex((x) => S.current && x.name === S.current.name);
   switch (ev.key) {
@@ -393,6 +493,9 @@ window.addEventListener('keydown', (ev) => {
 });
 
 for (const id of ['epipolar', 'backproj']) $(id).addEventListener('change', draw);
+$('undo').onclick = () => undoRedo('undo');
+$('redo').onclick = () => undoRedo('redo');
+$('stop').onclick = stopServer;
 
 $('export').onclick = async () => {
   try {

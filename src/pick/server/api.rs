@@ -35,6 +35,7 @@ impl From<DbError> for ApiError {
     fn from(e: DbError) -> Self {
         let status = match &e {
             DbError::NotFound(_) => StatusCode::NOT_FOUND,
+            DbError::Conflict(_) => StatusCode::CONFLICT,
             DbError::Invalid(_) | DbError::Csv(_) => StatusCode::UNPROCESSABLE_ENTITY,
             DbError::Sqlite(_) => StatusCode::INTERNAL_SERVER_ERROR,
         };
@@ -53,7 +54,7 @@ fn photo<'a>(s: &'a AppState, name: &str) -> ApiResult<&'a Photo> {
         .ok_or_else(|| ApiError(StatusCode::NOT_FOUND, format!("image {name:?} not found")))
 }
 
-fn db(s: &AppState) -> ApiResult<std::sync::MutexGuard<'_, crate::pick::db::Database>> {
+pub(crate) fn db(s: &AppState) -> ApiResult<std::sync::MutexGuard<'_, crate::pick::db::Database>> {
     s.db.lock().map_err(|_| {
         ApiError(
             StatusCode::INTERNAL_SERVER_ERROR,
@@ -101,8 +102,34 @@ pub(crate) async fn project(
         "orientations": s.orientation_source.as_ref().map(|p| p.display().to_string()),
         "object_points": s.object_points_source.as_ref().map(|p| p.display().to_string()),
         "export_path": s.export_path.display().to_string(),
+        "database": s.database_path.display().to_string(),
         "default_sigma_px": s.project.image_sigma_px,
+        "adjustment": s.adjusted.as_ref().map(|a| json!({
+            "source": a.dir.display().to_string(), "sigma0": a.sigma0,
+        })),
     })))
+}
+
+#[derive(Debug, Deserialize)]
+pub(crate) struct AdjustmentQuery {
+    pub(crate) image: String,
+}
+
+/// `GET /api/adjustment?image=NAME`: the adjustment's residual of each measurement of the photo and
+/// the σ of their points, `{"source", "sigma0", "residuals": {point: …}, "points": {point: …}}`;
+/// 404 when the picker was started without `--adjusted`.
+pub(crate) async fn adjustment(
+    State(s): State<Shared>,
+    Query(q): Query<AdjustmentQuery>,
+) -> ApiResult<Json<serde_json::Value>> {
+    let p = photo(&s, &q.image)?;
+    let a = s.adjusted.as_ref().ok_or_else(|| {
+        ApiError(
+            StatusCode::NOT_FOUND,
+            "no adjustment loaded: start packmap pick with --adjusted DIR (the -o directory of packmap adjust)".into(),
+        )
+    })?;
+    Ok(Json(a.of_photo(&p.name)))
 }
 
 /// `GET /api/images/{id}/level/{k}`: the photo reduced by 2^k, as PNG (TIFF and large JPEGs are
@@ -198,6 +225,9 @@ pub(crate) struct CentreRequest {
     pub(crate) image: String,
     pub(crate) x: f64,
     pub(crate) y: f64,
+    /// `light` or `dark`; without it the polarity is read at the click.
+    #[serde(default)]
+    pub(crate) polarity: Option<centring::Polarity>,
 }
 
 fn in_frame(p: &Photo, x: f64, y: f64) -> ApiResult<()> {
@@ -215,10 +245,18 @@ fn in_frame(p: &Photo, x: f64, y: f64) -> ApiResult<()> {
     }
 }
 
-async fn run_centring(s: &Shared, p: &Photo, x: f64, y: f64) -> ApiResult<Centre> {
+async fn run_centring(
+    s: &Shared,
+    p: &Photo,
+    (x, y): (f64, f64),
+    polarity: Option<centring::Polarity>,
+) -> ApiResult<Centre> {
     in_frame(p, x, y)?;
     let g = gray(s, p).await?;
-    let opt = s.centring;
+    let opt = centring::Options {
+        polarity: polarity.or(s.centring.polarity),
+        ..s.centring
+    };
     blocking(move || {
         centring::centre(&g, x, y, &opt)
             .map_err(|e| unprocessable(format!("centring refused: {e}")))
@@ -226,13 +264,14 @@ async fn run_centring(s: &Shared, p: &Photo, x: f64, y: f64) -> ApiResult<Centre
     .await
 }
 
-/// `POST /api/centre {image, x, y}`: the centre of the target near the click, not stored.
+/// `POST /api/centre {image, x, y[, polarity]}`: the centre of the target near the click, light or
+/// dark (`polarity` forces one), not stored.
 pub(crate) async fn centre(
     State(s): State<Shared>,
     Json(r): Json<CentreRequest>,
 ) -> ApiResult<Json<Centre>> {
     let p = photo(&s, &r.image)?.clone();
-    Ok(Json(run_centring(&s, &p, r.x, r.y).await?))
+    Ok(Json(run_centring(&s, &p, (r.x, r.y), r.polarity).await?))
 }
 
 #[derive(Debug, Deserialize)]
@@ -247,6 +286,9 @@ pub(crate) struct MeasureRequest {
     /// Centre the target near (x, y) and store its centre instead.
     #[serde(default)]
     pub(crate) centre: bool,
+    /// With `centre`: `light` or `dark` targets; without it the polarity is read at the click.
+    #[serde(default)]
+    pub(crate) polarity: Option<centring::Polarity>,
 }
 
 #[derive(Debug, Serialize)]
@@ -255,7 +297,8 @@ pub(crate) struct MeasureResponse {
     pub(crate) centre: Option<Centre>,
 }
 
-/// `POST /api/measurements {image, point, x, y[, sigma][, centre]}`: measure (or re-measure) a point.
+/// `POST /api/measurements {image, point, x, y[, sigma][, centre][, polarity]}`: measure (or
+/// re-measure) a point.
 pub(crate) async fn measure(
     State(s): State<Shared>,
     Json(r): Json<MeasureRequest>,
@@ -263,7 +306,7 @@ pub(crate) async fn measure(
     let p = photo(&s, &r.image)?.clone();
     in_frame(&p, r.x, r.y)?;
     let (x, y, sigma, method, c) = if r.centre {
-        let c = run_centring(&s, &p, r.x, r.y).await?;
+        let c = run_centring(&s, &p, (r.x, r.y), r.polarity).await?;
         // The fit's σ describes the edge noise only; the floor keeps a centred measurement from
         // claiming more than the camera model can deliver.
         let sigma = r

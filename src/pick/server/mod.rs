@@ -7,7 +7,9 @@ pub(crate) mod assets;
 pub mod connection;
 pub(crate) mod security;
 pub mod state;
+pub(crate) mod stop;
 pub(crate) mod token;
+pub(crate) mod undo;
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -35,6 +37,10 @@ pub(crate) fn router(state: Arc<AppState>, guard: Guard) -> Router {
         )
         .route("/api/centre", post(api::centre))
         .route("/api/history", get(api::history))
+        .route("/api/adjustment", get(api::adjustment))
+        .route("/api/undo", get(undo::status).post(undo::undo))
+        .route("/api/redo", post(undo::redo))
+        .route("/api/stop", post(stop::stop))
         .route("/api/export.csv", get(api::export_text))
         .route("/api/export", post(api::export_file))
         .route("/api/import", post(api::import))
@@ -71,7 +77,7 @@ impl Running {
     }
 
     /// Waits until the server ends (it runs until stopped or the process is interrupted).
-    pub(crate) fn wait(mut self) -> std::io::Result<()> {
+    pub fn wait(mut self) -> std::io::Result<()> {
         match self.thread.take() {
             Some(t) => t
                 .join()
@@ -111,6 +117,21 @@ pub fn spawn_with(
     addr: SocketAddr,
     limits: connection::Limits,
 ) -> Result<Running, StartError> {
+    serve(state, addr, limits, false)
+}
+
+/// [`spawn`] for `packmap pick`: Ctrl-C stops the server the way the page's Stop does (open
+/// requests are answered, then it ends), so both leave the same state behind.
+pub fn spawn_until_interrupted(state: AppState, addr: SocketAddr) -> Result<Running, StartError> {
+    serve(state, addr, connection::Limits::default(), true)
+}
+
+fn serve(
+    state: AppState,
+    addr: SocketAddr,
+    limits: connection::Limits,
+    ctrl_c: bool,
+) -> Result<Running, StartError> {
     let listener = security::bind_loopback(addr)?;
     let addr = listener.local_addr().map_err(StartError::Io)?;
     let token = token::generate().map_err(StartError::Io)?;
@@ -118,6 +139,7 @@ pub fn spawn_with(
         token: token.clone(),
         port: addr.port(),
     };
+    let stop_requested = state.stop.clone();
     let app = router(Arc::new(state), guard);
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let thread = std::thread::Builder::new()
@@ -133,7 +155,17 @@ pub fn spawn_with(
                 );
                 axum::serve(listener, app)
                     .with_graceful_shutdown(async move {
-                        let _ = stopped.await;
+                        let interrupted = async {
+                            if ctrl_c && tokio::signal::ctrl_c().await.is_ok() {
+                                return;
+                            }
+                            std::future::pending::<()>().await
+                        };
+                        tokio::select! {
+                            _ = stopped => {}
+                            _ = stop_requested.requested() => {}
+                            _ = interrupted => {}
+                        }
                     })
                     .await
             })

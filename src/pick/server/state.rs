@@ -11,6 +11,7 @@ use sha2::Digest as _;
 use crate::bundle::camera::Interior;
 use crate::imaging::centring;
 use crate::imaging::raster::Gray;
+use crate::pick::adjusted::Adjusted;
 use crate::pick::db::{Database, DbError, Image};
 use crate::pick::geometry::Orientation;
 use crate::pick::inputs::{self, InputError};
@@ -30,6 +31,9 @@ pub struct Settings {
     pub points: Option<PathBuf>,
     /// Overrides the database path beside the project file.
     pub database: Option<PathBuf>,
+    /// An adjustment's output directory (`packmap adjust -o DIR`): its residuals and point σ are
+    /// shown, and its orientations and points are the geometry aids unless given above.
+    pub adjusted: Option<PathBuf>,
     /// Smallest σ given to a centred measurement (px): the fit's own σ ignores model errors.
     pub sigma_floor_px: f64,
 }
@@ -40,6 +44,8 @@ pub enum LoadError {
     Project(#[from] ProjectError),
     #[error(transparent)]
     Input(#[from] InputError),
+    #[error(transparent)]
+    Adjusted(#[from] crate::pick::adjusted::AdjustedError),
     #[error("{path}: {source}")]
     Database { path: PathBuf, source: DbError },
     #[error("{path}: cannot read the image: {message}")]
@@ -73,7 +79,12 @@ pub struct AppState {
     pub(crate) orientation_source: Option<PathBuf>,
     pub(crate) object_points: Vec<(String, Vector3<f64>)>,
     pub(crate) object_points_source: Option<PathBuf>,
+    /// The adjustment whose residuals and σ are shown (`None`: the page says there is none).
+    pub(crate) adjusted: Option<Adjusted>,
     pub(crate) export_path: PathBuf,
+    pub(crate) database_path: PathBuf,
+    /// Set by the page's Stop (`POST /api/stop`); the server ends when it is.
+    pub(crate) stop: super::stop::StopSignal,
     pub(crate) centring: centring::Options,
     pub(crate) sigma_floor_px: f64,
     pub(crate) levels: Mutex<LevelCache>,
@@ -172,7 +183,20 @@ impl AppState {
         }
         let frame = project.frame_or(mean_antenna);
         let mut orientation_source = exposures.filter(|_| !orientations.is_empty());
-        if let Some(path) = &s.orientations {
+        let adjusted = s.adjusted.as_deref().map(Adjusted::read).transpose()?;
+        // An adjustment's own orientations and points are the better geometry aids, unless the
+        // flags name others.
+        let from_adjustment = |name: &str| {
+            s.adjusted
+                .as_ref()
+                .map(|d| d.join(name))
+                .filter(|p| p.is_file())
+        };
+        let adjusted_orientations = s
+            .orientations
+            .clone()
+            .or_else(|| from_adjustment("orientations.csv"));
+        if let Some(path) = &adjusted_orientations {
             for o in inputs::read_orientations(path, &frame)? {
                 orientations.insert(o.photo.clone(), o);
             }
@@ -181,6 +205,7 @@ impl AppState {
         let points_path = s
             .points
             .clone()
+            .or_else(|| from_adjustment("points.csv"))
             .or_else(|| project.control.clone().filter(|p| p.is_file()));
         let object_points = match &points_path {
             Some(p) => inputs::read_points(p, &frame)?,
@@ -210,7 +235,10 @@ impl AppState {
             orientations,
             object_points,
             object_points_source: points_path,
+            adjusted,
             export_path,
+            database_path: db_path,
+            stop: super::stop::StopSignal::default(),
             centring: centring::Options::default(),
             sigma_floor_px: s.sigma_floor_px,
             levels: Mutex::new(HashMap::new()),
