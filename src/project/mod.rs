@@ -15,6 +15,7 @@ pub mod load;
 pub(crate) mod output;
 pub(crate) mod photo_table;
 pub(crate) mod planar_start;
+pub(crate) mod residuals_csv;
 pub mod schema;
 pub(crate) mod terrestrial;
 
