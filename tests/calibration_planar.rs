@@ -72,14 +72,40 @@ struct Truth {
 /// image centre; exposures with no position or attitude; measurements with σ 0.3 px noise; every
 /// target as control at 0.5 mm.
 fn write_project(dir: &Path, seed: u64) -> Truth {
+    write_project_in(dir, seed, false)
+}
+
+/// As [`write_project`]; with `local`, a `frame = "local"` project with no geodetic origin whose
+/// first five exposures give their true position (x_m, y_m, z_m, σ 5 mm) and ω φ κ.
+fn write_project_in(dir: &Path, seed: u64, local: bool) -> Truth {
     let mut rng = Rng::new(seed);
     let io = dc260();
     let targets = targets();
     let photos = photos(&mut rng);
-    let mut ex = String::from(EXPOSURES_HEADER);
+    let mut ex = String::from(if local {
+        "photo,camera,x_m,y_m,z_m,se_m,sn_m,su_m,omega_deg,phi_deg,kappa_deg\n"
+    } else {
+        EXPOSURES_HEADER
+    });
     let mut m = String::from("photo,point,x_px,y_px\n");
-    for (id, c, r) in &photos {
-        let _ = writeln!(ex, "{id},cal,,,,,,,,,,,,,true,");
+    for (k, (id, c, r)) in photos.iter().enumerate() {
+        if !local {
+            let _ = writeln!(ex, "{id},cal,,,,,,,,,,,,,true,");
+        } else if k < 5 {
+            let (o, p, kappa) = packmap::bundle::rotation::to_opk(r);
+            let _ = writeln!(
+                ex,
+                "{id},cal,{},{},{},0.005,0.005,0.005,{},{},{}",
+                c.x,
+                c.y,
+                c.z,
+                o.to_degrees(),
+                p.to_degrees(),
+                kappa.to_degrees()
+            );
+        } else {
+            let _ = writeln!(ex, "{id},cal,,,,,,,,,");
+        }
         for (t, x) in &targets {
             let Some(uv) = camera::image_of(&io, &(r * (x - c))) else {
                 continue;
@@ -113,7 +139,12 @@ fn write_project(dir: &Path, seed: u64) -> Truth {
         (
             "project.toml",
             format!(
-                "[project]\nname = \"wall\"\nframe = \"local_level\"\norigin = {{ lat_deg = 51.08, lon_deg = -114.13, h_m = 1100.0 }}\n\n[inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"measurements.csv\"\ncontrol = \"control.csv\"\ncameras = [\"cal.toml\"]\n\n[observations]\nimage.sigma_px = {SIGMA_PX}\n\n[cameras.cal]\nestimate.interior = [\"c\", \"xo\", \"yo\", \"k1\", \"k2\"]\n"
+                "[project]\nname = \"wall\"\n{}\n\n[inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"measurements.csv\"\ncontrol = \"control.csv\"\ncameras = [\"cal.toml\"]\n\n[observations]\nimage.sigma_px = {SIGMA_PX}\n\n[cameras.cal]\nestimate.interior = [\"c\", \"xo\", \"yo\", \"k1\", \"k2\"]\n",
+                if local {
+                    "frame = \"local\""
+                } else {
+                    "frame = \"local_level\"\norigin = { lat_deg = 51.08, lon_deg = -114.13, h_m = 1100.0 }"
+                }
             ),
         ),
     ];
@@ -226,10 +257,8 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
     }
 }
 
-/// `packmap adjust` on the wall: the targets' σ are tenths of a millimetre, so report.txt and
-/// report.html give lengths in mm with two significant figures of σ, the report lists every photo's
-/// perspective centre and ω φ κ with σ, and points.csv keeps every digit (issue 16, item 3).
-fn report_follows_the_precision(dir: &Path) {
+/// `packmap adjust --project DIR/project.toml -o DIR/adjusted`, which must succeed; the output.
+fn adjust_with_the_cli(dir: &Path) -> std::path::PathBuf {
     let out = dir.join("adjusted");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
         .args(["adjust", "--project"])
@@ -243,6 +272,14 @@ fn report_follows_the_precision(dir: &Path) {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    out
+}
+
+/// `packmap adjust` on the wall: the targets' σ are tenths of a millimetre, so report.txt and
+/// report.html give lengths in mm with two significant figures of σ, the report lists every photo's
+/// perspective centre and ω φ κ with σ, and points.csv keeps every digit (issue 16, item 3).
+fn report_follows_the_precision(dir: &Path) {
+    let out = adjust_with_the_cli(dir);
     let report = std::fs::read_to_string(out.join("report.txt")).unwrap();
     let points = &report[report.find("\nPoints [mm]").expect("points in mm")..];
     let row = points.lines().nth(3).expect("a point row");
@@ -288,4 +325,112 @@ fn report_follows_the_precision(dir: &Path) {
     let first = csv.lines().nth(1).unwrap();
     let se_csv = first.split(',').nth(8).unwrap();
     assert!(se_csv.len() > 8, "points.csv rounds σ: {first}");
+}
+
+/// `frame = "local"` (issue 16, item 2): the same wall in the lab's own frame, no geodetic origin,
+/// five exposures with their position and ω φ κ, the rest with nothing. It loads, adjusts and
+/// writes its results and report without GeoJSON or a north arrow; geodetic inputs are refused by
+/// name.
+#[test]
+fn a_local_frame_project_needs_no_geodetic_origin() {
+    let tmp = support::external::temp_dir("planar-local");
+    let dir = tmp.path();
+    let truth = write_project_in(dir, 5, true);
+    let loaded = load::load(&dir.join("project.toml")).expect("loads");
+    assert!(loaded.removals.is_empty(), "{:?}", loaded.removals);
+    assert_eq!(
+        loaded.net.frame,
+        packmap::bundle::frames::MappingFrame::Local
+    );
+    for (k, (id, centre, _)) in truth.photos.iter().enumerate() {
+        let s = loaded
+            .sources
+            .iter()
+            .rev()
+            .find(|s| s.what == format!("photo {id}"))
+            .expect("a source");
+        // With ω φ κ: resection from them; without: the wall's homography.
+        assert_eq!(
+            s.source.starts_with("planar homography ("),
+            k >= 5,
+            "photo {id}: {}",
+            s.source
+        );
+        let e = (loaded.net.photos[k].position - centre).norm();
+        assert!(e < 0.05, "photo {id}: {e:.3} m from the truth");
+    }
+    let out = adjust_with_the_cli(dir);
+    for f in [
+        "points.csv",
+        "orientations.csv",
+        "report.txt",
+        "report.html",
+        "summary.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} written");
+    }
+    assert!(
+        !out.join("points.geojson").exists(),
+        "no WGS84 GeoJSON in a local frame"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("x [m]") && !html.contains(">N</text>"),
+        "a plan in the frame's own axes"
+    );
+    // The adjusted targets are where the control says, in the lab frame itself.
+    let csv = std::fs::read_to_string(out.join("points.csv")).unwrap();
+    let t11: Vec<f64> = csv
+        .lines()
+        .find(|l| l.starts_with("T11,"))
+        .expect("T11")
+        .split(',')
+        .skip(2)
+        .take(3)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((t11[0] + 2.0).abs() < 0.002 && (t11[1] - 3.0).abs() < 0.002 && t11[2].abs() < 0.002);
+
+    // Geodetic inputs in a local frame are refused, naming what to give instead.
+    let refuse = |file: &str, edit: &dyn Fn(&str) -> String, expected: &str| {
+        let path = dir.join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, edit(&text)).unwrap();
+        let err = load::load(&dir.join("project.toml"))
+            .expect_err("refused")
+            .to_string();
+        assert!(err.contains(expected), "{err}");
+        std::fs::write(&path, text).unwrap();
+    };
+    fn with_columns(extra: &'static str, values: &'static str) -> impl Fn(&str) -> String {
+        move |text: &str| -> String {
+            let mut lines = text.lines();
+            let mut out = format!("{},{extra}\n", lines.next().unwrap());
+            for l in lines {
+                out.push_str(&format!("{l},{values}\n"));
+            }
+            out
+        }
+    }
+    refuse(
+        "exposures.csv",
+        &with_columns("lat_deg,lon_deg,h_m", "51.08,-114.13,1100.0"),
+        "line 2: lat_deg, lon_deg, h_m given in a [project] frame = \"local\" project; expected x_m, y_m, z_m",
+    );
+    refuse(
+        "exposures.csv",
+        &with_columns("roll_deg,pitch_deg,azimuth_deg", "0.5,1.0,45.0"),
+        "line 2: roll_deg, pitch_deg, azimuth_deg given in a [project] frame = \"local\" project",
+    );
+    refuse(
+        "project.toml",
+        &|t: &str| {
+            t.replacen(
+                "frame = \"local\"",
+                "frame = \"local\"\norigin = { lat_deg = 51.08, lon_deg = -114.13, h_m = 1100.0 }",
+                1,
+            )
+        },
+        "given with frame = \"local\", which has no geodetic origin",
+    );
 }

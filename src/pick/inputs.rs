@@ -182,7 +182,7 @@ pub(crate) fn read_orientations(
     ];
     let (header, rows) = table(path, &cols)?;
     let r_em = match frame {
-        MappingFrame::Ecef => nalgebra::Matrix3::identity(),
+        MappingFrame::Ecef | MappingFrame::Local => nalgebra::Matrix3::identity(),
         MappingFrame::LocalLevel { lat, lon, .. } => crate::geodesy::ecef_to_enu_rad(*lat, *lon),
     };
     let mut out = Vec::new();

@@ -136,6 +136,7 @@ impl Project {
             .and_then(|f| f.as_str())
         {
             Some("ecef") => Some(MappingFrame::Ecef),
+            Some("local") => Some(MappingFrame::Local),
             None | Some("local_level") => match project.and_then(|p| p.get("origin")) {
                 Some(o) => {
                     let g = |k: &str| -> Result<f64, ProjectError> {
@@ -154,7 +155,9 @@ impl Project {
             Some(other) => {
                 return Err(invalid(
                     file,
-                    format!("project.frame {other:?}: expected \"local_level\" or \"ecef\""),
+                    format!(
+                        "project.frame {other:?}: expected \"local_level\", \"ecef\" or \"local\""
+                    ),
                 ));
             }
         };

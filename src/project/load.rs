@@ -499,6 +499,31 @@ fn read_exposures(
                 ));
             }
         };
+        let local_xyz = match (num("x_m")?, num("y_m")?, num("z_m")?) {
+            (Some(x), Some(y), Some(z)) => Some(Vector3::new(x, y, z)),
+            (None, None, None) => None,
+            _ => {
+                return Err(invalid(
+                    ep,
+                    format!("line {line}: x_m, y_m and z_m must be given together"),
+                ));
+            }
+        };
+        // A local frame has no latitude: its positions are x_m, y_m, z_m (issue 16).
+        let ecef = match (pf.project.frame == "local", ecef, local_xyz) {
+            (true, Some(_), _) => {
+                return Err(invalid(
+                    ep,
+                    format!(
+                        "line {line}: lat_deg, lon_deg, h_m given in a [project] frame = \"local\" project; expected x_m, y_m, z_m in the project's frame"
+                    ),
+                ));
+            }
+            (true, None, xyz) => xyz,
+            // Elsewhere x_m, y_m, z_m are post-processing's informative copy of lat/lon/h in the
+            // mapping frame (postprocess.md §5.1): lat/lon/h is what is read.
+            (false, ecef, _) => ecef,
+        };
         let c_enu = antenna_covariance(ep, line, &num, &pf.observations.gps)?;
         let rpy = compass_angles(
             ep,
@@ -507,6 +532,14 @@ fn read_exposures(
             col("azimuth_ref").map(|c| row.1[c].as_str()),
         )?;
         let s_rpy = compass_covariance(ep, line, &num, &pf.observations.attitude)?;
+        if pf.project.frame == "local" && rpy.is_some() {
+            return Err(invalid(
+                ep,
+                format!(
+                    "line {line}: roll_deg, pitch_deg, azimuth_deg given in a [project] frame = \"local\" project, which has no level or north; expected omega_deg, phi_deg, kappa_deg in the project's frame"
+                ),
+            ));
+        }
         let opk = match (num("omega_deg")?, num("phi_deg")?, num("kappa_deg")?) {
             (Some(o), Some(p), Some(k)) => Some(Vector3::new(o, p, k).map(f64::to_radians)),
             _ => None,
@@ -715,6 +748,23 @@ fn mapping_frame(
 ) -> Result<MappingFrame, LoadError> {
     Ok(match pf.project.frame.as_str() {
         "ecef" => MappingFrame::Ecef,
+        "local" => {
+            if pf.project.origin.is_some() {
+                return Err(invalid(
+                    pp,
+                    "[project] origin: given with frame = \"local\", which has no geodetic origin; remove it, or use frame = \"local_level\"",
+                ));
+            }
+            if let Some(crs) = &pf.project.output_crs {
+                return Err(invalid(
+                    pp,
+                    format!(
+                        "[project] output_crs = {crs:?}: a frame = \"local\" project has no geodetic position to convert"
+                    ),
+                ));
+            }
+            MappingFrame::Local
+        }
         "local_level" => {
             let (lat, lon, h) = match pf.project.origin {
                 Some(o) => (o.lat_deg.to_radians(), o.lon_deg.to_radians(), o.h_m),
@@ -734,7 +784,9 @@ fn mapping_frame(
         other => {
             return Err(invalid(
                 pp,
-                format!("[project] frame = {other:?}: expected \"local_level\" or \"ecef\""),
+                format!(
+                    "[project] frame = {other:?}: expected \"local_level\", \"ecef\" or \"local\""
+                ),
             ));
         }
     })

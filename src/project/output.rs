@@ -182,10 +182,13 @@ pub(crate) fn write(
         dir.join("residuals.csv"),
         super::residuals_csv::residuals_csv(net, &adj.solution),
     )?;
-    std::fs::write(
-        dir.join("points.geojson"),
-        serde_json::to_string_pretty(&points_geojson(net, &res))?,
-    )?;
+    // GeoJSON is WGS84: a frame = "local" project has no geodetic position to give it.
+    if net.frame.is_geodetic() {
+        std::fs::write(
+            dir.join("points.geojson"),
+            serde_json::to_string_pretty(&points_geojson(net, &res))?,
+        )?;
+    }
     std::fs::write(
         dir.join("orientations.csv"),
         orientations_csv(net, &adj.solution, res.scale),

@@ -131,7 +131,7 @@ fn plan_view(d: &ReportData) -> (String, f64) {
         .map(|q| (q.enu.x, q.enu.y, q.id.as_str()))
         .collect();
     p.labels(&labels, "font-size:11px");
-    scale_bar_and_north(&mut p, x, y);
+    scale_bar_and_north(&mut p, x, y, d.north_up);
     (
         p.finish(
             d.plan_axes.0,
@@ -144,7 +144,7 @@ fn plan_view(d: &ReportData) -> (String, f64) {
 
 /// A scale bar of a round length (1, 2 or 5 × 10ᵏ m, about a fifth of the plot's width) and a
 /// north arrow, at the left edge half-way up (issue 18). The plot is east–north, so north is up.
-fn scale_bar_and_north(p: &mut Plot, x: (f64, f64), y: (f64, f64)) {
+fn scale_bar_and_north(p: &mut Plot, x: (f64, f64), y: (f64, f64), north_up: bool) {
     let width = x.1 - x.0;
     if !(width.is_finite() && width > 0.0 && y.0.is_finite() && y.1.is_finite()) {
         return;
@@ -165,6 +165,9 @@ fn scale_bar_and_north(p: &mut Plot, x: (f64, f64), y: (f64, f64)) {
         format!("{:.0} mm", len * 1e3)
     };
     p.text(x0, y0, 6.0, -8.0, &label, "font-size:11px");
+    if !north_up {
+        return;
+    }
     p.arrow_px(x0, y0, 0.0, -44.0, "stroke:#000;stroke-width:1.5");
     p.text(x0, y0, -4.0, -50.0, "N", "font-size:12px;font-weight:bold");
 }

@@ -86,6 +86,8 @@ pub(crate) struct ReportData {
     pub(crate) warnings: Vec<String>,
     /// The plan view's axis labels: what its coordinates are.
     pub(crate) plan_axes: (&'static str, &'static str, &'static str),
+    /// Whether the plan's y axis is north (not in a frame = "local" project, whose axes are its own).
+    pub(crate) north_up: bool,
     /// The points in `[project] output_crs`, when the project names one.
     pub(crate) grid: Option<grid::GridListing>,
 }
@@ -109,8 +111,10 @@ pub(crate) struct ReportInputs<'a> {
 
 /// The plan and elevation views' axis labels: the project's own coordinates, or east/north/up
 /// of the centroid.
-fn plan_axes(local_level: bool) -> (&'static str, &'static str, &'static str) {
-    if local_level {
+fn plan_axes(frame: &MappingFrame) -> (&'static str, &'static str, &'static str) {
+    if *frame == MappingFrame::Local {
+        ("x [m]", "y [m]", "z [m]")
+    } else if matches!(frame, MappingFrame::LocalLevel { .. }) {
         ("x, east [m]", "y, north [m]", "z, up [m]")
     } else {
         (
@@ -149,7 +153,10 @@ pub(crate) fn gather(
     // A local-level project is drawn in its own coordinates, so the plan view's axes read as
     // points.csv does; an ECEF project east and north of the points' centroid (issue 18: the axes
     // said "east [m]" but were shifted by the centroid).
-    let local = matches!(net.frame, MappingFrame::LocalLevel { .. });
+    let local = matches!(
+        net.frame,
+        MappingFrame::LocalLevel { .. } | MappingFrame::Local
+    );
     let to_enu = |x: &Vector3<f64>| {
         if local {
             *x
@@ -157,7 +164,7 @@ pub(crate) fn gather(
             r_enu * (net.frame.to_ecef(x) - centre)
         }
     };
-    let plan_axes = plan_axes(local);
+    let plan_axes = plan_axes(&net.frame);
     let geometry = rays::geometry(net);
     let points = point_cofactors
         .iter()
@@ -259,6 +266,7 @@ pub(crate) fn gather(
             .cloned()
             .collect(),
         plan_axes,
+        north_up: net.frame.is_geodetic(),
         grid: inputs.grid.cloned(),
     }
 }

@@ -112,7 +112,9 @@ fn height(frame: &MappingFrame, x: &Vector3<f64>) -> (f64, RowVector3<f64>) {
             let (lat, lon, h) = ecef_to_geodetic_rad(x);
             (h, ecef_to_enu_rad(lat, lon).row(2).into_owned())
         }
-        MappingFrame::LocalLevel { .. } => (x.z, RowVector3::new(0.0, 0.0, 1.0)),
+        MappingFrame::LocalLevel { .. } | MappingFrame::Local => {
+            (x.z, RowVector3::new(0.0, 0.0, 1.0))
+        }
     }
 }
 
@@ -257,7 +259,7 @@ mod tests {
         cam.estimate_lever_arm = true;
         let origin = match frame {
             MappingFrame::Ecef => crate::geodesy::geodetic_to_ecef_rad(0.9, -2.0, 1100.0),
-            MappingFrame::LocalLevel { .. } => Vector3::zeros(),
+            MappingFrame::LocalLevel { .. } | MappingFrame::Local => Vector3::zeros(),
         };
         let photo = Photo {
             id: "p".into(),

@@ -34,6 +34,8 @@ struct EnuFrame {
     /// `R_M^E`: the identity for a local-level project.
     rotation: Matrix3<f64>,
     ecef: bool,
+    /// False for a frame = "local" project: the model is in the project's own frame, no origin.
+    geodetic: bool,
 }
 
 impl EnuFrame {
@@ -47,6 +49,15 @@ impl EnuFrame {
                 h,
                 rotation: Matrix3::identity(),
                 ecef: false,
+                geodetic: true,
+            },
+            MappingFrame::Local => EnuFrame {
+                lat: 0.0,
+                lon: 0.0,
+                h: 0.0,
+                rotation: Matrix3::identity(),
+                ecef: false,
+                geodetic: false,
             },
             MappingFrame::Ecef => {
                 let active: Vec<_> = net.photos.iter().filter(|p| p.active).collect();
@@ -59,6 +70,7 @@ impl EnuFrame {
                     h,
                     rotation: ecef_to_enu_rad(lat, lon),
                     ecef: true,
+                    geodetic: true,
                 }
             }
         }
@@ -73,6 +85,12 @@ impl EnuFrame {
     }
 
     fn origin_json(&self) -> serde_json::Value {
+        if !self.geodetic {
+            return serde_json::json!({
+                "frame": "the project's own Cartesian frame (frame = \"local\"), metres",
+                "project_frame": "local",
+            });
+        }
         serde_json::json!({
             "frame": "ENU (east, north, up), metres, a local level on WGS84",
             "project_frame": if self.ecef { "ecef" } else { "local_level" },
