@@ -434,3 +434,54 @@ fn a_local_frame_project_needs_no_geodetic_origin() {
         "given with frame = \"local\", which has no geodetic origin",
     );
 }
+
+/// The interior orientation's σ are honest (issue 16, item 5): over 24 seeds of the wall (each its
+/// own photo geometry and noise), error/σ of c, x_o, y_o, k1, k2 has an RMS near 1 and about 68 %
+/// of the errors lie within 1 σ. With 24 samples per parameter the RMS of a standard normal has
+/// σ ≈ 0.14, so each must lie in 0.6–1.4; pooled over the 120, 0.8–1.2, and 55–80 % within 1 σ.
+#[test]
+fn interior_orientation_sigma_is_honest_over_seeds() {
+    let truth_io = dc260();
+    let mut ratios: Vec<Vec<f64>> = vec![Vec::new(); ESTIMATED.len()];
+    for seed in 1..=24 {
+        let tmp = support::external::temp_dir("planar-mc");
+        write_project(tmp.path(), 1000 + seed);
+        let loaded = load::load(&tmp.path().join("project.toml")).expect("loads");
+        let mut net = loaded.net.clone();
+        let adj = adjust::adjust(&mut net, &loaded.options).expect("adjusts");
+        let sol = &adj.solution;
+        assert_eq!(
+            sol.termination,
+            adjust::Termination::Converged,
+            "seed {seed}"
+        );
+        for (n, &k) in ESTIMATED.iter().enumerate() {
+            let col = sol.layout.interior[0][k].expect("estimated");
+            let s = sol.sigma0 * sol.cofactors.q22[(col, col)].max(0.0).sqrt();
+            ratios[n].push((net.cameras[0].interior.values[k] - truth_io.values[k]) / s);
+        }
+    }
+    let rms = |v: &[f64]| (v.iter().map(|r| r * r).sum::<f64>() / v.len() as f64).sqrt();
+    for (n, &k) in ESTIMATED.iter().enumerate() {
+        let r = rms(&ratios[n]);
+        eprintln!(
+            "{}: RMS(error/σ) {r:.3} over {} seeds",
+            IO_NAMES[k],
+            ratios[n].len()
+        );
+        assert!(
+            (0.6..1.4).contains(&r),
+            "{}: RMS(error/σ) {r:.3}",
+            IO_NAMES[k]
+        );
+    }
+    let all: Vec<f64> = ratios.concat();
+    let within = all.iter().filter(|r| r.abs() <= 1.0).count() as f64 / all.len() as f64;
+    eprintln!(
+        "pooled: RMS(error/σ) {:.3}, {:.0} % within 1 σ",
+        rms(&all),
+        100.0 * within
+    );
+    assert!((0.8..1.2).contains(&rms(&all)), "pooled RMS {}", rms(&all));
+    assert!((0.55..0.80).contains(&within), "{within} within 1 σ");
+}
