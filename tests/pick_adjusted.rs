@@ -78,10 +78,15 @@ fn residuals_and_sigmas_of_an_adjustment_per_measurement() {
                 .map(|x| x.parse().expect("σ"))
                 .collect();
             let s = &a["points"][point];
-            assert_eq!(
-                [num(&s["se_m"]), num(&s["sn_m"]), num(&s["su_m"])],
-                [cells[0], cells[1], cells[2]]
-            );
+            // points.csv carries every digit; serde_json's default float parser (without its
+            // float_roundtrip feature) may land one ulp away, so equal to 1e-12 relative.
+            let api = [num(&s["se_m"]), num(&s["sn_m"]), num(&s["su_m"])];
+            for (x, y) in api.iter().zip(&cells) {
+                assert!(
+                    (x - y).abs() <= 1e-12 * y.abs(),
+                    "{point}: {api:?} vs {cells:?}"
+                );
+            }
             compared += 1;
         }
     }
