@@ -26,6 +26,7 @@ pub mod camera_compare;
 pub(crate) mod error;
 pub mod field_sim;
 pub(crate) mod layout_file;
+pub mod photomodeler;
 pub mod raw_records;
 pub mod six_position;
 pub mod static_periods;

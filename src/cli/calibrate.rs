@@ -425,15 +425,25 @@ pub(crate) fn boresight_report(
 /// GPS and compass observations set aside; the camera file is written with the estimated [interior] and
 /// its σ as [interior.sigma].
 ///
+/// With --convert: a camera file becomes a `[photomodeler]` file in the PhotoModeler / DBAT
+/// convention (mm; the aspect applied before the distortion; y up) and such a file a camera file,
+/// by refitting one model to the other on a 16 px grid over the frame; the worst residual in px is
+/// printed. Square pixels convert exactly; an aspect other than 1 only approximately (packmap's b1).
+///
 /// Examples:
 ///   packmap calibrate camera --project field/project.toml --estimate c,xo,yo,k1,k2 -o winter.toml
 ///   packmap calibrate camera winter.toml summer.toml indoors.toml -o dc260.toml
+///   packmap calibrate camera --convert dc260.toml -o dc260-photomodeler.toml
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub(crate) struct CameraArgs {
     /// Camera files, one per calibration.
-    #[arg(required_unless_present = "project")]
+    #[arg(required_unless_present_any = ["project", "convert"])]
     pub(crate) inputs: Vec<PathBuf>,
+    /// Convert this camera file to the PhotoModeler convention, or a `[photomodeler]` file to a
+    /// camera file (written to -o).
+    #[arg(long, conflicts_with_all = ["inputs", "project"], requires = "output")]
+    pub(crate) convert: Option<PathBuf>,
     /// Self-calibrate on this target-field project instead of comparing files.
     #[arg(long, conflicts_with = "inputs", requires = "output")]
     pub(crate) project: Option<PathBuf>,
@@ -450,10 +460,16 @@ pub(crate) struct CameraArgs {
 
 fn run_camera(args: CameraArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.output {
-        super::overwrite::refuse_output_over_input(out, args.inputs.iter().chain(&args.project))?;
+        super::overwrite::refuse_output_over_input(
+            out,
+            args.inputs.iter().chain(&args.project).chain(&args.convert),
+        )?;
     }
     if let Some(project) = &args.project {
         return run_self_calibration(&args, project);
+    }
+    if let (Some(input), Some(output)) = (&args.convert, &args.output) {
+        return super::calibrate_convert::run(input, output);
     }
     use crate::calibrate::camera_compare::{self, Calibration};
     use crate::project::camera_file::{CameraFile, InteriorSection};

@@ -3,6 +3,7 @@
 pub mod adjust;
 pub mod bal;
 pub mod calibrate;
+mod calibrate_convert;
 pub mod decode;
 pub mod demo;
 pub mod export;
