@@ -247,6 +247,21 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
         String::from_utf8_lossy(&run.stdout),
         String::from_utf8_lossy(&run.stderr)
     );
+    // The report beside it: summary, the Table 6.1 comparison with the camera file the project
+    // used, and the correlations of the five estimated parameters (10 pairs).
+    let report = std::fs::read_to_string(tmp.path().join("calibrated.toml.report.txt"))
+        .expect("the calibration report");
+    for needed in [
+        "self-calibration of camera cal",
+        "this calibration",
+        "previous (cal.toml)",
+        "ρ(c, xo)",
+    ] {
+        assert!(report.contains(needed), "{needed:?} not in\n{report}");
+    }
+    assert_eq!(report.matches("  ρ(").count(), 10, "{report}");
+    let page = std::fs::read_to_string(tmp.path().join("calibrated.toml.report.html")).unwrap();
+    assert!(page.contains("<pre>") && page.contains("previous (cal.toml)"));
     let file: toml::Value = toml::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     for k in ESTIMATED {
         let name = IO_NAMES[k];

@@ -141,6 +141,8 @@ pub struct SelfCalibration {
     pub image_points: usize,
     /// Pairs of estimated parameters with |ρ| > 0.95 (bundle.md §7.2 flags them).
     pub(crate) high_correlations: Vec<(String, String, f64)>,
+    /// Every pair of estimated parameters with its correlation, in the order of [`IO_NAMES`].
+    pub(crate) correlations: Vec<(String, String, f64)>,
 }
 
 /// Self-calibrate camera `camera` of a target-field network for the parameters flagged in
@@ -182,12 +184,15 @@ pub fn self_calibrate(
     }
     let q = &adj.solution.cofactors.q22;
     let mut high_correlations = Vec::new();
+    let mut correlations = Vec::new();
     for (a, &(ka, ca)) in columns.iter().enumerate() {
         for &(kb, cb) in &columns[a + 1..] {
             let rho = q[(ca, cb)] / (q[(ca, ca)] * q[(cb, cb)]).sqrt();
+            let pair = (IO_NAMES[ka].to_string(), IO_NAMES[kb].to_string(), rho);
             if rho.abs() > 0.95 {
-                high_correlations.push((IO_NAMES[ka].to_string(), IO_NAMES[kb].to_string(), rho));
+                high_correlations.push(pair.clone());
             }
+            correlations.push(pair);
         }
     }
     Ok(SelfCalibration {
@@ -199,5 +204,6 @@ pub fn self_calibrate(
         photos: solution.exposures.len(),
         image_points: solution.network.image.iter().filter(|o| o.active).count(),
         high_correlations,
+        correlations,
     })
 }

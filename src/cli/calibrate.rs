@@ -572,7 +572,7 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
     };
     let cal = target_field::self_calibrate(&loaded.net, index, &estimate, &loaded.options)
         .with_context(|| format!("self-calibrating on {}", project.display()))?;
-    println!(
+    let summary = format!(
         "self-calibration of camera {} on {}: {} photos, {} image points, σ0 {:.3}, redundancy {}",
         cal.camera,
         project.display(),
@@ -581,18 +581,40 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
         cal.sigma0,
         cal.redundancy
     );
+    println!("{summary}");
+    // Beside the previous calibration: the camera file the project used (Table 6.1's comparison).
+    let previous = camera_path.as_ref().map_or_else(
+        || "the camera file".to_string(),
+        |p| {
+            p.file_name()
+                .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into())
+        },
+    );
     let cmp = camera_compare::compare(
-        &[Calibration {
-            name: project.display().to_string(),
-            values: cal.values,
-            sigma: cal.sigma,
-        }],
+        &[
+            Calibration {
+                name: "this calibration".into(),
+                values: cal.values,
+                sigma: cal.sigma,
+            },
+            Calibration {
+                name: format!("previous ({previous})"),
+                values: file.interior.values(),
+                sigma: file.interior.sigma.to_array(),
+            },
+        ],
         f64::from(width),
         f64::from(height),
     )?;
-    print!("{}", camera_compare::table_text(&cmp));
-    for (a, b, rho) in &cal.high_correlations {
-        println!("warning: |ρ({a}, {b})| = {:.3} > 0.95", rho.abs());
+    let comparison = camera_compare::table_text(&cmp);
+    print!("{comparison}");
+    let warnings: Vec<String> = cal
+        .high_correlations
+        .iter()
+        .map(|(a, b, rho)| format!("|ρ({a}, {b})| = {:.3} > 0.95", rho.abs()))
+        .collect();
+    for w in &warnings {
+        println!("warning: {w}");
     }
     file.interior = InteriorSection::from_values(cal.values, cal.sigma);
     let text = format!(
@@ -602,6 +624,20 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
         file.to_toml()
     );
     std::fs::write(output, text).with_context(|| format!("writing {}", output.display()))?;
-    println!("wrote {}", output.display());
+    let reports = super::calibrate_report::write(
+        output,
+        &super::calibrate_report::CalibrationReport {
+            summary: &summary,
+            comparison: &comparison,
+            correlations: &cal.correlations,
+            warnings: &warnings,
+        },
+    )?;
+    println!(
+        "wrote {}, {} and {}",
+        output.display(),
+        reports[0].display(),
+        reports[1].display()
+    );
     Ok(())
 }

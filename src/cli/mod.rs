@@ -4,6 +4,7 @@ pub mod adjust;
 pub mod bal;
 pub mod calibrate;
 mod calibrate_convert;
+mod calibrate_report;
 pub mod decode;
 pub mod demo;
 pub mod export;
