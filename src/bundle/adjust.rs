@@ -249,6 +249,68 @@ pub(crate) fn apply(net: &mut Network, layout: &Layout, step: &normals::Step) {
     }
 }
 
+/// The parameters a step changes, kept so that a rejected trial step is undone in place (issue 14:
+/// the loop cloned the whole network, observations included, for every trial step).
+struct Snapshot {
+    points: Vec<Vector3<f64>>,
+    photos: Vec<(Vector3<f64>, Matrix3<f64>)>,
+    cameras: Vec<crate::bundle::problem::Camera>,
+    gnss_offsets: Vec<Vector3<f64>>,
+}
+
+impl Snapshot {
+    fn of(net: &Network) -> Snapshot {
+        Snapshot {
+            points: net.points.iter().map(|p| p.position).collect(),
+            photos: net
+                .photos
+                .iter()
+                .map(|p| (p.position, p.rotation))
+                .collect(),
+            cameras: net.cameras.clone(),
+            gnss_offsets: net.gnss_offsets.iter().map(|g| g.value).collect(),
+        }
+    }
+
+    fn restore(&self, net: &mut Network) {
+        for (p, x) in net.points.iter_mut().zip(&self.points) {
+            p.position = *x;
+        }
+        for (p, (x, r)) in net.photos.iter_mut().zip(&self.photos) {
+            p.position = *x;
+            p.rotation = *r;
+        }
+        net.cameras.clone_from(&self.cameras);
+        for (g, v) in net.gnss_offsets.iter_mut().zip(&self.gnss_offsets) {
+            g.value = *v;
+        }
+    }
+}
+
+/// Apply `step` to `net` in place and say whether it turned a ray that was in front of its camera
+/// behind it; `before` is the state without the step (restored to decide, and left restored when
+/// the answer is yes).
+fn apply_trial(
+    net: &mut Network,
+    layout: &Layout,
+    step: &normals::Step,
+    before: &Snapshot,
+) -> bool {
+    apply(net, layout, step);
+    let invalid: Vec<usize> = (0..net.image.len())
+        .filter(|&k| net.image[k].active && !cascade::valid_ray(net, k))
+        .collect();
+    if invalid.is_empty() {
+        return false;
+    }
+    before.restore(net);
+    if invalid.iter().any(|&k| cascade::valid_ray(net, k)) {
+        return true;
+    }
+    apply(net, layout, step);
+    false
+}
+
 fn orthogonality(net: &Network) -> (f64, f64) {
     let mut worst = (0.0f64, 0.0f64);
     let all = net
@@ -390,16 +452,14 @@ pub fn solve(
             }
         };
         let (model_dec, dnd) = model(&rows, &step);
-        let mut candidate = net.clone();
-        apply(&mut candidate, &layout, &step);
-        let behind = (0..candidate.image.len()).any(|k| {
-            net.image[k].active && !cascade::valid_ray(&candidate, k) && cascade::valid_ray(net, k)
-        });
-        let new_rows = linearise_all(&candidate, &layout);
-        let new_cost = if behind {
-            f64::INFINITY
+        let before = Snapshot::of(net);
+        let behind = apply_trial(net, &layout, &step, &before);
+        let (new_rows, new_cost) = if behind {
+            (Vec::new(), f64::INFINITY)
         } else {
-            vtpv(&new_rows)
+            let r = linearise_all(net, &layout);
+            let c = vtpv(&r);
+            (r, c)
         };
         let accepted = tr.accepts(cost, new_cost, model_dec);
         let step_size = (dnd / unknowns as f64).sqrt();
@@ -409,7 +469,6 @@ pub fn solve(
             } else {
                 1.0
             });
-            *net = candidate;
             let rel = (cost - new_cost).abs() / cost.max(1e-300);
             cost = new_cost;
             rows = new_rows;
@@ -425,6 +484,7 @@ pub fn solve(
             small_changes = if rel < 1e-10 { small_changes + 1 } else { 0 };
         } else {
             tr.step_failed();
+            before.restore(net);
         }
         let (o, d) = orthogonality(net);
         let it = Iteration {
