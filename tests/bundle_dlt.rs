@@ -13,7 +13,7 @@ use nalgebra::Vector3;
 use packmap::bundle::adjust;
 use packmap::bundle::problem::{Network, Role};
 use packmap::project::{self, load};
-use support::bundle_sim::{Config, observe, truth};
+use support::bundle_sim::{Config, observe, source_of, truth};
 
 /// How a simulated project departs from "every photo has GPS and compass".
 #[derive(Default)]
@@ -102,15 +102,6 @@ fn write_project(dir: &Path, v: &Variant) -> Network {
     )
     .expect("write");
     t
-}
-
-fn source_of<'a>(loaded: &'a load::Loaded, what: &str) -> &'a str {
-    loaded
-        .sources
-        .iter()
-        .rev()
-        .find(|s| s.what == what)
-        .map_or("", |s| s.source.as_str())
 }
 
 /// Adjust `net` with the project's options; the adjusted point positions by id.

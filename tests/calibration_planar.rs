@@ -14,22 +14,19 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use packmap::bundle::adjust;
 use packmap::bundle::camera::{self, C, IO_NAMES, K1, K2, XO, YO};
 use packmap::project::load;
-use support::bundle_sim::{EXPOSURES_HEADER, Rng, dc260};
+use support::bundle_sim::{EXPOSURES_HEADER, Rng, dc260, source_of};
 
 const WIDTH: f64 = 1536.0;
 const HEIGHT: f64 = 1024.0;
 const SIGMA_PX: f64 = 0.3;
 const ESTIMATED: [usize; 5] = [C, XO, YO, K1, K2];
 
-/// `R_M^c` of a camera at `centre` looking at `target`, rows (left, up, forward) (bundle.md §1),
-/// turned by `roll` about its axis.
+/// `R_M^c` of a camera at `centre` looking at `target` (bundle.md §1), turned by `roll` about its
+/// axis.
 fn look_at(centre: &Vector3<f64>, target: &Vector3<f64>, roll: f64) -> Matrix3<f64> {
-    let fwd = (target - centre).normalize();
-    let left = Vector3::z().cross(&fwd).normalize();
-    let up = fwd.cross(&left);
-    let r = Matrix3::from_rows(&[left.transpose(), up.transpose(), fwd.transpose()]);
     let (s, c) = roll.sin_cos();
-    Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0) * r
+    Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
+        * support::bundle_sim::look_at(centre, target)
 }
 
 /// The wall: 9 × 6 targets 0.5 m apart in the plane y = 3 m (a checkerboard-like field).
@@ -183,17 +180,12 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
         "c from the homographies {c0:.1} px, truth {c_true} px"
     );
     for (i, (id, centre, r)) in truth.photos.iter().enumerate() {
-        let s = loaded
-            .sources
-            .iter()
-            .rev()
-            .find(|s| s.what == format!("photo {id}"))
-            .expect("a source");
+        let source = source_of(&loaded, &format!("photo {id}"));
         assert!(
-            s.source.starts_with("planar homography (")
-                && s.source.ends_with("refined by space resection"),
+            source.starts_with("planar homography (")
+                && source.ends_with("refined by space resection"),
             "photo {id}: {}",
-            s.source
+            source
         );
         let ph = &loaded.net.photos[i];
         assert_eq!(&ph.id, id);
@@ -358,18 +350,14 @@ fn a_local_frame_project_needs_no_geodetic_origin() {
         packmap::bundle::frames::MappingFrame::Local
     );
     for (k, (id, centre, _)) in truth.photos.iter().enumerate() {
-        let s = loaded
-            .sources
-            .iter()
-            .rev()
-            .find(|s| s.what == format!("photo {id}"))
-            .expect("a source");
+        let source = source_of(&loaded, &format!("photo {id}"));
+        assert!(!source.is_empty(), "photo {id}: no source");
         // With ω φ κ: resection from them; without: the wall's homography.
         assert_eq!(
-            s.source.starts_with("planar homography ("),
+            source.starts_with("planar homography ("),
             k >= 5,
             "photo {id}: {}",
-            s.source
+            source
         );
         let e = (loaded.net.photos[k].position - centre).norm();
         assert!(e < 0.05, "photo {id}: {e:.3} m from the truth");

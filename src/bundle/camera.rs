@@ -46,6 +46,16 @@ impl Interior {
         r * self.radial_factor(r * r)
     }
 
+    /// The ideal image direction (right, down) = (−q1/q3, −q2/q3) of the measured pixel (u, v):
+    /// (2.22) solved for q/q3 with the correction at the measured pixel. The model other
+    /// conventions (COLMAP, PhotoModeler) are refitted to.
+    pub(crate) fn ideal_direction(&self, u: f64, v: f64) -> (f64, f64) {
+        let (xb, yb) = (u - self.values[XO], v - self.values[YO]);
+        let d = self.distortion(xb, yb);
+        let c = self.values[C];
+        ((xb + d.x) / c, (yb + d.y) / c)
+    }
+
     /// The distortion correction `(δx, δy)` (2.21) at reduced coordinates (x̄, ȳ).
     pub(crate) fn distortion(&self, xb: f64, yb: f64) -> Vector2<f64> {
         let v = &self.values;
@@ -171,6 +181,16 @@ pub(crate) fn linearise(
 /// Invert the backward model exactly: the measured `uv` whose corrected ray is `q` (the simulator's
 /// requirement in §2.1, iterated to 1e-10 px). `None` if the point is behind the camera or the iteration
 /// does not settle.
+/// Pixels on a regular grid over a `width` × `height` frame, about `step_px` apart, corners and
+/// edges included: where one camera model is refitted to another.
+pub(crate) fn frame_grid(width: u32, height: u32, step_px: f64) -> Vec<(f64, f64)> {
+    let (w, h) = (f64::from(width), f64::from(height));
+    let (nu, nv) = ((w / step_px).ceil() as usize, (h / step_px).ceil() as usize);
+    (0..=nv)
+        .flat_map(|j| (0..=nu).map(move |i| (w * i as f64 / nu as f64, h * j as f64 / nv as f64)))
+        .collect()
+}
+
 pub fn image_of(io: &Interior, q: &Vector3<f64>) -> Option<Vector2<f64>> {
     if q.z <= 0.0 {
         return None;

@@ -20,7 +20,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::bundle::camera::{C, Interior, XO, YO};
+use crate::bundle::camera::{C, Interior, XO, YO, frame_grid};
 
 /// A PhotoModeler-convention calibration (`[photomodeler]` in a TOML file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -124,25 +124,6 @@ impl PhotoModeler {
     }
 }
 
-/// packmap's ideal direction (right, down) of pixel (u, v).
-fn direction(io: &Interior, u: f64, v: f64) -> (f64, f64) {
-    let c = io.values[C];
-    let (xb, yb) = (u - io.values[XO], v - io.values[YO]);
-    let d = io.distortion(xb, yb);
-    ((xb + d.x) / c, (yb + d.y) / c)
-}
-
-fn grid(width: u32, height: u32) -> Vec<(f64, f64)> {
-    let (w, h) = (f64::from(width), f64::from(height));
-    let (nu, nv) = (
-        (w / GRID_STEP_PX).ceil() as usize,
-        (h / GRID_STEP_PX).ceil() as usize,
-    );
-    (0..=nv)
-        .flat_map(|j| (0..=nu).map(move |i| (w * i as f64 / nu as f64, h * j as f64 / nv as f64)))
-        .collect()
-}
-
 /// Gauss–Newton on `residuals(x)` with central-difference Jacobians, the unknowns scaled so that a
 /// unit step moves the model by about a pixel (`scale`), the normal equations solved by SVD so that
 /// a combination the grid does not fix stays put.
@@ -232,7 +213,7 @@ fn packmap_scale(r: f64) -> [f64; 10] {
 /// PhotoModeler → packmap: the analytic values refitted (b1, b2 included) on the grid.
 pub fn to_packmap(pm: &PhotoModeler) -> Result<Converted<Interior>, ConvertError> {
     pm.validate()?;
-    let nodes = grid(pm.width_px, pm.height_px);
+    let nodes = frame_grid(pm.width_px, pm.height_px, GRID_STEP_PX);
     let target: Vec<(f64, f64)> = nodes.iter().map(|&(u, v)| pm.direction(u, v)).collect();
     let start = analytic(pm);
     let c0 = start[C];
@@ -248,7 +229,7 @@ pub fn to_packmap(pm: &PhotoModeler) -> Result<Converted<Interior>, ConvertError
             .iter()
             .zip(&target)
             .flat_map(|(&(u, v), &(a, b))| {
-                let (p, q) = direction(&io, u, v);
+                let (p, q) = io.ideal_direction(u, v);
                 [c0 * (p - a), c0 * (q - b)]
             })
             .collect()
@@ -258,7 +239,7 @@ pub fn to_packmap(pm: &PhotoModeler) -> Result<Converted<Interior>, ConvertError
     let pairs: Vec<_> = nodes
         .iter()
         .zip(&target)
-        .map(|(&(u, v), &t)| (direction(&io, u, v), t))
+        .map(|(&(u, v), &t)| (io.ideal_direction(u, v), t))
         .collect();
     let (worst_px, rms_px) = misfit(&pairs, c0);
     Ok(Converted {
@@ -277,6 +258,8 @@ pub fn from_packmap(
     pixel_mm: f64,
 ) -> Result<Converted<PhotoModeler>, ConvertError> {
     check("pixel_size", pixel_mm, true)?;
+    check("width_px", f64::from(width), true)?;
+    check("height_px", f64::from(height), true)?;
     check("c", io.values[C], true)?;
     for (k, v) in io.values.iter().enumerate() {
         check(crate::bundle::camera::IO_NAMES[k], *v, false)?;
@@ -309,8 +292,11 @@ pub fn from_packmap(
         p2: x[8],
     };
     pm_of(&start).validate()?;
-    let nodes = grid(width, height);
-    let target: Vec<(f64, f64)> = nodes.iter().map(|&(u, v)| direction(io, u, v)).collect();
+    let nodes = frame_grid(width, height, GRID_STEP_PX);
+    let target: Vec<(f64, f64)> = nodes
+        .iter()
+        .map(|&(u, v)| io.ideal_direction(u, v))
+        .collect();
     let c0 = v[C];
     let r = f64::from(width).hypot(f64::from(height)) / 2.0 * s;
     let residuals = |x: &[f64]| -> Vec<f64> {
@@ -390,10 +376,10 @@ mod tests {
         // The analytic conversion alone already reproduces PhotoModeler's model (the signs hold).
         let mut exact = Interior::ideal(1.0, 0.0, 0.0);
         exact.values = analytic(r);
-        let worst = grid(1536, 1024)
+        let worst = frame_grid(1536, 1024, GRID_STEP_PX)
             .iter()
             .map(|&(u, v)| {
-                let (a, b) = direction(&exact, u, v);
+                let (a, b) = exact.ideal_direction(u, v);
                 let (p, q) = r.direction(u, v);
                 1702.4 * (a - p).hypot(b - q)
             })

@@ -431,6 +431,7 @@ fn read_exposures(
     cameras: &[Camera],
 ) -> Result<Vec<RawExposure>, LoadError> {
     let col = |n: &str| ex.col(n);
+    let local_frame = pf.project.frame == "local";
     let cam_index: HashMap<String, usize> = cameras
         .iter()
         .enumerate()
@@ -510,7 +511,7 @@ fn read_exposures(
             }
         };
         // A local frame has no latitude: its positions are x_m, y_m, z_m (issue 16).
-        let ecef = match (pf.project.frame == "local", ecef, local_xyz) {
+        let ecef = match (local_frame, ecef, local_xyz) {
             (true, Some(_), _) => {
                 return Err(invalid(
                     ep,
@@ -532,7 +533,7 @@ fn read_exposures(
             col("azimuth_ref").map(|c| row.1[c].as_str()),
         )?;
         let s_rpy = compass_covariance(ep, line, &num, &pf.observations.attitude)?;
-        if pf.project.frame == "local" && rpy.is_some() {
+        if local_frame && rpy.is_some() {
             return Err(invalid(
                 ep,
                 format!(

@@ -233,23 +233,23 @@ fn points_csv(net: &Network, res: &Results) -> String {
         };
         // Every digit (the shortest string that reads back to the same double): a close-range
         // project's σ of 0.04 mm must survive the file (issue 16).
-        let f4 = |v: f64| format!("{v}");
+        let every_digit = |v: f64| format!("{v}");
         let check: [String; 3] = match p.check {
-            Some(d) => [f4(d.x), f4(d.y), f4(d.z)],
+            Some(d) => [every_digit(d.x), every_digit(d.y), every_digit(d.z)],
             None => Default::default(),
         };
         let mut row = vec![
             pt.id.clone(),
             role.to_string(),
-            f4(pt.position.x),
-            f4(pt.position.y),
-            f4(pt.position.z),
-            f4(sd(&p.cov, 0)),
-            f4(sd(&p.cov, 1)),
-            f4(sd(&p.cov, 2)),
-            f4(sd(&p.cov_enu, 0)),
-            f4(sd(&p.cov_enu, 1)),
-            f4(sd(&p.cov_enu, 2)),
+            every_digit(pt.position.x),
+            every_digit(pt.position.y),
+            every_digit(pt.position.z),
+            every_digit(sd(&p.cov, 0)),
+            every_digit(sd(&p.cov, 1)),
+            every_digit(sd(&p.cov, 2)),
+            every_digit(sd(&p.cov_enu, 0)),
+            every_digit(sd(&p.cov_enu, 1)),
+            every_digit(sd(&p.cov_enu, 2)),
             p.rays.to_string(),
             format!("{}", p.max_angle_deg),
             format!("{}", p.rms_px),
@@ -303,26 +303,25 @@ fn orientations_csv(net: &Network, sol: &crate::bundle::adjust::Solution, scale:
         let rpy = rotation::to_roll_pitch_yaw(&(cam.boresight.transpose() * ph.rotation * r_ll_m));
         let s = |k: usize| (sol.cofactors.q22[(c + k, c + k)] * scale).max(0.0).sqrt();
         // Every digit, as points.csv.
-        let f4 = |v: f64| format!("{v}");
-        let f5 = f4;
+        let every_digit = |v: f64| format!("{v}");
         Some(vec![
             ph.id.clone(),
             cam.id.clone(),
-            f4(ph.position.x),
-            f4(ph.position.y),
-            f4(ph.position.z),
-            f4(s(0)),
-            f4(s(1)),
-            f4(s(2)),
-            f4(pc.x),
-            f4(pc.y),
-            f4(pc.z),
-            f5(o.to_degrees()),
-            f5(f.to_degrees()),
-            f5(k.to_degrees()),
-            f4(rpy.x.to_degrees()),
-            f4(rpy.y.to_degrees()),
-            f4((-rpy.z).to_degrees().rem_euclid(360.0)),
+            every_digit(ph.position.x),
+            every_digit(ph.position.y),
+            every_digit(ph.position.z),
+            every_digit(s(0)),
+            every_digit(s(1)),
+            every_digit(s(2)),
+            every_digit(pc.x),
+            every_digit(pc.y),
+            every_digit(pc.z),
+            every_digit(o.to_degrees()),
+            every_digit(f.to_degrees()),
+            every_digit(k.to_degrees()),
+            every_digit(rpy.x.to_degrees()),
+            every_digit(rpy.y.to_degrees()),
+            every_digit((-rpy.z).to_degrees().rem_euclid(360.0)),
         ])
     });
     super::csv::to_text(HEADER, rows)

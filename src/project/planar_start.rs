@@ -61,12 +61,11 @@ pub(super) fn principal_distance_from_planes(
             })
             .filter_map(|i| {
                 let (obs, _, _) = correspondences(net, i, known);
-                match dlt::dlt(&obs) {
-                    Err(dlt::DltFailure::Coplanar { .. }) => {
-                        homography::planar_pose(&obs, v[C], (v[XO], v[YO])).ok()
-                    }
-                    _ => None,
-                }
+                let xyz: Vec<_> = obs.iter().map(|o| o.xyz).collect();
+                // The photos the DLT refuses as coplanar (and has enough points for).
+                (obs.len() >= dlt::MIN_POINTS && dlt::spread_ratio(&xyz) < dlt::MIN_SPREAD_RATIO)
+                    .then(|| homography::planar_pose(&obs, v[C], (v[XO], v[YO])).ok())
+                    .flatten()
             })
             .map(|p| p.homography_px)
             .collect();

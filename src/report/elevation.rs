@@ -4,7 +4,7 @@
 
 use super::ReportData;
 use super::html::{K95_1D, PLOT_W, exaggeration_for, role_marker};
-use super::svg::Plot;
+use super::svg::{Plot, extent};
 
 /// Chainage [m] of the foot of (x, y) on the polyline `track`, and the offset from it [m].
 pub(crate) fn chainage(track: &[(f64, f64)], (x, y): (f64, f64)) -> (f64, f64) {
@@ -49,15 +49,9 @@ pub(crate) fn elevation_view(d: &ReportData) -> Option<(String, f64)> {
         .iter()
         .map(|q| chainage(&track, (q.enu.x, q.enu.y)))
         .collect();
-    let range = |it: &mut dyn Iterator<Item = f64>| {
-        it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-    };
-    let xr = range(&mut points.iter().map(|p| p.0).chain(along.iter().copied()));
-    let zr = range(
-        &mut d
-            .points
+    let xr = extent(points.iter().map(|p| p.0).chain(along.iter().copied()));
+    let zr = extent(
+        d.points
             .iter()
             .map(|q| q.enu.z)
             .chain(d.photos.iter().map(|p| p.enu.z)),

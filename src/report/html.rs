@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::svg::{Plot, esc};
+use super::svg::{Plot, esc, extent};
 use super::{PhotoResult, ReportData};
 use crate::bundle::problem::Role;
 
@@ -78,13 +78,7 @@ fn plan_view(d: &ReportData) -> (String, f64) {
         .iter()
         .map(|p| p.enu.y)
         .chain(d.photos.iter().map(|p| p.enu.y));
-    let range = |it: &mut dyn Iterator<Item = f64>| {
-        it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-    };
-    let (mut xs, mut ys) = (xs, ys);
-    let (x, y) = (range(&mut xs), range(&mut ys));
+    let (x, y) = (extent(xs), extent(ys));
     // As tall as the network's shape asks for at the page's width, within 320–900 px: a walk
     // along a facade is long and narrow, and a fixed height left most of the plot empty.
     let (dx, dy) = ((x.1 - x.0).max(1.0), (y.1 - y.0).max(1.0));

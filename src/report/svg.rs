@@ -43,6 +43,13 @@ fn label(v: f64, step: f64) -> String {
     format!("{v:.decimals$}")
 }
 
+/// The smallest and largest of `values`: a plot's data range ((∞, −∞) when empty).
+pub(crate) fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    })
+}
+
 /// One plot: a data window mapped onto a pixel area inside an `<svg>` of `width × height`.
 pub struct Plot {
     pub(crate) width: f64,

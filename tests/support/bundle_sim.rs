@@ -340,3 +340,13 @@ pub fn exposures_row(net: &Network, photo: &packmap::bundle::problem::Photo) -> 
         -rpy.z
     )
 }
+
+/// The last approximation source the loader reported for `what` ("photo IMG_0003"), or "".
+pub fn source_of<'a>(loaded: &'a packmap::project::load::Loaded, what: &str) -> &'a str {
+    loaded
+        .sources
+        .iter()
+        .rev()
+        .find(|s| s.what == what)
+        .map_or("", |s| s.source.as_str())
+}

@@ -146,6 +146,19 @@ fn rq(m: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
     (k, r)
 }
 
+/// Coplanarity (§6): the smallest over the largest singular value of the centred n×3 coordinates
+/// (the square roots of their scatter matrix's eigenvalues); 0 for coincident points. Points on a
+/// plane (or a line) leave P undetermined: a plane fixes only a homography, 8 of the 11 parameters.
+pub(crate) fn spread_ratio(xyz: &[Vector3<f64>]) -> f64 {
+    let mean = xyz.iter().sum::<Vector3<f64>>() / xyz.len().max(1) as f64;
+    let scatter = xyz.iter().fold(Matrix3::zeros(), |s, x| {
+        s + (x - mean) * (x - mean).transpose()
+    });
+    let ev = scatter.symmetric_eigenvalues();
+    let (lo, hi) = (ev.min().max(0.0).sqrt(), ev.max().sqrt());
+    if hi > 0.0 { lo / hi } else { 0.0 }
+}
+
 /// The DLT of §6 step 2 from `obs` (distortion-corrected image coordinates and approximate object
 /// coordinates).
 pub(crate) fn dlt(obs: &[Correspondence]) -> Result<Dlt, DltFailure> {
@@ -160,21 +173,11 @@ pub(crate) fn dlt(obs: &[Correspondence]) -> Result<Dlt, DltFailure> {
     {
         return Err(DltFailure::Degenerate("non-finite coordinates"));
     }
-    // Coplanarity (§6): the singular values of the centred n×3 coordinates are the square roots of the
-    // eigenvalues of their scatter matrix. Points on a plane (or a line) leave P undetermined: a plane
-    // fixes only a homography, 8 of the 11 parameters.
+    let ratio = spread_ratio(&xyz);
+    if ratio < MIN_SPREAD_RATIO {
+        return Err(DltFailure::Coplanar { ratio });
+    }
     let mean = xyz.iter().sum::<Vector3<f64>>() / n as f64;
-    let scatter = xyz.iter().fold(Matrix3::zeros(), |s, x| {
-        s + (x - mean) * (x - mean).transpose()
-    });
-    let ev = scatter.symmetric_eigenvalues();
-    let (lo, hi) = (ev.min().max(0.0).sqrt(), ev.max().sqrt());
-    if hi <= 0.0 {
-        return Err(DltFailure::Coplanar { ratio: 0.0 });
-    }
-    if lo < MIN_SPREAD_RATIO * hi {
-        return Err(DltFailure::Coplanar { ratio: lo / hi });
-    }
     let t_img = normalise_2d(&uv).ok_or(DltFailure::Degenerate("all image points coincide"))?;
     let t_obj =
         normalise_3d(&xyz, &mean).ok_or(DltFailure::Degenerate("all object points coincide"))?;

@@ -60,15 +60,6 @@ pub(crate) fn colmap_pixel(params: &[f64], x: f64, y: f64) -> (f64, f64) {
     (fx * xd + cx, fy * yd + cy)
 }
 
-/// packmap's normalised COLMAP-frame point of the measured pixel (u, v): (2.22) solved for q/q3 with
-/// δ at the measured pixel, then x and y negated.
-pub(crate) fn normalised(io: &Interior, u: f64, v: f64) -> (f64, f64) {
-    let c = io.values[C];
-    let (xb, yb) = (u - io.values[XO], v - io.values[YO]);
-    let d = io.distortion(xb, yb);
-    ((xb + d.x) / c, (yb + d.y) / c)
-}
-
 /// The nearest COLMAP model to `io` on a `width` × `height` frame.
 pub(crate) fn fit(
     camera: &str,
@@ -89,19 +80,15 @@ pub(crate) fn fit(
     if width == 0 || height == 0 {
         return Err(err(format!("frame {width} × {height} px: expected a size")));
     }
-    let (w, h) = (f64::from(width), f64::from(height));
-    let (nu, nv) = (
-        (w / GRID_STEP_PX).ceil() as usize,
-        (h / GRID_STEP_PX).ceil() as usize,
-    );
-    let mut grid = Vec::with_capacity((nu + 1) * (nv + 1));
-    for j in 0..=nv {
-        for i in 0..=nu {
-            let (u, v) = (w * i as f64 / nu as f64, h * j as f64 / nv as f64);
-            let (x, y) = normalised(io, u, v);
-            grid.push((x, y, u, v));
-        }
-    }
+    // packmap's normalised COLMAP-frame point (x right, y down) at each node.
+    let grid: Vec<(f64, f64, f64, f64)> =
+        crate::bundle::camera::frame_grid(width, height, GRID_STEP_PX)
+            .into_iter()
+            .map(|(u, v)| {
+                let (x, y) = io.ideal_direction(u, v);
+                (x, y, u, v)
+            })
+            .collect();
     // Simplest first: OPENCV; then FULL_OPENCV with k3 and without the rational terms (k4–k6 = 0, a
     // plain polynomial like packmap's own); the rational terms last, as they trade off against k1–k3
     // and give large, cancelling coefficients when they are not needed.
