@@ -11,6 +11,7 @@ pub mod decode;
 pub mod demo;
 pub mod geodesy;
 pub mod imaging;
+pub mod measure;
 pub mod pick;
 pub mod postprocess;
 pub mod project;

@@ -35,6 +35,7 @@ enum Command {
     Simulate(packmap::cli::simulate::SimulateArgs),
     Demo(packmap::cli::demo::DemoArgs),
     Plan(packmap::cli::plan::PlanArgs),
+    Measure(packmap::cli::measure::MeasureArgs),
     Pick(packmap::cli::pick::PickArgs),
     #[command(hide = true)]
     GenerateDocs(packmap::cli::generate::GenerateArgs),
@@ -60,6 +61,7 @@ fn main() -> ExitCode {
         Command::GenerateDocs(args) => packmap::cli::generate::run(args, Cli::command()),
         Command::Demo(args) => packmap::cli::demo::run(args),
         Command::Plan(args) => packmap::cli::plan::run(args),
+        Command::Measure(args) => packmap::cli::measure::run(args),
         Command::Project(args) => packmap::cli::project::run(args),
     };
     match result {

@@ -23,6 +23,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("sim", 6),
     ("pick", 6),
     ("calibrate", 7),
+    ("measure", 7),
     ("demo", 8),
     ("cli", 9),
 ];

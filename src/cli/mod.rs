@@ -11,6 +11,7 @@ pub mod export;
 pub mod generate;
 pub mod import;
 pub mod log;
+pub mod measure;
 pub(crate) mod overwrite;
 pub mod pick;
 pub mod plan;

@@ -72,6 +72,20 @@ impl Gray {
     }
 }
 
+/// The 4-connected neighbours of pixel index `k` in a `w`×`h` row-major grid (region growing in the
+/// centring and the detection).
+pub(crate) fn neighbours4(k: usize, w: usize, h: usize) -> impl Iterator<Item = usize> {
+    let (x, y) = (k % w, k / w);
+    [
+        (x > 0).then(|| k - 1),
+        (x + 1 < w).then(|| k + 1),
+        (y > 0).then(|| k - w),
+        (y + 1 < h).then(|| k + w),
+    ]
+    .into_iter()
+    .flatten()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

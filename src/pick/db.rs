@@ -41,6 +41,9 @@ pub enum Method {
     Centred,
     /// Read from a `measurements.csv`.
     Imported,
+    /// Measured by `packmap measure` (a `measurements.csv` row whose `source` is `auto`), to be
+    /// reviewed: moving it by hand makes it `manual`.
+    Auto,
 }
 
 impl Method {
@@ -49,6 +52,7 @@ impl Method {
             Method::Manual => "manual",
             Method::Centred => "centred",
             Method::Imported => "imported",
+            Method::Auto => "auto",
         }
     }
 
@@ -56,6 +60,7 @@ impl Method {
         match s {
             "centred" => Method::Centred,
             "imported" => Method::Imported,
+            "auto" => Method::Auto,
             _ => Method::Manual,
         }
     }
@@ -604,6 +609,8 @@ impl Database {
                 x_px: m.x,
                 y_px: m.y,
                 sigma_px: m.sigma,
+                // The automatic rows keep their mark until a person moves them.
+                source: (m.method == Method::Auto).then(|| measurements_csv::SOURCE_AUTO.into()),
             })
             .collect();
         Ok(measurements_csv::format(&rows, default_sigma_px))
@@ -652,7 +659,11 @@ impl Database {
                 r.x_px,
                 r.y_px,
                 r.sigma_px,
-                Method::Imported,
+                if r.source.as_deref() == Some(measurements_csv::SOURCE_AUTO) {
+                    Method::Auto
+                } else {
+                    Method::Imported
+                },
                 Origin::Import,
             )?;
             if old.is_some() {

@@ -28,9 +28,9 @@ pub enum InputError {
 }
 
 /// A CSV file: its header and its records with their line numbers.
-pub(super) type Table = (Vec<String>, Vec<(usize, Vec<String>)>);
+pub(crate) type Table = (Vec<String>, Vec<(usize, Vec<String>)>);
 
-pub(super) fn table(path: &Path, required: &[&str]) -> Result<Table, InputError> {
+pub(crate) fn table(path: &Path, required: &[&str]) -> Result<Table, InputError> {
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
         path: path.to_path_buf(),
         source,
@@ -68,7 +68,7 @@ pub(super) fn table(path: &Path, required: &[&str]) -> Result<Table, InputError>
     Ok((header, rows))
 }
 
-pub(super) fn field<'a>(header: &[String], row: &'a [String], name: &str) -> Option<&'a str> {
+pub(crate) fn field<'a>(header: &[String], row: &'a [String], name: &str) -> Option<&'a str> {
     header
         .iter()
         .position(|h| h == name)
@@ -77,7 +77,7 @@ pub(super) fn field<'a>(header: &[String], row: &'a [String], name: &str) -> Opt
         .filter(|s| !s.is_empty())
 }
 
-pub(super) fn number(
+pub(crate) fn number(
     path: &Path,
     line: usize,
     name: &str,

@@ -1,5 +1,6 @@
 //! `measurements.csv` as `packmap adjust` reads it (bundle.md §8): `photo,point,x_px,y_px[,sigma_px]`,
-//! pixel coordinates in the image frame of bundle.md §1. Numbers are written in Rust's shortest
+//! pixel coordinates in the image frame of bundle.md §1, and an optional last column `source` saying
+//! who made a row (`auto` for `packmap measure`). Numbers are written in Rust's shortest
 //! round-trip form, so export → import is exact.
 
 /// One row.
@@ -10,7 +11,12 @@ pub struct Row {
     pub x_px: f64,
     pub y_px: f64,
     pub sigma_px: Option<f64>,
+    /// Who made the row, when the file says: `auto` (`packmap measure`), `colmap`, …
+    pub source: Option<String>,
 }
+
+/// The `source` of the rows `packmap measure` writes.
+pub const SOURCE_AUTO: &str = "auto";
 
 /// A malformed file, with the line (1-based) and what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -61,22 +67,29 @@ pub fn parse(text: &str, source_name: &str) -> Result<Vec<Row>, CsvError> {
     let Some((hl, header)) = records.next() else {
         return Err(err(
             1,
-            "empty file: expected the header photo,point,x_px,y_px[,sigma_px]".into(),
+            "empty file: expected the header photo,point,x_px,y_px[,sigma_px][,source]".into(),
         ));
     };
-    let with_sigma = match header
-        .iter()
-        .map(String::as_str)
-        .collect::<Vec<_>>()
-        .as_slice()
-    {
-        ["photo", "point", "x_px", "y_px"] => false,
-        ["photo", "point", "x_px", "y_px", "sigma_px"] => true,
+    let names: Vec<&str> = header.iter().map(String::as_str).collect();
+    let columns = match names.as_slice() {
+        ["photo", "point", "x_px", "y_px"] => Columns::default(),
+        ["photo", "point", "x_px", "y_px", "sigma_px"] => Columns {
+            sigma: true,
+            source: false,
+        },
+        ["photo", "point", "x_px", "y_px", "source"] => Columns {
+            sigma: false,
+            source: true,
+        },
+        ["photo", "point", "x_px", "y_px", "sigma_px", "source"] => Columns {
+            sigma: true,
+            source: true,
+        },
         _ => {
             return Err(err(
                 hl,
                 format!(
-                    "header {:?}: expected photo,point,x_px,y_px[,sigma_px]",
+                    "header {:?}: expected photo,point,x_px,y_px[,sigma_px][,source]",
                     header.join(",")
                 ),
             ));
@@ -84,14 +97,22 @@ pub fn parse(text: &str, source_name: &str) -> Result<Vec<Row>, CsvError> {
     };
     let mut rows = Vec::new();
     for (ln, f) in records {
-        rows.push(row(&f, with_sigma, |m| err(ln, m))?);
+        rows.push(row(&f, columns, |m| err(ln, m))?);
     }
     Ok(rows)
 }
 
-/// One data row, checked: two names, two finite coordinates, an optional σ > 0.
-fn row(f: &[String], with_sigma: bool, fail: impl Fn(String) -> CsvError) -> Result<Row, CsvError> {
-    let n = if with_sigma { 5 } else { 4 };
+/// Which optional columns a file has.
+#[derive(Debug, Clone, Copy, Default)]
+struct Columns {
+    sigma: bool,
+    source: bool,
+}
+
+/// One data row, checked: two names, two finite coordinates, an optional σ > 0, an optional source.
+fn row(f: &[String], columns: Columns, fail: impl Fn(String) -> CsvError) -> Result<Row, CsvError> {
+    let with_sigma = columns.sigma;
+    let n = 4 + usize::from(columns.sigma) + usize::from(columns.source);
     if f.len() != n {
         return Err(fail(format!("{} fields; expected {n}", f.len())));
     }
@@ -121,12 +142,21 @@ fn row(f: &[String], with_sigma: bool, fail: impl Fn(String) -> CsvError) -> Res
     } else {
         None
     };
+    let source = match columns.source.then(|| f[n - 1].as_str()) {
+        None | Some("") => None,
+        Some(s) if valid_name(s) => Some(s.to_string()),
+        Some(s) => {
+            let shown: String = s.chars().take(40).collect();
+            return Err(fail(format!("source {shown:?}: {NAME_RULE}")));
+        }
+    };
     Ok(Row {
         photo: f[0].clone(),
         point: f[1].clone(),
         x_px: num(2, "x_px")?,
         y_px: num(3, "y_px")?,
         sigma_px,
+        source,
     })
 }
 
@@ -134,16 +164,20 @@ fn row(f: &[String], with_sigma: bool, fail: impl Fn(String) -> CsvError) -> Res
 /// Without any σ the file has four columns; otherwise five, and a row without its own σ gets
 /// `default_sigma_px` (the project's `observations.image.sigma_px`), so that every reader sees the
 /// weight the adjustment would have used.
+/// A `source` column is written when any row has a source.
 pub(crate) fn format(rows: &[Row], default_sigma_px: f64) -> String {
     let any_sigma = rows.iter().any(|r| r.sigma_px.is_some());
+    let any_source = rows.iter().any(|r| r.source.is_some());
     let mut w = crate::project::csv::writer(Vec::new());
-    let header: &[&str] = if any_sigma {
-        &["photo", "point", "x_px", "y_px", "sigma_px"]
-    } else {
-        &["photo", "point", "x_px", "y_px"]
-    };
+    let mut header = vec!["photo", "point", "x_px", "y_px"];
+    if any_sigma {
+        header.push("sigma_px");
+    }
+    if any_source {
+        header.push("source");
+    }
     // Writing to memory cannot fail.
-    let _ = w.write_record(header);
+    let _ = w.write_record(&header);
     for r in rows {
         let mut fields = vec![
             r.photo.clone(),
@@ -153,6 +187,9 @@ pub(crate) fn format(rows: &[Row], default_sigma_px: f64) -> String {
         ];
         if any_sigma {
             fields.push(r.sigma_px.unwrap_or(default_sigma_px).to_string());
+        }
+        if any_source {
+            fields.push(r.source.clone().unwrap_or_default());
         }
         let _ = w.write_record(&fields);
     }
@@ -172,6 +209,7 @@ mod tests {
                 x_px: 765.123456789012,
                 y_px: 0.1 + 0.2,
                 sigma_px: Some(0.1),
+                source: None,
             },
             Row {
                 photo: "IMG_0002".into(),
@@ -179,6 +217,7 @@ mod tests {
                 x_px: 1.0 / 3.0,
                 y_px: 1023.9,
                 sigma_px: None,
+                source: None,
             },
         ];
         let text = format(&rows, 1.0);
@@ -195,6 +234,23 @@ mod tests {
         let text = format(&hash, 1.0);
         assert!(text.contains("\"#IMG_0003\""), "{text}");
         assert_eq!(parse(&text, "m.csv").expect("parse"), hash);
+        // A source column is written when a row has a source, and read back; rows without one stay
+        // without.
+        let mut mixed = rows.clone();
+        mixed[1].source = Some(SOURCE_AUTO.into());
+        mixed[1].sigma_px = Some(0.05);
+        let text = format(&mixed, 1.0);
+        assert!(
+            text.starts_with("photo,point,x_px,y_px,sigma_px,source\n"),
+            "{text}"
+        );
+        assert_eq!(parse(&text, "m.csv").expect("parse"), mixed);
+        let e = parse(
+            "photo,point,x_px,y_px,source\nA,1,2,3,a\u{202E}b\n",
+            "m.csv",
+        )
+        .expect_err("bidi");
+        assert!(e.to_string().contains("line 2: source"), "{e}");
     }
 
     #[test]
@@ -230,7 +286,7 @@ mod tests {
             x in -1e4f64..1e4,
         ) {
             proptest::prop_assume!(valid_name(&photo) && valid_name(&point));
-            let rows = vec![Row { photo, point, x_px: x, y_px: -x, sigma_px: Some(0.25) }];
+            let rows = vec![Row { photo, point, x_px: x, y_px: -x, sigma_px: Some(0.25), source: None }];
             let text = format(&rows, 1.0);
             let back = parse(&text, "m.csv").expect("the exported file reads back");
             proptest::prop_assert_eq!(back, rows);

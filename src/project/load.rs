@@ -189,6 +189,16 @@ pub(crate) fn load_with_exposures(
     project_path: &Path,
     exposures: Option<&Path>,
 ) -> Result<Loaded, LoadError> {
+    load_with_files(project_path, exposures, None)
+}
+
+/// Load a project with the exposures and the image measurements optionally read from other files than
+/// `[inputs]` names (`packmap measure` verifies its candidate measurements before writing them).
+pub(crate) fn load_with_files(
+    project_path: &Path,
+    exposures: Option<&Path>,
+    measurements: Option<&Path>,
+) -> Result<Loaded, LoadError> {
     let mut inputs = Vec::new();
     let text = read(project_path, &mut inputs)?;
     let pf: ProjectFile =
@@ -253,7 +263,7 @@ pub(crate) fn load_with_exposures(
         }
         None => PointSet::default(),
     };
-    let mp = at(&pf.inputs.measurements);
+    let mp = measurements.map_or_else(|| at(&pf.inputs.measurements), Path::to_path_buf);
     let mt = table(&mp, &mut inputs)?;
     let image = read_measurements(&mp, &mt, &ep, &pf, &photo_index, &mut set, &mut warnings)?;
     let PointSet {

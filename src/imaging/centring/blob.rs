@@ -174,23 +174,11 @@ fn regions(
             {
                 edge_win = true;
             }
-            let mut visit = |q: usize| {
+            for q in crate::imaging::raster::neighbours4(k, w, h) {
                 if above[q] && label[q] == 0 {
                     label[q] = next;
                     stack.push(q);
                 }
-            };
-            if x > 0 {
-                visit(k - 1);
-            }
-            if x + 1 < w {
-                visit(k + 1);
-            }
-            if y > 0 {
-                visit(k - w);
-            }
-            if y + 1 < h {
-                visit(k + w);
             }
         }
         let nf = n as f64;

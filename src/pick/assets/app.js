@@ -120,11 +120,14 @@ function label(text, x, y, colour) {
   ctx.fillText(text, x, y);
 }
 
+// Cross colours by how a measurement was made; the legend's swatches (style.css) match.
+const METHOD_COLOUR = { centred: '#3cff6e', auto: '#b58cff' };
+
 function drawMeasurements() {
   for (const m of S.measurements) {
     const p = toScreen(m.x, m.y);
     const sel = m.id === S.selected;
-    const colour = sel ? '#ffd400' : (m.method === 'centred' ? '#3cff6e' : '#ff9a3c');
+    const colour = sel ? '#ffd400' : (METHOD_COLOUR[m.method] || '#ff9a3c');
     cross(p.x, p.y, sel ? 12 : 9, colour);
     label(m.point, p.x + 8, p.y - 8, colour);
   }
@@ -270,13 +273,16 @@ async function refresh() {
     tr.dataset.id = m.id;
     tr.dataset.method = m.method;
     if (m.id === S.selected) tr.className = 'selected';
-    const cells = [[m.point, 1, ''], [m.x.toFixed(2), 1, ''], [m.y.toFixed(2), 1, ''], [m.method, 1, '']];
+    // An automatic measurement is shown as "auto, review" until a person moves it (it becomes manual).
+    const method = m.method === 'auto' ? [m.method + ', review', 1, 'review'] : [m.method, 1, ''];
+    const cells = [[m.point, 1, ''], [m.x.toFixed(2), 1, ''], [m.y.toFixed(2), 1, ''], method];
     if (S.project.adjustment) cells.push(...adjustmentCells(m));
     for (const [t, span, cls] of cells) {
       const td = document.createElement('td');
       td.textContent = t;
       if (span > 1) td.colSpan = span;
       if (cls) td.className = cls;
+      if (cls === 'review') td.title = 'measured by packmap measure: check it, and drag it if it is off';
       if (cls.includes('stale')) td.title = 'moved since the adjustment: this is the residual of the position it used';
       tr.appendChild(td);
     }

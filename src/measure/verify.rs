@@ -1,0 +1,96 @@
+//! Verification by the adjustment: the candidate measurements (the earlier ones and the automatic
+//! ones) are adjusted with the project's own settings, data snooping included (bundle.md §7.3), and
+//! an automatic measurement the snooping rejects is dropped. The adjustment is repeated until it
+//! rejects no automatic measurement, so that a blunder that hid another is found too.
+
+use std::path::{Path, PathBuf};
+
+use crate::pick::measurements_csv::{self, Row, SOURCE_AUTO};
+
+/// An automatic measurement the adjustment rejected.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Rejected {
+    pub(crate) photo: String,
+    pub(crate) point: String,
+    /// The normalised residual at rejection, when the snooping gave one (a measurement dropped by
+    /// the cascade has none).
+    pub(crate) w: Option<f64>,
+}
+
+/// What the verification found.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Verification {
+    pub(crate) rejected: Vec<Rejected>,
+    pub(crate) sigma0: f64,
+    pub(crate) adjustments: usize,
+}
+
+/// The most adjustments the verification runs.
+const ROUNDS: usize = 4;
+
+/// A candidate file that is removed when dropped, whatever happens.
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// Adjusts `rows` and removes from them the automatic measurements the adjustment rejects. `scratch`
+/// is where the candidate file is written for the project loader (removed afterwards).
+pub(crate) fn verify(
+    project: &Path,
+    exposures: Option<&Path>,
+    rows: &mut Vec<Row>,
+    default_sigma_px: f64,
+    scratch: &Path,
+) -> Result<Verification, String> {
+    let file = Scratch(scratch.to_path_buf());
+    let mut rejected = Vec::new();
+    let mut sigma0 = f64::NAN;
+    let mut adjustments = 0;
+    for _ in 0..ROUNDS {
+        std::fs::write(&file.0, measurements_csv::format(rows, default_sigma_px))
+            .map_err(|e| format!("{}: cannot write: {e}", file.0.display()))?;
+        let loaded = crate::project::load::load_with_files(project, exposures, Some(&file.0))
+            .map_err(|e| e.to_string())?;
+        let mut net = loaded.net.clone();
+        let adj = crate::bundle::adjust::adjust(&mut net, &loaded.options)
+            .map_err(|e| format!("{}: the adjustment failed: {e}", project.display()))?;
+        adjustments += 1;
+        sigma0 = adj.solution.sigma0;
+        let mut round = Vec::new();
+        for (k, o) in net.image.iter().enumerate() {
+            if o.active || o.source.as_deref() != Some(SOURCE_AUTO) {
+                continue;
+            }
+            let name =
+                crate::bundle::adjust::describe(&net, crate::bundle::observations::Kind::Image(k));
+            let w = adj
+                .rejections
+                .iter()
+                .find(|r| r.observation == name)
+                .map(|r| r.w);
+            round.push(Rejected {
+                photo: net.photos[o.photo].id.clone(),
+                point: net.points[o.point].id.clone(),
+                w,
+            });
+        }
+        if round.is_empty() {
+            break;
+        }
+        rows.retain(|r| {
+            !round.iter().any(|x| {
+                x.photo == r.photo && x.point == r.point && r.source.as_deref() == Some(SOURCE_AUTO)
+            })
+        });
+        rejected.extend(round);
+    }
+    Ok(Verification {
+        rejected,
+        sigma0,
+        adjustments,
+    })
+}
