@@ -211,9 +211,24 @@ pub fn measure(
     let t1 = Instant::now();
     let measured = earlier_points(&inputs);
     inputs.known.extend(measured);
-    let (identified, views) = identify_all(&inputs, &detections);
-    let matching = tracks::match_views(&views, &opt.tracks);
-    let (mut rows, new_points) = rows_of(&inputs, &detections, &identified, &views, &matching, opt);
+    let mut names = NewNames::new(&inputs);
+    let (mut identified, mut views) = identify_all(&inputs, &detections);
+    let mut matching = tracks::match_views(&views, &opt.tracks);
+    // Without control, the bands of the navigation alone are wide and some points stay ambiguous.
+    // The strong tracks of this first pass are taken as known points and every photo's attitude is
+    // refined on them, so that a second pass matches the rest within a few pixels.
+    if promote(&mut inputs, &matching, &mut names) {
+        (identified, views) = identify_all(&inputs, &detections);
+        matching = tracks::match_views(&views, &opt.tracks);
+    }
+    let (mut rows, new_points) = rows_of(
+        &inputs,
+        &detections,
+        &identified,
+        &matching,
+        &mut names,
+        opt,
+    );
     let seconds_match = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
     let verification = if opt.verify {
@@ -314,14 +329,60 @@ fn identify_all(
     (identified, views)
 }
 
+/// The role of a point that a first pass of the matching found and the second identifies.
+pub(crate) const ROLE_NEW: &str = "new";
+
+/// Names for new points, `auto-1`, `auto-2`, …, skipping every name the project already uses.
+pub(crate) struct NewNames {
+    taken: HashSet<String>,
+    next: usize,
+}
+
+impl NewNames {
+    fn new(inputs: &Inputs) -> Self {
+        NewNames {
+            taken: inputs
+                .known
+                .iter()
+                .map(|k| k.name.clone())
+                .chain(inputs.earlier.iter().map(|r| r.point.clone()))
+                .collect(),
+            next: 1,
+        }
+    }
+
+    fn next(&mut self) -> String {
+        loop {
+            let n = format!("auto-{}", self.next);
+            self.next += 1;
+            if self.taken.insert(n.clone()) {
+                return n;
+            }
+        }
+    }
+}
+
+/// Takes the first pass's tracks in three or more photos as known points (role `new`); whether any.
+fn promote(inputs: &mut Inputs, matching: &Matching, names: &mut NewNames) -> bool {
+    let strong: Vec<&tracks::Track> = matching.tracks.iter().filter(|t| !t.weak).collect();
+    for t in &strong {
+        inputs.known.push(KnownPoint {
+            name: names.next(),
+            x: t.x,
+            role: ROLE_NEW.into(),
+        });
+    }
+    !strong.is_empty()
+}
+
 /// The measurement rows: the earlier ones as they were, then one automatic row per identified known
 /// point and per track member that the earlier rows do not already hold.
 fn rows_of(
     inputs: &Inputs,
     detections: &[PhotoDetections],
     identified: &[Option<Identified>],
-    views: &[View],
     matching: &Matching,
+    names: &mut NewNames,
     opt: &Options,
 ) -> (Vec<Row>, Vec<NewPoint>) {
     let mut rows = inputs.earlier.clone();
@@ -349,30 +410,33 @@ fn rows_of(
             }
         }
     }
-    let names: HashSet<&str> = inputs
-        .known
-        .iter()
-        .map(|k| k.name.as_str())
-        .chain(inputs.earlier.iter().map(|r| r.point.as_str()))
-        .collect();
-    let mut next = 1;
-    let mut new_points = Vec::new();
+    let mut new_points: Vec<NewPoint> = Vec::new();
+    for (k, known) in inputs.known.iter().enumerate() {
+        if known.role != ROLE_NEW {
+            continue;
+        }
+        let photos = identified
+            .iter()
+            .enumerate()
+            .filter(|(_, id)| id.as_ref().is_some_and(|id| id.matches.iter().any(|m| m.0 == k)))
+            .map(|(p, _)| inputs.photos[p].id.clone())
+            .collect();
+        new_points.push(NewPoint {
+            name: known.name.clone(),
+            photos,
+            weak: false,
+        });
+    }
     for t in &matching.tracks {
-        let name = loop {
-            let n = format!("auto-{next}");
-            next += 1;
-            if !names.contains(n.as_str()) {
-                break n;
-            }
-        };
-        let mut photos = Vec::new();
-        for &(p, d) in &t.members {
+        let name = names.next();
+        let mut members = t.members.clone();
+        members.sort();
+        for &(p, d) in &members {
             rows.push(auto(p, d, &name));
-            photos.push(views[p].orientation.photo.clone());
         }
         new_points.push(NewPoint {
             name,
-            photos,
+            photos: members.iter().map(|&(p, _)| inputs.photos[p].id.clone()).collect(),
             weak: t.weak,
         });
     }

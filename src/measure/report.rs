@@ -74,7 +74,13 @@ pub(crate) fn summary(p: Parts<'_>) -> Summary {
         .iter()
         .filter(|r| r.source.as_deref() == Some(SOURCE_AUTO))
         .collect();
-    let known: HashSet<&str> = p.inputs.known.iter().map(|k| k.name.as_str()).collect();
+    let known: HashSet<&str> = p
+        .inputs
+        .known
+        .iter()
+        .filter(|k| k.role != super::ROLE_NEW)
+        .map(|k| k.name.as_str())
+        .collect();
     let known_rows: Vec<&&Row> = auto
         .iter()
         .filter(|r| known.contains(r.point.as_str()))
