@@ -53,6 +53,23 @@ pub struct SimulateArgs {
     /// cards.
     #[arg(long, requires = "images")]
     pub(crate) dark_targets: bool,
+    /// With --images: the σ of the photos' blur (px).
+    #[arg(long, requires = "images", default_value_t = 0.8)]
+    pub(crate) blur_px: f64,
+    /// With --images: the σ of the photos' noise (share of full scale).
+    #[arg(long, requires = "images", default_value_t = 0.015)]
+    pub(crate) noise: f64,
+    /// With --images: light blobs that are no target (a lamp, a reflection), placed anew in every
+    /// photo.
+    #[arg(long, requires = "images", default_value_t = 0)]
+    pub(crate) distractors: usize,
+    /// With --images: poles in front of the facade per photo, hiding part of what is behind them
+    /// (the targets they hide in part are listed in DIR/images/occluded.csv).
+    #[arg(long, requires = "images", default_value_t = 0)]
+    pub(crate) occluders: usize,
+    /// With --images: the seed of the photos' noise and clutter (default: the scenario's seed).
+    #[arg(long, requires = "images")]
+    pub(crate) image_seed: Option<u64>,
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
@@ -107,6 +124,19 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
         dir.display()
     );
     if args.images {
+        if !(args.blur_px.is_finite() && (0.0..=20.0).contains(&args.blur_px)) {
+            bail!("--blur-px {}: expected 0 … 20 px", args.blur_px);
+        }
+        if !(args.noise.is_finite() && (0.0..=0.5).contains(&args.noise)) {
+            bail!("--noise {}: expected 0 … 0.5 of full scale", args.noise);
+        }
+        if args.distractors > 1000 || args.occluders > 100 {
+            bail!(
+                "--distractors {} / --occluders {}: expected at most 1000 and 100 per photo",
+                args.distractors,
+                args.occluders
+            );
+        }
         let images = dir.join("images");
         let n = crate::sim::render::write_photos(
             &done.survey,
@@ -117,6 +147,13 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
                     crate::imaging::centring::Polarity::Dark
                 } else {
                     crate::imaging::centring::Polarity::Light
+                },
+                blur_px: args.blur_px,
+                noise: args.noise,
+                seed: args.image_seed.unwrap_or(scenario.scenario.seed),
+                clutter: crate::sim::render::Clutter {
+                    distractors: args.distractors,
+                    occluders: args.occluders,
                 },
                 ..crate::sim::render::Degradation::default()
             },

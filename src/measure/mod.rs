@@ -215,9 +215,13 @@ pub fn measure(
     let (mut identified, mut views) = identify_all(&inputs, &detections);
     let mut matching = tracks::match_views(&views, &opt.tracks);
     // Without control, the bands of the navigation alone are wide and some points stay ambiguous.
-    // The strong tracks of this first pass are taken as known points and every photo's attitude is
-    // refined on them, so that a second pass matches the rest within a few pixels.
-    if promote(&mut inputs, &matching, &mut names) {
+    // The strong tracks of a pass are taken as known points and every photo's attitude is refined on
+    // them, so that the next pass matches the rest within a few pixels; until a pass finds no new
+    // track (three passes at most: each one narrows the bands).
+    for _ in 0..PASSES {
+        if !promote(&mut inputs, &matching, &mut names) {
+            break;
+        }
         (identified, views) = identify_all(&inputs, &detections);
         matching = tracks::match_views(&views, &opt.tracks);
     }
@@ -329,6 +333,9 @@ fn identify_all(
     (identified, views)
 }
 
+/// The most passes of the matching after the first.
+const PASSES: usize = 3;
+
 /// The role of a point that a first pass of the matching found and the second identifies.
 pub(crate) const ROLE_NEW: &str = "new";
 
@@ -418,7 +425,10 @@ fn rows_of(
         let photos = identified
             .iter()
             .enumerate()
-            .filter(|(_, id)| id.as_ref().is_some_and(|id| id.matches.iter().any(|m| m.0 == k)))
+            .filter(|(_, id)| {
+                id.as_ref()
+                    .is_some_and(|id| id.matches.iter().any(|m| m.0 == k))
+            })
             .map(|(p, _)| inputs.photos[p].id.clone())
             .collect();
         new_points.push(NewPoint {
@@ -436,7 +446,10 @@ fn rows_of(
         }
         new_points.push(NewPoint {
             name,
-            photos: members.iter().map(|&(p, _)| inputs.photos[p].id.clone()).collect(),
+            photos: members
+                .iter()
+                .map(|&(p, _)| inputs.photos[p].id.clone())
+                .collect(),
             weak: t.weak,
         });
     }

@@ -113,16 +113,29 @@ struct Hypothesis {
     cost: f64,
 }
 
-/// The pairs of photos that may see the same points: centres within the baseline, optical axes less
-/// than 90° apart.
+/// The pairs of photos that may see the same points: centres within the baseline, and the point on
+/// one photo's optical axis at 10, 30 or 100 m inside the other's frame (widened by half). Photos of
+/// a long walk pair with their neighbours only, so the work grows with the overlapping pairs.
 fn overlapping(views: &[View], opt: &TrackOptions) -> Vec<(usize, usize)> {
     let axis = |v: &View| v.orientation.r_ec.transpose() * Vector3::new(0.0, 0.0, 1.0);
+    let sees = |from: &View, to: &View| {
+        [10.0, 30.0, 100.0].iter().any(|d| {
+            let x = from.orientation.centre + axis(from) * *d;
+            to.orientation.project(&to.interior, &x).is_some_and(|p| {
+                let (mw, mh) = (0.5 * to.width, 0.5 * to.height);
+                p.x >= -mw && p.y >= -mh && p.x <= to.width + mw && p.y <= to.height + mh
+            })
+        })
+    };
     let mut pairs = Vec::new();
     for a in 0..views.len() {
         for b in a + 1..views.len() {
             let (va, vb) = (&views[a], &views[b]);
+            if va.free.is_empty() || vb.free.is_empty() {
+                continue;
+            }
             if (va.orientation.centre - vb.orientation.centre).norm() <= opt.max_baseline_m
-                && axis(va).dot(&axis(vb)) > 0.0
+                && (sees(va, vb) || sees(vb, va))
             {
                 pairs.push((a, b));
             }

@@ -17,8 +17,10 @@ use crate::imaging::centring::Polarity;
 use crate::imaging::centring::ellipse::Ellipse;
 use crate::imaging::raster::Gray;
 
-/// Noise stream of the renderer (the simulator's streams 1–5 are taken, sim::rng).
+/// Noise stream of the renderer (the simulator's streams 1–8 are taken, sim::rng).
 const STREAM_RENDER: u64 = 9;
+/// Where the clutter goes.
+const STREAM_CLUTTER: u64 = 10;
 
 /// Subsamples per pixel side where a target is drawn (64 per pixel: area sampling to ~1/64 of a level).
 const SUPERSAMPLE: usize = 8;
@@ -52,6 +54,19 @@ pub struct Degradation {
     pub seed: u64,
     /// The targets' polarity (not a degradation, but drawn with them): light discs by default.
     pub polarity: Polarity,
+    /// What else is in the photo.
+    pub clutter: Clutter,
+}
+
+/// Things in a photo that are not targets (issue 19): blobs that look like a target's disc (a lamp, a
+/// reflection), placed anew in every photo, so that they are in no two photos at one object point;
+/// and poles in front of the facade, which hide what is behind them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Clutter {
+    /// Light elliptical blobs (5–12 px semi-axis), without a card, per photo.
+    pub distractors: usize,
+    /// Vertical poles (8–20 px wide, the photo's full height) per photo.
+    pub occluders: usize,
 }
 
 impl Default for Degradation {
@@ -63,6 +78,7 @@ impl Default for Degradation {
             gradient: 0.25,
             seed: 2001,
             polarity: Polarity::Light,
+            clutter: Clutter::default(),
         }
     }
 }
@@ -79,8 +95,15 @@ fn background(u: f64, v: f64) -> f32 {
     (0.42 + 0.05 * (u / 37.0).sin() * (v / 53.0).cos() + 0.03 * ((u + 2.0 * v) / 11.0).sin()) as f32
 }
 
-/// Renders the footprints on the background, then blurs, exposes and adds noise.
-fn render(width: usize, height: usize, targets: &[&dyn Footprint], d: &Degradation) -> Gray {
+/// Renders the footprints on the background, then the poles over them, then blurs, exposes and adds
+/// noise.
+fn render(
+    width: usize,
+    height: usize,
+    targets: &[&dyn Footprint],
+    poles: &[Pole],
+    d: &Degradation,
+) -> Gray {
     let mut img = Gray::filled(width, height, 0.0);
     for j in 0..height {
         for i in 0..width {
@@ -116,6 +139,9 @@ fn render(width: usize, height: usize, targets: &[&dyn Footprint], d: &Degradati
                 }
             }
         }
+    }
+    for pole in poles {
+        pole.draw(&mut img);
     }
     let mut img = blur(&img, d.blur_px);
     let mut rng = Rng::new(d.seed, STREAM_RENDER);
@@ -197,7 +223,110 @@ impl Footprint for PlaneTarget {
 
 /// A test image of `width`×`height` px with one elliptical target whose centre is exactly the ellipse's.
 pub fn target_image(width: usize, height: usize, target: Ellipse, d: &Degradation) -> Gray {
-    render(width, height, &[&PlaneTarget(target)], d)
+    render(width, height, &[&PlaneTarget(target)], &[], d)
+}
+
+/// A distractor: a light elliptical blob without a card.
+struct PlaneBlob(Ellipse);
+
+impl Footprint for PlaneBlob {
+    fn bbox(&self) -> (f64, f64, f64, f64) {
+        let r = self.0.a + 2.0;
+        (self.0.cx - r, self.0.cy - r, self.0.cx + r, self.0.cy + r)
+    }
+
+    fn level(&self, u: f64, v: f64, _: Polarity) -> Option<f32> {
+        let e = &self.0;
+        let (dx, dy) = (u - e.cx, v - e.cy);
+        let (c, s) = (e.theta.cos(), e.theta.sin());
+        let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
+        ((x / e.a).powi(2) + (y / e.b).powi(2) <= 1.0).then_some(LIGHT)
+    }
+}
+
+/// A pole in front of the facade: a mid-dark vertical band from `u0` to `u1`, over the whole height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pole {
+    u0: f64,
+    u1: f64,
+}
+
+impl Pole {
+    const LEVEL: f32 = 0.25;
+
+    /// Covers the band, each pixel by the share of it inside.
+    fn draw(&self, img: &mut Gray) {
+        let i0 = self.u0.floor().max(0.0) as usize;
+        let i1 = (self.u1.ceil().max(0.0) as usize).min(img.width);
+        for i in i0..i1 {
+            let cover =
+                ((i as f64 + 1.0).min(self.u1) - (i as f64).max(self.u0)).clamp(0.0, 1.0) as f32;
+            for j in 0..img.height {
+                let k = j * img.width + i;
+                img.data[k] = cover * Self::LEVEL + (1.0 - cover) * img.data[k];
+            }
+        }
+    }
+
+    /// Whether it hides part of the box (u0, _, u1, _).
+    fn hides(&self, bbox: (f64, f64, f64, f64)) -> bool {
+        self.u0 < bbox.2 && self.u1 > bbox.0
+    }
+}
+
+/// The clutter of one photo: distractors kept two card widths from every target centre (so that they
+/// do not spoil a target; the truth stays the targets'), and poles anywhere.
+fn clutter(
+    c: &Clutter,
+    seed: u64,
+    width: f64,
+    height: f64,
+    targets: &[(f64, f64)],
+    keep_off_px: f64,
+) -> (Vec<PlaneBlob>, Vec<Pole>) {
+    let mut rng = Rng::new(seed, STREAM_CLUTTER);
+    let mut blobs = Vec::new();
+    for _ in 0..c.distractors {
+        for _try in 0..50 {
+            let (cx, cy) = (rng.uniform() * width, rng.uniform() * height);
+            let a = 5.0 + 7.0 * rng.uniform();
+            let b = a * (0.6 + 0.4 * rng.uniform());
+            let theta = rng.uniform() * std::f64::consts::PI;
+            if targets
+                .iter()
+                .all(|&(u, v)| (u - cx).hypot(v - cy) > keep_off_px + a)
+            {
+                blobs.push(PlaneBlob(Ellipse {
+                    cx,
+                    cy,
+                    a,
+                    b,
+                    theta,
+                }));
+                break;
+            }
+        }
+    }
+    let poles = (0..c.occluders)
+        .map(|_| {
+            let u0 = rng.uniform() * width;
+            Pole {
+                u0,
+                u1: u0 + 8.0 + 12.0 * rng.uniform(),
+            }
+        })
+        .collect();
+    (blobs, poles)
+}
+
+/// A rendered photo of the survey and its truth.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    pub image: Gray,
+    /// The exact image positions of the target centres inside the frame (`point`, u, v).
+    pub centres: Vec<(String, f64, f64)>,
+    /// The targets a pole hides in part (`Clutter::occluders`).
+    pub occluded: Vec<String>,
 }
 
 /// A target on the facade: a disc of radius `radius` m on a square card, in the plane through
@@ -264,6 +393,12 @@ pub fn photo(
     diameter_m: f64,
     d: &Degradation,
 ) -> (Gray, Vec<(String, f64, f64)>) {
+    let r = rendered(survey, index, diameter_m, d);
+    (r.image, r.centres)
+}
+
+/// The rendered photo of exposure `index`, with its clutter and what the clutter hides.
+pub fn rendered(survey: &Survey, index: usize, diameter_m: f64, d: &Degradation) -> Rendered {
     let cam = &survey.scenario.camera;
     let io = interior(cam);
     let (w, h) = (cam.width_px as usize, cam.height_px as usize);
@@ -278,7 +413,10 @@ pub fn photo(
         / survey.exposures.len().max(1) as f64;
     let mut targets = Vec::new();
     let mut centres = Vec::new();
+    // The drawn target of each point, if it is drawn.
+    let mut targets_of_points: Vec<Option<usize>> = Vec::new();
     for p in &survey.points {
+        targets_of_points.push(None);
         // Each card faces the mean camera position (the street), its edges level and plumb.
         let normal = (mean_camera - p.ecef).normalize();
         let up = p.ecef.normalize();
@@ -313,6 +451,9 @@ pub fn photo(
         {
             centres.push((p.name.clone(), uv.x, uv.y));
         }
+        if let Some(last) = targets_of_points.last_mut() {
+            *last = Some(targets.len());
+        }
         targets.push(SceneTarget {
             io: &io,
             r_ec,
@@ -326,12 +467,38 @@ pub fn photo(
             bbox,
         });
     }
-    let refs: Vec<&dyn Footprint> = targets.iter().map(|t| t as &dyn Footprint).collect();
     let photo_d = Degradation {
         seed: d.seed.wrapping_add(index as u64),
         ..*d
     };
-    (render(w, h, &refs, &photo_d), centres)
+    let card_px = targets
+        .iter()
+        .map(|t| (t.bbox.2 - t.bbox.0).max(t.bbox.3 - t.bbox.1))
+        .fold(0.0, f64::max);
+    let at: Vec<(f64, f64)> = targets
+        .iter()
+        .map(|t| (0.5 * (t.bbox.0 + t.bbox.2), 0.5 * (t.bbox.1 + t.bbox.3)))
+        .collect();
+    let (blobs, poles) = clutter(&d.clutter, photo_d.seed, w as f64, h as f64, &at, card_px);
+    let occluded = survey
+        .points
+        .iter()
+        .zip(&targets_of_points)
+        .filter_map(|(p, t)| {
+            let t = (*t)?;
+            poles
+                .iter()
+                .any(|pole| pole.hides(targets[t].bbox))
+                .then(|| p.name.clone())
+        })
+        .collect();
+    let mut refs: Vec<&dyn Footprint> = targets.iter().map(|t| t as &dyn Footprint).collect();
+    refs.extend(blobs.iter().map(|b| b as &dyn Footprint));
+    Rendered {
+        image: render(w, h, &refs, &poles, &photo_d),
+        centres,
+        occluded,
+    }
 }
 
 /// `images/targets.csv`: the exact image positions of the rendered target centres,
@@ -344,8 +511,8 @@ pub(crate) fn targets_csv(rows: &[(String, String, f64, f64)]) -> String {
     out
 }
 
-/// Renders every photo of the survey into `dir` as `PHOTO.png`, plus `targets.csv`. Returns the
-/// number of photos.
+/// Renders every photo of the survey into `dir` as `PHOTO.png`, plus `targets.csv` and `occluded.csv`.
+/// Returns the number of photos.
 pub(crate) fn write_photos(
     survey: &Survey,
     dir: &std::path::Path,
@@ -357,8 +524,16 @@ pub(crate) fn write_photos(
         source,
     })?;
     let mut rows = Vec::new();
+    let mut occluded = String::from("photo,point\n");
     for (k, e) in survey.exposures.iter().enumerate() {
-        let (img, centres) = photo(survey, k, diameter_m, d);
+        let Rendered {
+            image: img,
+            centres,
+            occluded: hidden,
+        } = rendered(survey, k, diameter_m, d);
+        for point in hidden {
+            let _ = writeln!(occluded, "{},{point}", e.photo);
+        }
         let path = dir.join(format!("{}.png", e.photo));
         img.to_luma8()
             .save(&path)
@@ -375,6 +550,10 @@ pub(crate) fn write_photos(
     let path = dir.join("targets.csv");
     std::fs::write(&path, targets_csv(&rows))
         .map_err(|source| RenderError::Write { path, source })?;
+    // The targets a pole hides in part (header only without poles): their centres in targets.csv are
+    // the truth, but not all of their disc is in the photo.
+    let path = dir.join("occluded.csv");
+    std::fs::write(&path, occluded).map_err(|source| RenderError::Write { path, source })?;
     Ok(survey.exposures.len())
 }
 
