@@ -27,6 +27,7 @@ const COMMANDS: &[&[&str]] = &[
     &["demo"],
     &["plan"],
     &["pick"],
+    &["measure"],
 ];
 
 fn help(args: &[&str]) -> String {

@@ -13,7 +13,7 @@ use crate::measure::{Options, measure};
 /// Measure the photos of a project automatically: targets found, identified and matched with the
 /// GPS and compass orientations, verified by the adjustment.
 ///
-/// Earlier measurements in the output file that `packmap measure` did not make are kept exactly as
+/// Earlier measurements in the output file that `packmap measure` did not make are kept, values bit for bit, as
 /// they are and never measured over; the rows of an earlier automatic run are measured again. The
 /// automatic rows carry `source = auto`, which `packmap pick` shows as "auto, review".
 ///
@@ -39,6 +39,11 @@ pub struct MeasureArgs {
     /// The largest target diameter to look for (px).
     #[arg(long, default_value_t = 60.0)]
     pub(crate) max_target_px: f64,
+    /// Also write new points seen in two photos only. Their check is weaker (two rays have one
+    /// redundant coordinate: two blobs on each other's epipolar line pass it); without this flag they
+    /// are listed in the report for a person to look at.
+    #[arg(long)]
+    pub(crate) two_photo: bool,
     /// Skip the verifying adjustment (the rows are written unverified, and the report says so).
     #[arg(long)]
     pub(crate) no_verify: bool,
@@ -108,7 +113,8 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
         verify: !args.no_verify,
         ..Options::default()
     }
-    .with_max_target_px(args.max_target_px);
+    .with_max_target_px(args.max_target_px)
+    .with_two_photo_points(args.two_photo);
     let outcome = measure(&args.project, exposures.as_deref(), &scratch, &opt)?;
     let sigma = crate::pick::project::Project::load(&args.project)?.image_sigma_px;
     let text = crate::pick::measurements_csv::format(&outcome.rows, sigma);

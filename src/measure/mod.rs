@@ -87,6 +87,12 @@ impl Options {
         self.detect.max_diameter_px = px;
         self
     }
+
+    /// Writing the new points seen in two photos only (which pass a weaker check) or not.
+    pub fn with_two_photo_points(mut self, keep: bool) -> Self {
+        self.tracks.two_photo = keep;
+        self
+    }
 }
 
 /// A track of the automatic measurement, for the report.

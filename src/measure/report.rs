@@ -41,6 +41,10 @@ pub struct Summary {
     /// New points seen in two photos only (kept under the weaker check).
     pub weak_points: usize,
     pub ambiguous_tracks: usize,
+    /// Two-photo tracks listed but not written (without `--two-photo`).
+    pub two_photo_candidates: usize,
+    /// Photo pairs the matching compared (those that may overlap).
+    pub photo_pairs: usize,
     /// Detections in no written row.
     pub unmatched_detections: usize,
     /// Earlier rows kept as they were, and rows of an earlier automatic run measured again.
@@ -111,6 +115,8 @@ pub(crate) fn summary(p: Parts<'_>) -> Summary {
         new_points: p.new_points.len(),
         weak_points: p.new_points.iter().filter(|n| n.weak).count(),
         ambiguous_tracks: p.matching.ambiguous.len(),
+        photo_pairs: p.matching.pairs,
+        two_photo_candidates: p.matching.two_photo_candidates.len(),
         unmatched_detections: detections.saturating_sub(auto.len()),
         earlier_rows: p.inputs.earlier.len(),
         replaced_auto_rows: p.inputs.replaced_auto,
@@ -233,6 +239,24 @@ pub(crate) fn text(
             let _ = writeln!(o, "{:<16} point {:<10} {w}", r.photo, r.point);
         }
     }
+    look_at(&mut o, s, new_points, matching, views);
+    if !s.refused.is_empty() {
+        let _ = writeln!(o, "\nBlobs the centring refused");
+        for (why, n) in &s.refused {
+            let _ = writeln!(o, "{n:>6}  {why}");
+        }
+    }
+    o
+}
+
+/// The report's "To look at": what a person should check in the picker.
+fn look_at(
+    o: &mut String,
+    s: &Summary,
+    new_points: &[NewPoint],
+    matching: &Matching,
+    views: &[View],
+) {
     let _ = writeln!(o, "\nTo look at");
     let mut any = false;
     for (photo, point) in &s.known_ambiguous {
@@ -258,6 +282,22 @@ pub(crate) fn text(
         any = true;
         let _ = writeln!(o, "{}: seen in two photos only", n.name);
     }
+    for t in &matching.two_photo_candidates {
+        any = true;
+        let at: Vec<String> = t
+            .members
+            .iter()
+            .map(|&(p, k)| {
+                let uv = views[p].free[k].unwrap_or_default();
+                format!("{} ({:.1}, {:.1})", views[p].orientation.photo, uv.x, uv.y)
+            })
+            .collect();
+        let _ = writeln!(
+            o,
+            "a point in two photos only, not written (--two-photo writes it): {}",
+            at.join(" and ")
+        );
+    }
     if s.unmatched_detections > 0 {
         any = true;
         let _ = writeln!(
@@ -269,11 +309,4 @@ pub(crate) fn text(
     if !any {
         let _ = writeln!(o, "nothing");
     }
-    if !s.refused.is_empty() {
-        let _ = writeln!(o, "\nBlobs the centring refused");
-        for (why, n) in &s.refused {
-            let _ = writeln!(o, "{n:>6}  {why}");
-        }
-    }
-    o
 }

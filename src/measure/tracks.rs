@@ -6,9 +6,12 @@
 //! cameras and at a usable intersection angle. Each candidate's intersection is then looked for in
 //! every other photo: the detections within the gate of its reprojection join it. A track is kept
 //! when it is consistent in three or more photos, strongest first, each detection in one track only.
-//! A two-photo track is kept only under a weaker, stated check: each of its detections has exactly one
+//! A two-photo track passes only a weaker, stated check: each of its detections has exactly one
 //! candidate in the other photo, and its point is predicted in no third photo (where its absence would
-//! speak against it).
+//! speak against it). Two rays have one redundant coordinate, so that check cannot tell a target from
+//! two blobs that happen to lie on each other's epipolar line (on rendered photos with four
+//! distractors per photo one such pair appeared among eleven neighbouring photo pairs): two-photo
+//! tracks are written only when asked (`TrackOptions::two_photo`), and otherwise listed for a person.
 
 use nalgebra::{Vector2, Vector3};
 
@@ -71,6 +74,8 @@ pub(crate) struct TrackOptions {
     pub(crate) max_range_m: f64,
     /// The smallest intersection angle of the widest pair of rays (deg).
     pub(crate) min_angle_deg: f64,
+    /// Keep the two-photo tracks that pass the weaker check (else they are only listed).
+    pub(crate) two_photo: bool,
 }
 
 impl Default for TrackOptions {
@@ -79,6 +84,7 @@ impl Default for TrackOptions {
             max_baseline_m: 100.0,
             max_range_m: 300.0,
             min_angle_deg: 1.0,
+            two_photo: false,
         }
     }
 }
@@ -103,6 +109,8 @@ pub(crate) struct Matching {
     pub(crate) ambiguous: Vec<Vec<(usize, usize)>>,
     /// Photo pairs that were compared.
     pub(crate) pairs: usize,
+    /// Two-photo tracks that passed the weaker check but were not kept (`two_photo` off).
+    pub(crate) two_photo_candidates: Vec<Track>,
 }
 
 /// A hypothesis: its members and their summed residual share.
@@ -283,6 +291,12 @@ pub(crate) fn match_views(views: &[View], opt: &TrackOptions) -> Matching {
         matching.tracks.push(track(views, t, false));
     }
     weak_pairs(views, &hyps, &used, &neighbours, &mut matching);
+    if !opt.two_photo {
+        let (weak, strong): (Vec<Track>, Vec<Track>) =
+            matching.tracks.drain(..).partition(|t| t.weak);
+        matching.tracks = strong;
+        matching.two_photo_candidates = weak;
+    }
     matching
 }
 

@@ -740,6 +740,29 @@ mod tests {
     }
 
     #[test]
+    fn automatic_rows_stay_marked_until_a_person_moves_them() {
+        let mut db = db_with_images();
+        let text = "photo,point,x_px,y_px,sigma_px,source\nIMG_0001,1,10.5,20.25,0.1,auto\nIMG_0001,2,30,40,0.5,\n";
+        let s = db.import_csv(text, "m.csv").expect("import");
+        assert_eq!(s.added, 2);
+        let ms = db.measurements(Some("IMG_0001")).expect("list");
+        let method =
+            |p: &str, ms: &[Measurement]| ms.iter().find(|m| m.point == p).map(|m| m.method);
+        assert_eq!(method("1", &ms), Some(Method::Auto));
+        assert_eq!(method("2", &ms), Some(Method::Imported));
+        // The export keeps the mark, so that a second review (or packmap measure) sees it.
+        assert_eq!(db.export_csv(1.0).expect("export"), text);
+        let auto = ms.iter().find(|m| m.point == "1").expect("auto row");
+        db.move_to(auto.id, 11.0, 20.25, None).expect("move");
+        let ms = db.measurements(Some("IMG_0001")).expect("list");
+        assert_eq!(method("1", &ms), Some(Method::Manual));
+        assert_eq!(
+            db.export_csv(1.0).expect("export"),
+            "photo,point,x_px,y_px,sigma_px\nIMG_0001,1,11,20.25,0.1\nIMG_0001,2,30,40,0.5\n"
+        );
+    }
+
+    #[test]
     fn import_then_export_round_trips() {
         let mut db = db_with_images();
         let text =
