@@ -13,8 +13,8 @@ use crate::measure::{Options, measure};
 /// Measure the photos of a project automatically: targets found, identified and matched with the
 /// GPS and compass orientations, verified by the adjustment.
 ///
-/// Earlier measurements in the output file that `packmap measure` did not make are kept, values bit for bit, as
-/// they are and never measured over; the rows of an earlier automatic run are measured again. The
+/// Earlier measurements in the output file that `packmap measure` did not make are kept (their values
+/// bit for bit) and never measured over; the rows of an earlier automatic run are measured again. The
 /// automatic rows carry `source = auto`, which `packmap pick` shows as "auto, review".
 ///
 /// Example: `packmap measure --project survey/project.toml --from survey/out`, then

@@ -70,6 +70,14 @@ fn predictions(o: &Orientation, photo: &Photo, known: &[KnownPoint]) -> Vec<Pred
         .iter()
         .enumerate()
         .filter_map(|(k, p)| {
+            // A cheap look first (in front, and the distortion-free image within the frame widened by
+            // half): the projection inverts the distortion iteratively, and a long walk has many
+            // points that a photo does not see.
+            let q = o.r_ec * (p.x - o.centre);
+            let c = photo.interior.values[0];
+            if q.z <= 0.0 || (c * q.x / q.z).abs() > 0.75 * w || (c * q.y / q.z).abs() > 0.75 * h {
+                return None;
+            }
             let uv = o.project(&photo.interior, &p.x)?;
             let inside = uv.x >= 0.0 && uv.y >= 0.0 && uv.x <= w && uv.y <= h;
             inside.then(|| Prediction {

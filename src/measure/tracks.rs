@@ -245,51 +245,54 @@ pub(crate) fn match_views(views: &[View], opt: &TrackOptions) -> Matching {
             .cmp(&p.members.len())
             .then(p.cost.total_cmp(&q.cost))
     });
-    let mut used = vec![vec![false; 0]; views.len()];
-    for (k, v) in views.iter().enumerate() {
-        used[k] = vec![false; v.free.len()];
-    }
+    // Which kept track each detection belongs to, so that a collision is found without a search.
+    let mut owner: Vec<Vec<Option<usize>>> =
+        views.iter().map(|v| vec![None; v.free.len()]).collect();
     let mut matching = Matching {
         pairs: pairs.len(),
         ..Matching::default()
     };
     let mut accepted: Vec<Hypothesis> = Vec::new();
+    let mut ambiguous: std::collections::BTreeSet<usize> = std::collections::BTreeSet::new();
     for h in &hyps {
         if h.members.len() < 3 {
             break;
         }
-        if h.members.iter().any(|&(p, k)| used[p][k]) {
+        let owners: std::collections::BTreeSet<usize> =
+            h.members.iter().filter_map(|&(p, k)| owner[p][k]).collect();
+        if !owners.is_empty() {
             // As well supported as a kept track it shares a detection with, and taking another
             // detection than that track in one of its photos: the two are ambiguous. (Another
             // hypothesis of the same point differs at most in which photos it reached.)
-            if let Some(t) = accepted.iter().find(|t| {
-                t.members.len() == h.members.len()
-                    && h.members.iter().any(|m| t.members.contains(m))
+            for &t in &owners {
+                let kept = &accepted[t];
+                let rival = kept.members.len() == h.members.len()
                     && h.members
                         .iter()
-                        .any(|&(p, k)| t.members.iter().any(|&(q, j)| q == p && j != k))
-            }) {
-                let mut both = t.members.clone();
-                both.extend(h.members.iter().filter(|m| !t.members.contains(m)));
-                matching.ambiguous.push(both);
+                        .any(|&(p, k)| kept.members.iter().any(|&(q, j)| q == p && j != k));
+                if rival && ambiguous.insert(t) {
+                    let mut both = kept.members.clone();
+                    both.extend(h.members.iter().filter(|m| !kept.members.contains(m)));
+                    matching.ambiguous.push(both);
+                }
             }
             continue;
         }
         for &(p, k) in &h.members {
-            used[p][k] = true;
+            owner[p][k] = Some(accepted.len());
         }
         accepted.push(h.clone());
     }
     // Tracks named ambiguous are not kept.
-    accepted.retain(|t| {
-        !matching
-            .ambiguous
-            .iter()
-            .any(|a| t.members.iter().all(|m| a.contains(m)))
-    });
-    for t in &accepted {
-        matching.tracks.push(track(views, t, false));
+    for (k, t) in accepted.iter().enumerate() {
+        if !ambiguous.contains(&k) {
+            matching.tracks.push(track(views, t, false));
+        }
     }
+    let used: Vec<Vec<bool>> = owner
+        .iter()
+        .map(|o| o.iter().map(Option::is_some).collect())
+        .collect();
     weak_pairs(views, &hyps, &used, &neighbours, &mut matching);
     if !opt.two_photo {
         let (weak, strong): (Vec<Track>, Vec<Track>) =
@@ -329,14 +332,17 @@ fn weak_pairs(
         .iter()
         .filter(|h| h.members.len() == 2 && h.members.iter().all(|&(p, k)| !used[p][k]))
         .collect();
+    // How many two-photo candidates each detection has in each other photo.
+    let mut partners: std::collections::HashMap<((usize, usize), usize), usize> =
+        std::collections::HashMap::new();
     for h in &twos {
         let (a, b) = (h.members[0], h.members[1]);
-        let partners = |m: (usize, usize), other: usize| {
-            twos.iter()
-                .filter(|g| g.members.contains(&m) && g.members.iter().any(|(p, _)| *p == other))
-                .count()
-        };
-        let unique = partners(a, b.0) == 1 && partners(b, a.0) == 1;
+        *partners.entry((a, b.0)).or_default() += 1;
+        *partners.entry((b, a.0)).or_default() += 1;
+    }
+    for h in &twos {
+        let (a, b) = (h.members[0], h.members[1]);
+        let unique = partners.get(&(a, b.0)) == Some(&1) && partners.get(&(b, a.0)) == Some(&1);
         let elsewhere = neighbours[a.0]
             .iter()
             .chain(&neighbours[b.0])

@@ -405,20 +405,35 @@ pub fn rendered(survey: &Survey, index: usize, diameter_m: f64, d: &Degradation)
     let e = &survey.exposures[index];
     let r_ec = e.pose.r_ecef_camera;
     let camera = e.pose.camera_ecef;
-    let mean_camera = survey
-        .exposures
-        .iter()
-        .map(|x| x.pose.camera_ecef)
-        .sum::<Vector3<f64>>()
-        / survey.exposures.len().max(1) as f64;
+    // Each card faces the mean position of the cameras within 60 m of it: the street in front of it.
+    // (On the demo's short walk that is every camera; along a long street, the nearby ones, so that a
+    // target at the far end is not turned towards the middle of the walk.)
+    let facing = |x: &Vector3<f64>| {
+        let near: Vec<Vector3<f64>> = survey
+            .exposures
+            .iter()
+            .map(|e| e.pose.camera_ecef)
+            .filter(|c| (c - x).norm() <= 60.0)
+            .collect();
+        if near.is_empty() {
+            survey
+                .exposures
+                .iter()
+                .map(|e| e.pose.camera_ecef)
+                .sum::<Vector3<f64>>()
+                / survey.exposures.len().max(1) as f64
+        } else {
+            near.iter().sum::<Vector3<f64>>() / near.len() as f64
+        }
+    };
     let mut targets = Vec::new();
     let mut centres = Vec::new();
     // The drawn target of each point, if it is drawn.
     let mut targets_of_points: Vec<Option<usize>> = Vec::new();
     for p in &survey.points {
         targets_of_points.push(None);
-        // Each card faces the mean camera position (the street), its edges level and plumb.
-        let normal = (mean_camera - p.ecef).normalize();
+        // Each card faces the street in front of it (`facing`), its edges level and plumb.
+        let normal = (facing(&p.ecef) - p.ecef).normalize();
         let up = p.ecef.normalize();
         let e1 = up.cross(&normal).normalize();
         let e2 = normal.cross(&e1);
