@@ -5,6 +5,9 @@
 //!
 //! Run: `cargo bench --bench postprocess_8h` (prints the figure).
 
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::fs::File;
@@ -32,17 +35,6 @@ fn header(message: &str) -> Header {
         receiver_status: Some(0),
         sw_version: Some(17007),
     }
-}
-
-/// CPU seconds (user + system) of this process so far, from /proc/self/stat (Linux; clock ticks of
-/// 1/100 s). On a shared, loaded machine the wall time overstates the cost; both are printed.
-fn cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    let after = &stat[stat.rfind(')')? + 2..];
-    let fields: Vec<&str> = after.split_whitespace().collect();
-    let utime: f64 = fields.get(11)?.parse().ok()?;
-    let stime: f64 = fields.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
 }
 
 fn main() {
@@ -170,12 +162,12 @@ fn main() {
     let size = std::fs::metadata(&session).expect("len").len();
 
     let out = dir.path().join("out");
-    let cpu_before = cpu_seconds();
+    let cpu_before = cpu_time::cpu_seconds();
     let started = Instant::now();
     let run = packmap::postprocess::pipeline::run(&project, &out, &mut |_, _, _| {})
         .expect("postprocess");
     let seconds = started.elapsed().as_secs_f64();
-    let cpu = cpu_before.zip(cpu_seconds()).map(|(a, b)| b - a);
+    let cpu = cpu_before.zip(cpu_time::cpu_seconds()).map(|(a, b)| b - a);
     assert_eq!(run.rows.len(), EXPOSURES);
     println!(
         "postprocess_8h: {:.0} h, {} compass records, {} trajectory epochs, {} exposures, session {:.1} MiB → exposures.csv in {seconds:.2} s wall, {} s CPU (target < 5 s)",

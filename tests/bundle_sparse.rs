@@ -4,15 +4,15 @@
 
 mod support;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Matrix3;
 use packmap::bundle::adjust::{self, AdjustError, Datum, Options};
-use packmap::bundle::camera::{self, Interior};
+use packmap::bundle::camera;
 use packmap::bundle::datum::InnerRows;
 use packmap::bundle::params::Layout;
-use packmap::bundle::problem::{Camera, Network, Photo, Point, Role};
+use packmap::bundle::problem::Network;
 use packmap::bundle::solver::normals::{self, Cofactors, LinearSolver, Normals, Storage};
 use packmap::bundle::solver::sparse::SymbolicCache;
-use support::bundle_sim::{Config, Rng, look_at, observe, truth};
+use support::bundle_sim::{Config, observe, strip, truth};
 
 fn rel(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale.max(1e-300)
@@ -178,63 +178,6 @@ fn forced_sparse_adjustment_matches_dense() {
             assert!(rel(b.redundancy[k], a.redundancy[k], 1.0) < 1e-8);
         }
     }
-}
-
-/// A walk of `photos` exposures 3 m apart along a facade 12 m away, with GPS and attitude; about 12
-/// points per photo, each seen by ~3–4 photos. Its reduced system has 6 unknowns per photo.
-fn strip(photos: usize, seed: u64) -> (Network, Network) {
-    let mut rng = Rng::new(seed);
-    let cam = Camera::fixed("strip", Interior::ideal(1702.4, 765.2, 509.8));
-    let spacing = 3.0;
-    let photo_list = (0..photos)
-        .map(|i| {
-            let x = spacing * i as f64;
-            let centre = Vector3::new(x, rng.range(-0.3, 0.3), 1.7 + rng.range(-0.1, 0.1));
-            let target = Vector3::new(x + rng.range(-1.0, 1.0), 12.0, 4.0 + rng.range(-0.5, 0.5));
-            Photo {
-                id: format!("S{:04}", i + 1),
-                camera: 0,
-                position: centre,
-                rotation: look_at(&centre, &target),
-                gps: None,
-                attitude: None,
-                active: true,
-            }
-        })
-        .collect();
-    let length = spacing * (photos - 1) as f64;
-    let npoints = (length * 1.1) as usize;
-    let points = (0..npoints)
-        .map(|j| Point {
-            id: format!("{}", j + 1),
-            role: Role::Tie,
-            position: Vector3::new(
-                rng.range(-3.0, length + 3.0),
-                rng.range(11.0, 13.0),
-                rng.range(1.5, 6.5),
-            ),
-            prior: None,
-            fixed: false,
-            known: None,
-            active: true,
-        })
-        .collect();
-    let mut t = Network {
-        frame: support::bundle_sim::frame(),
-        cameras: vec![cam],
-        photos: photo_list,
-        points,
-        image: Vec::new(),
-        terrestrial: Vec::new(),
-        gnss_offsets: Vec::new(),
-    };
-    let cfg = Config {
-        lever_arm: Vector3::zeros(),
-        distortion: false,
-        ..Config::default()
-    };
-    let net = observe(&mut t, seed + 1, &cfg);
-    (t, net)
 }
 
 #[test]

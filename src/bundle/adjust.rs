@@ -11,6 +11,7 @@ use crate::bundle::problem::Network;
 use crate::bundle::rotation;
 use crate::bundle::solver::lm::{Method, TrustRegion};
 use crate::bundle::solver::normals::{self, Cofactors, LinearSolver, Normals, Singular, Storage};
+use crate::bundle::solver::plan;
 use crate::bundle::solver::sparse::SymbolicCache;
 use crate::bundle::stats::{self, GlobalTest};
 
@@ -415,8 +416,11 @@ pub fn solve(
     // One symbolic analysis for the whole solve: the Layout fixes the pattern (§5.3).
     let mut symbolic = SymbolicCache::default();
     let mut rows = linearise_all(net, &layout);
-    let mut normals =
-        normals::assemble_with(&rows, layout.unknown_points.len(), layout.n2, storage);
+    // The assembly plan (§5.1–5.3): made once for this layout and reused while the rows keep its
+    // structure.
+    let np = layout.unknown_points.len();
+    let mut plan = plan::reuse_or_new(None, &rows, np, layout.n2, storage);
+    let mut normals = normals::assemble_planned(&rows, plan.clone());
     // G spans the similarity null space at the current coordinates: it is re-formed at every
     // linearisation, or a network that moves far from its approximations (a wrong scale, say) is
     // constrained and its cofactors computed with a stale basis.
@@ -472,8 +476,8 @@ pub fn solve(
             let rel = (cost - new_cost).abs() / cost.max(1e-300);
             cost = new_cost;
             rows = new_rows;
-            normals =
-                normals::assemble_with(&rows, layout.unknown_points.len(), layout.n2, storage);
+            plan = plan::reuse_or_new(Some(plan), &rows, np, layout.n2, storage);
+            normals = normals::assemble_planned(&rows, plan.clone());
             if inner.is_some() {
                 // Same defect as at the start (r was counted with it).
                 let d = inner.as_ref().map_or(0, |ic| ic.g.ncols());

@@ -350,3 +350,61 @@ pub fn source_of<'a>(loaded: &'a packmap::project::load::Loaded, what: &str) -> 
         .find(|s| s.what == what)
         .map_or("", |s| s.source.as_str())
 }
+
+/// The long strip of tests/bundle_sparse.rs and benches/adjust_strip.rs: a walk of `photos` exposures
+/// 3 m apart along a facade 12 m away, with GPS and attitude; about 12 points per photo, each seen by
+/// ~3–4 photos. Its reduced system has 6 unknowns per photo. Returns the truth and the observed network.
+pub fn strip(photos: usize, seed: u64) -> (Network, Network) {
+    let mut rng = Rng::new(seed);
+    let cam = Camera::fixed("strip", Interior::ideal(1702.4, 765.2, 509.8));
+    let spacing = 3.0;
+    let photo_list = (0..photos)
+        .map(|i| {
+            let x = spacing * i as f64;
+            let centre = Vector3::new(x, rng.range(-0.3, 0.3), 1.7 + rng.range(-0.1, 0.1));
+            let target = Vector3::new(x + rng.range(-1.0, 1.0), 12.0, 4.0 + rng.range(-0.5, 0.5));
+            Photo {
+                id: format!("S{:04}", i + 1),
+                camera: 0,
+                position: centre,
+                rotation: look_at(&centre, &target),
+                gps: None,
+                attitude: None,
+                active: true,
+            }
+        })
+        .collect();
+    let length = spacing * (photos - 1) as f64;
+    let npoints = (length * 1.1) as usize;
+    let points = (0..npoints)
+        .map(|j| Point {
+            id: format!("{}", j + 1),
+            role: Role::Tie,
+            position: Vector3::new(
+                rng.range(-3.0, length + 3.0),
+                rng.range(11.0, 13.0),
+                rng.range(1.5, 6.5),
+            ),
+            prior: None,
+            fixed: false,
+            known: None,
+            active: true,
+        })
+        .collect();
+    let mut t = Network {
+        frame: frame(),
+        cameras: vec![cam],
+        photos: photo_list,
+        points,
+        image: Vec::new(),
+        terrestrial: Vec::new(),
+        gnss_offsets: Vec::new(),
+    };
+    let cfg = Config {
+        lever_arm: Vector3::zeros(),
+        distortion: false,
+        ..Config::default()
+    };
+    let net = observe(&mut t, seed + 1, &cfg);
+    (t, net)
+}

@@ -3,5 +3,7 @@
 pub mod cholesky;
 pub(crate) mod lm;
 pub mod normals;
+pub(crate) mod plan;
 pub(crate) mod q22;
+pub(crate) mod selinv;
 pub mod sparse;

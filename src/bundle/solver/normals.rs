@@ -11,8 +11,9 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use super::cholesky::Cholesky;
 use super::lm::damping_diagonal;
+use super::plan::Plan;
 use super::q22::{Q22, SparseInverse};
-use super::sparse::{Factor, FactorError, Pattern, SparseSym, SymbolicCache};
+use super::sparse::{Factor, FactorError, SparseSym, SymbolicCache};
 use crate::bundle::observations::Row;
 
 /// The largest reduced system factorised densely (§5.3: "dense LLT when dim S ≤ 3000").
@@ -70,11 +71,12 @@ pub struct Normals {
     pub(crate) n2: usize,
     pub(crate) v: Vec<Matrix3<f64>>,
     pub(crate) u1: Vec<Vector3<f64>>,
-    /// Per point: the reduced columns it couples to, and `N12_j` column by column.
-    pub(crate) n12_cols: Vec<Vec<usize>>,
+    /// Per point `N12_j` column by column, on the columns `plan.n12_cols[j]`.
     pub(crate) n12: Vec<Vec<Vector3<f64>>>,
     pub(crate) n22: N22,
     pub(crate) u2: Vec<f64>,
+    /// The structure the values were placed by (shared by every assembly of one solve).
+    pub(crate) plan: Arc<Plan>,
 }
 
 /// Which unknown failed to factorise.
@@ -138,27 +140,52 @@ pub fn assemble(rows: &[Row], np: usize, n2: usize) -> Normals {
 /// Assemble the normals with N22 stored as `storage` says: the sparse path never holds an n2×n2 array
 /// (§5.1 "no full N for large problems", §5.3).
 pub fn assemble_with(rows: &[Row], np: usize, n2: usize, storage: Storage) -> Normals {
+    assemble_planned(rows, Arc::new(Plan::new(rows, np, n2, storage)))
+}
+
+/// Assemble by a [`Plan`] made for these rows' structure: each product is added at its planned place.
+pub(crate) fn assemble_planned(rows: &[Row], plan: Arc<Plan>) -> Normals {
+    let (np, n2) = (plan.np, plan.n2);
     let mut n = Normals {
         n2,
         v: vec![Matrix3::zeros(); np],
         u1: vec![Vector3::zeros(); np],
-        n12_cols: vec![Vec::new(); np],
-        n12: vec![Vec::new(); np],
+        n12: plan
+            .n12_cols
+            .iter()
+            .map(|c| vec![Vector3::zeros(); c.len()])
+            .collect(),
         n22: N22::Dense(Vec::new()),
         u2: vec![0.0; n2],
+        plan: plan.clone(),
     };
-    let mut dense = match storage {
+    let mut dense = match plan.storage {
         Storage::Dense => vec![0.0; n2 * n2],
         Storage::Sparse => Vec::new(),
     };
-    for row in rows {
+    let mut sparse = plan.pattern.clone().map(SparseSym::zeros);
+    // P·a_c of one row, reused from row to row.
+    let mut pa: Vec<Vector3<f64>> = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
         let m = row.m;
-        // P·a_c and P·w for the used components.
         let pw = row.weight * row.w;
-        let pa: Vec<Vector3<f64>> = row.j2.iter().map(|a| row.weight * a).collect();
+        pa.clear();
+        pa.extend(row.j2.iter().map(|a| row.weight * a));
         for (x, &c) in row.cols.iter().enumerate() {
             n.u2[c] += (0..m).map(|k| row.j2[x][k] * pw[k]).sum::<f64>();
-            if storage == Storage::Dense {
+        }
+        if let Some(s) = &mut sparse {
+            // Lower triangle, x-major over the pairs with d ≥ c: the order the plan placed them in.
+            let mut at = plan.row_pos(i).iter();
+            for (x, &c) in row.cols.iter().enumerate() {
+                for (y, _) in row.cols.iter().enumerate().filter(|&(_, &d)| d >= c) {
+                    if let Some(&p) = at.next() {
+                        s.values[p] += (0..m).map(|k| row.j2[x][k] * pa[y][k]).sum::<f64>();
+                    }
+                }
+            }
+        } else {
+            for (x, &c) in row.cols.iter().enumerate() {
                 for (y, &d) in row.cols.iter().enumerate() {
                     dense[c * n2 + d] += (0..m).map(|k| row.j2[x][k] * pa[y][k]).sum::<f64>();
                 }
@@ -168,40 +195,14 @@ pub fn assemble_with(rows: &[Row], np: usize, n2: usize, storage: Storage) -> No
             let jpt = row.jp.transpose();
             n.v[j] += jpt * row.weight * row.jp;
             n.u1[j] += jpt * pw;
-            for (x, &c) in row.cols.iter().enumerate() {
-                let col = jpt * pa[x];
-                match n.n12_cols[j].iter().position(|&e| e == c) {
-                    Some(at) => n.n12[j][at] += col,
-                    None => {
-                        n.n12_cols[j].push(c);
-                        n.n12[j].push(col);
-                    }
-                }
+            for (x, &at) in plan.row_n12(i).iter().enumerate() {
+                n.n12[j][at] += jpt * pa[x];
             }
         }
     }
-    n.n22 = match storage {
-        Storage::Dense => N22::Dense(dense),
-        Storage::Sparse => {
-            // The pattern of S: N22's (pairs within a row) and the elimination's fill (pairs within a
-            // point's columns), §5.2.
-            let sets = rows
-                .iter()
-                .map(|r| r.cols.as_slice())
-                .chain(n.n12_cols.iter().map(Vec::as_slice));
-            let mut a = SparseSym::zeros(Arc::new(Pattern::new(n2, sets)));
-            for row in rows {
-                let pa: Vec<Vector3<f64>> = row.j2.iter().map(|a| row.weight * a).collect();
-                for (x, &c) in row.cols.iter().enumerate() {
-                    for (y, &d) in row.cols.iter().enumerate() {
-                        if d >= c {
-                            a.add(d, c, (0..row.m).map(|k| row.j2[x][k] * pa[y][k]).sum());
-                        }
-                    }
-                }
-            }
-            N22::Sparse(a)
-        }
+    n.n22 = match sparse {
+        Some(s) => N22::Sparse(s),
+        None => N22::Dense(dense),
     };
     n
 }
@@ -256,7 +257,7 @@ impl Normals {
         let mut vinv = Vec::with_capacity(self.np());
         for j in 0..self.np() {
             let vi = invert_point(&damp3(&self.v[j], mu)).ok_or(Singular::Point(j))?;
-            let cols = &self.n12_cols[j];
+            let cols = &self.plan.n12_cols[j];
             // Plain arrays in the O(cols²) loop: it dominates the reduction.
             let y: Vec<[f64; 3]> = self.n12[j].iter().map(|c| (vi * c).into()).collect();
             let b: Vec<[f64; 3]> = self.n12[j].iter().map(|c| (*c).into()).collect();
@@ -303,11 +304,13 @@ impl Normals {
                     let at = s.pattern.diagonal(k);
                     s.values[at] += mu * damping_diagonal(n22.values[at]);
                 }
+                // The plan's point positions run in the order of the elimination: point by point,
+                // x-major over the pairs (d, c) with d ≥ c (the pair (c, d) comes with column d).
+                let mut at = self.plan.point_pos.iter();
                 let vinv = self.eliminate(mu, &mut rhs, |c, cols, b, yx| {
-                    // Lower triangle only: (d, c) with d ≥ c; the pair (c, d) comes with column d.
-                    for (bz, &d) in b.iter().zip(cols) {
-                        if d >= c {
-                            s.add(d, c, -(yx[0] * bz[0] + yx[1] * bz[1] + yx[2] * bz[2]));
+                    for (bz, _) in b.iter().zip(cols).filter(|&(_, &d)| d >= c) {
+                        if let Some(&p) = at.next() {
+                            s.values[p] -= yx[0] * bz[0] + yx[1] * bz[1] + yx[2] * bz[2];
                         }
                     }
                 })?;
@@ -333,7 +336,7 @@ impl Normals {
         let dp = (0..self.np())
             .map(|j| {
                 let mut t = -self.u1[j];
-                for (x, &c) in self.n12_cols[j].iter().enumerate() {
+                for (x, &c) in self.plan.n12_cols[j].iter().enumerate() {
                     t -= self.n12[j][x] * d2[c];
                 }
                 vinv[j] * t
@@ -353,7 +356,7 @@ impl Normals {
             for k in 0..3 {
                 u[3 * j + k] = self.u1[j][k];
             }
-            for (x, &c) in self.n12_cols[j].iter().enumerate() {
+            for (x, &c) in self.plan.n12_cols[j].iter().enumerate() {
                 for k in 0..3 {
                     m[(3 * j + k, 3 * np + c)] = self.n12[j][x][k];
                     m[(3 * np + c, 3 * j + k)] = self.n12[j][x][k];
@@ -427,7 +430,7 @@ impl Normals {
         let mut q12 = Vec::with_capacity(self.np());
         for j in 0..self.np() {
             // T = N11⁻¹ N12_j is non-zero only on the point's columns: (TQ22)[:, d] = Σ_c t_c q22[c, d].
-            let cols = &self.n12_cols[j];
+            let cols = &self.plan.n12_cols[j];
             let k = cols.len();
             let t: Vec<[f64; 3]> = self.n12[j].iter().map(|c| (vinv[j] * c).into()).collect();
             let qb: Vec<f64> = (0..k * k)
@@ -457,7 +460,7 @@ impl Normals {
             q22,
             q11,
             q12,
-            q12_cols: self.n12_cols.clone(),
+            q12_cols: self.plan.n12_cols.clone(),
             joint_points: None,
             t: Some(t_all(self, &vinv)),
         })
@@ -487,7 +490,7 @@ impl Normals {
             .collect();
         let q12 = (0..np)
             .map(|j| {
-                let cols = &self.n12_cols[j];
+                let cols = &self.plan.n12_cols[j];
                 DMatrix::from_fn(3, cols.len(), |r, z| q[(3 * j + r, 3 * np + cols[z])])
             })
             .collect();
@@ -497,7 +500,7 @@ impl Normals {
                 q22: Q22::Dense(q22),
                 q11,
                 q12,
-                q12_cols: self.n12_cols.clone(),
+                q12_cols: self.plan.n12_cols.clone(),
                 joint_points: Some(joint),
                 t: None,
             },
@@ -554,7 +557,7 @@ fn t_all(n: &Normals, vinv: &[Matrix3<f64>]) -> PointReduction {
         .map(|j| {
             (
                 vinv[j],
-                n.n12_cols[j].clone(),
+                n.plan.n12_cols[j].clone(),
                 n.n12[j].iter().map(|c| vinv[j] * c).collect(),
             )
         })

@@ -5,8 +5,9 @@
 //! σ (the diagonal), the 3×3 blocks of a photo or lever arm, the IO correlations (IO columns share every
 //! image row of their camera), `AQAᵀ` of a row (pairs of that row's columns) and the point cofactors
 //! (pairs of the columns a point touches, the fill of the point elimination). Those entries are computed
-//! once by solves with the sparse factor, a block of columns at a time; any other entry is solved for on
-//! first use and kept.
+//! once by selected inversion on the pattern of the factor (`selinv.rs`), or, should that not apply, by
+//! solves with the sparse factor a block of columns at a time; any other entry is solved for on first
+//! use and kept.
 
 use std::ops::Index;
 use std::sync::{Arc, OnceLock};
@@ -96,23 +97,9 @@ impl SparseInverse {
             rows.extend_from_slice(&c);
             col_ptr.push(rows.len());
         }
-        let mut values = vec![0.0; rows.len()];
-        let mut block = vec![0.0; n * BLOCK];
-        for first in (0..n).step_by(BLOCK) {
-            let k = BLOCK.min(n - first);
-            let b = &mut block[..n * k];
-            b.iter_mut().for_each(|x| *x = 0.0);
-            for j in 0..k {
-                b[j * n + first + j] = 1.0;
-            }
-            factor.solve_in_place(b, k);
-            for j in 0..k {
-                let c = first + j;
-                for p in col_ptr[c]..col_ptr[c + 1] {
-                    values[p] = b[j * n + rows[p]];
-                }
-            }
-        }
+        let values = factor
+            .inverse_on(&col_ptr, &rows)
+            .unwrap_or_else(|| by_solves(&factor, &col_ptr, &rows));
         SparseInverse {
             factor: Arc::new(factor),
             col_ptr,
@@ -136,4 +123,28 @@ impl SparseInverse {
         });
         &full[a]
     }
+}
+
+/// The entries `(rows[p], c)` of `S⁻¹` by solves with the unit vectors, a block of columns at a time
+/// (where selected inversion does not apply).
+fn by_solves(factor: &Factor, col_ptr: &[usize], rows: &[usize]) -> Vec<f64> {
+    let n = factor.dim();
+    let mut values = vec![0.0; rows.len()];
+    let mut block = vec![0.0; n * BLOCK];
+    for first in (0..n).step_by(BLOCK) {
+        let k = BLOCK.min(n - first);
+        let b = &mut block[..n * k];
+        b.iter_mut().for_each(|x| *x = 0.0);
+        for j in 0..k {
+            b[j * n + first + j] = 1.0;
+        }
+        factor.solve_in_place(b, k);
+        for j in 0..k {
+            let c = first + j;
+            for p in col_ptr[c]..col_ptr[c + 1] {
+                values[p] = b[j * n + rows[p]];
+            }
+        }
+    }
+    values
 }

@@ -16,11 +16,13 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltError as PivotError;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
 use faer::sparse::{FaerError, SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
+
+use super::selinv::Selected;
 
 /// The lower triangle (row ≥ column) of a symmetric pattern, compressed by columns, rows sorted; the
 /// diagonal is always present and so comes first in its column.
@@ -147,12 +149,11 @@ impl SparseSym {
         self.values[self.pattern.diagonal(k)]
     }
 
-    /// `A[r, c] += v` for a pair the pattern was built to hold (one row's or one point's columns).
+    /// `A[r, c] += v` for a pair the pattern holds (the assembly fills by the positions of its plan).
     ///
     /// # Panics
-    /// If the pattern lacks the pair: the pattern is built from the same rows and points, so this is a
-    /// programming error, never an input error.
-    #[inline]
+    /// If the pattern lacks the pair (the tests' matrices are built on their own pattern).
+    #[cfg(test)]
     pub(crate) fn add(&mut self, r: usize, c: usize, v: f64) {
         let p = self
             .pattern
@@ -265,6 +266,27 @@ impl Factor {
         self.scale.len()
     }
 
+    /// The entries `(rows[p], c)` of `S⁻¹`, p in `col_ptr[c]..col_ptr[c + 1]` (original numbering), by
+    /// selected inversion; `None` if one is off the factor's pattern (never for the pattern of S) or the
+    /// factor is not supernodal.
+    pub(crate) fn inverse_on(&self, col_ptr: &[usize], rows: &[usize]) -> Option<Vec<f64>> {
+        let SymbolicCholeskyRaw::Supernodal(sym) = self.symbolic.raw() else {
+            return None;
+        };
+        let sel = Selected::new(sym, &self.l)?;
+        // S⁻¹ = D (DSD)⁻¹ D, and the factor is of the AMD-permuted DSD: `perm_inv[k]` is the place
+        // of original column k.
+        let inv = self.symbolic.perm().map(|p| p.arrays().1);
+        let at = |k: usize| inv.map_or(k, |v| v[k]);
+        let mut out = Vec::with_capacity(rows.len());
+        for (c, w) in col_ptr.windows(2).enumerate() {
+            for &r in &rows[w[0]..w[1]] {
+                out.push(sel.get(at(r), at(c))? * self.scale[r] * self.scale[c]);
+            }
+        }
+        Some(out)
+    }
+
     /// Solve `S X = B` in place; `b` holds `ncols` columns of length n, column-major.
     pub(crate) fn solve_in_place(&self, b: &mut [f64], ncols: usize) {
         let n = self.dim();
@@ -301,8 +323,9 @@ impl Factor {
 mod tests {
     use super::*;
 
-    /// A banded SPD test matrix with a dense last column (like camera parameters in a strip).
-    fn matrix(n: usize) -> (Vec<Vec<usize>>, impl Fn(usize, usize) -> f64) {
+    /// A banded SPD test matrix with a dense last column (like camera parameters in a strip): its
+    /// pattern, the matrix on it and its entries as a function.
+    fn matrix(n: usize) -> (Arc<Pattern>, SparseSym, impl Fn(usize, usize) -> f64) {
         let sets: Vec<Vec<usize>> = (0..n - 3).map(|k| vec![k, k + 1, k + 2, n - 1]).collect();
         let f = move |i: usize, j: usize| {
             let d = i.abs_diff(j);
@@ -314,13 +337,6 @@ mod tests {
                 0.0
             }
         };
-        (sets, f)
-    }
-
-    #[test]
-    fn solves_like_the_dense_factor_and_reuses_the_analysis() {
-        let n = 40;
-        let (sets, f) = matrix(n);
         let p = Arc::new(Pattern::new(n, sets.iter().map(Vec::as_slice)));
         let mut a = SparseSym::zeros(p.clone());
         for c in 0..n {
@@ -328,6 +344,13 @@ mod tests {
                 a.add(r, c, f(r, c));
             }
         }
+        (p, a, f)
+    }
+
+    #[test]
+    fn solves_like_the_dense_factor_and_reuses_the_analysis() {
+        let n = 40;
+        let (p, a, f) = matrix(n);
         let mut cache = SymbolicCache::default();
         let fac = Factor::new(a.clone(), &mut cache).expect("positive definite");
         let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
@@ -345,6 +368,29 @@ mod tests {
         };
         Factor::new(again, &mut cache).expect("positive definite");
         assert_eq!(cache.analyses(), 1);
+    }
+
+    #[test]
+    fn selected_inversion_matches_solves_with_unit_vectors() {
+        // Long enough for many supernodes and an AMD permutation that is not the identity.
+        let n = 300;
+        let (p, a, _) = matrix(n);
+        let fac = Factor::new(a, &mut SymbolicCache::default()).expect("positive definite");
+        let col_ptr: Vec<usize> = (0..=n).map(|c| p.col_ptr[c]).collect();
+        let sel = fac
+            .inverse_on(&col_ptr, &p.row_idx)
+            .expect("on the pattern");
+        let mut worst = 0.0f64;
+        for c in 0..n {
+            let mut e = vec![0.0; n];
+            e[c] = 1.0;
+            fac.solve_in_place(&mut e, 1);
+            for (i, &r) in p.column(c).iter().enumerate() {
+                let want = e[r];
+                worst = worst.max((sel[p.col_ptr[c] + i] - want).abs() / e[c].abs());
+            }
+        }
+        assert!(worst < 1e-12, "worst relative difference {worst:e}");
     }
 
     #[test]
