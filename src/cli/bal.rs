@@ -64,6 +64,8 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
         .with_context(|| format!("reading {}", args.file.display()))?;
     let mut problem = bal::parse(&text)
         .with_context(|| format!("{}: not a valid BAL problem", args.file.display()))?;
+    // The text is as large as the parsed problem: not kept through the solve.
+    drop(text);
     let options = BalOptions {
         threads,
         max_iterations: args.max_iterations,

@@ -14,6 +14,19 @@ pub(crate) struct Linearised {
     pub(crate) jp: [f64; 6],
 }
 
+impl Linearised {
+    /// `W = JcᵀJp` (9×3 row-major), the camera-point block of the normals. Formed where it is used
+    /// (54 multiply-adds) rather than stored: 216 bytes per observation was the largest array of a
+    /// solve.
+    #[inline]
+    pub(crate) fn w(&self) -> [f64; 27] {
+        std::array::from_fn(|k| {
+            let (a, b) = (k / 3, k % 3);
+            self.jc[a] * self.jp[b] + self.jc[9 + a] * self.jp[3 + b]
+        })
+    }
+}
+
 #[inline]
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [

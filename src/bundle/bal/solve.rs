@@ -149,8 +149,6 @@ struct State<'a> {
     /// Per point: `Σ JpᵀJp` and `Σ Jpᵀr`.
     v: Vec<[f64; 9]>,
     gp: Vec<[f64; 3]>,
-    /// Per (sorted) observation: `W = JcᵀJp` (9×3 row-major).
-    w: Vec<[f64; 27]>,
     /// Per (sorted) observation: its camera.
     camera_of: Vec<usize>,
     /// The sparse reduced system's blocks (`sparse_schur`); `None`: dense.
@@ -201,7 +199,6 @@ impl<'a> State<'a> {
             gc: vec![[0.0; 9]; p.cameras.len()],
             v: vec![[0.0; 9]; p.points.len()],
             gp: vec![[0.0; 3]; p.points.len()],
-            w: vec![[0.0; 27]; n],
         }
     }
 
@@ -209,14 +206,8 @@ impl<'a> State<'a> {
     fn linearise(&mut self, cams: &[[f64; 9]], pts: &[[f64; 3]]) -> Result<(), WorkerFailure> {
         let p = self.p;
         let order = &self.lay.order;
-        let mut both: Vec<(Linearised, [f64; 27])> = self
-            .lin
-            .iter()
-            .zip(&self.w)
-            .map(|(l, w)| (*l, *w))
-            .collect();
         // Small problems run on one thread: the split would cost more than it saves.
-        let workers = if both.len() < 1024 {
+        let workers = if self.lin.len() < 1024 {
             Workers {
                 threads: 1,
                 ..self.workers
@@ -224,23 +215,13 @@ impl<'a> State<'a> {
         } else {
             self.workers
         };
-        workers.for_chunks(&mut both, |start, chunk| {
+        // In place: a copy of the Jacobians (and W beside them) doubled the peak memory of a solve.
+        workers.for_chunks(&mut self.lin, |start, chunk| {
             for (k, slot) in chunk.iter_mut().enumerate() {
                 let o = &p.observations[order[start + k]];
-                let (l, _) = linearise(&cams[o.camera], &pts[o.point], &o.xy);
-                let mut w = [0.0; 27];
-                for a in 0..9 {
-                    for b in 0..3 {
-                        w[a * 3 + b] = l.jc[a] * l.jp[b] + l.jc[9 + a] * l.jp[3 + b];
-                    }
-                }
-                *slot = (l, w);
+                *slot = linearise(&cams[o.camera], &pts[o.point], &o.xy).0;
             }
         })?;
-        for (k, (l, w)) in both.into_iter().enumerate() {
-            self.lin[k] = l;
-            self.w[k] = w;
-        }
         for u in &mut self.u {
             *u = [0.0; 81];
         }
@@ -323,7 +304,7 @@ impl<'a> State<'a> {
                 &Elimination {
                     camera_of: &self.camera_of,
                     point_start: ps,
-                    w: &self.w,
+                    lin: &self.lin,
                     vinv: &vinv,
                     gp: &self.gp,
                     u: &self.u,
@@ -345,7 +326,7 @@ impl<'a> State<'a> {
             let mut t = [-self.gp[j][0], -self.gp[j][1], -self.gp[j][2]];
             for a in ps[j]..ps[j + 1] {
                 let ca = p.observations[order[a]].camera;
-                let w = &self.w[a];
+                let w = &self.lin[a].w();
                 for r in 0..9 {
                     let d = dc[ca][r];
                     t[0] -= w[r * 3] * d;
@@ -392,12 +373,15 @@ impl<'a> State<'a> {
             let mut s = vec![0.0; n * n];
             let mut rhs = vec![0.0; n];
             let mut y: Vec<[f64; 27]> = Vec::new();
+            let mut ws: Vec<[f64; 27]> = Vec::new();
             for j in (k * chunk).min(np)..((k + 1) * chunk).min(np) {
                 let (a0, a1) = (ps[j], ps[j + 1]);
                 y.clear();
+                ws.clear();
+                ws.extend(self.lin[a0..a1].iter().map(Linearised::w));
                 let vi = &vinv[j];
                 for a in a0..a1 {
-                    let w = &self.w[a];
+                    let w = &ws[a - a0];
                     let mut ya = [0.0; 27];
                     for r in 0..9 {
                         for c in 0..3 {
@@ -419,7 +403,7 @@ impl<'a> State<'a> {
                     let ya = &y[a - a0];
                     for b in a0..=a {
                         let cb = p.observations[order[b]].camera;
-                        let wb = &self.w[b];
+                        let wb = &ws[b - a0];
                         let same_block_pair = ca == cb && a != b;
                         for r in 0..9 {
                             let row =
@@ -432,7 +416,7 @@ impl<'a> State<'a> {
                         if same_block_pair {
                             // Two observations of one point in one camera: add the transposed term too.
                             let yb = &y[b - a0];
-                            let wa = &self.w[a];
+                            let wa = &ws[a - a0];
                             for r in 0..9 {
                                 for c in 0..9 {
                                     s[(ca * 9 + r) * n + cb * 9 + c] -=

@@ -7,6 +7,7 @@
 
 use std::sync::{Arc, Mutex};
 
+use super::model::Linearised;
 use super::workers::{WorkerFailure, Workers};
 use crate::bundle::solver::lm::scaled_damping_diagonal;
 use crate::bundle::solver::sparse::{Factor, Pattern, SparseSym, SymbolicCache};
@@ -31,8 +32,8 @@ pub(crate) struct Elimination<'a> {
     pub(crate) camera_of: &'a [usize],
     /// Observations of point j: `point_start[j]..point_start[j + 1]`.
     pub(crate) point_start: &'a [usize],
-    /// Per observation `W = JcᵀJp` (9×3 row-major); per point the damped `V⁻¹` and `Σ Jpᵀr`.
-    pub(crate) w: &'a [[f64; 27]],
+    /// Per observation its Jacobians (for `W = JcᵀJp`); per point the damped `V⁻¹` and `Σ Jpᵀr`.
+    pub(crate) lin: &'a [Linearised],
     pub(crate) vinv: &'a [[f64; 9]],
     pub(crate) gp: &'a [[f64; 3]],
     /// Per camera `U = Σ JcᵀJc` and `Σ Jcᵀr`.
@@ -146,13 +147,16 @@ impl CameraBlocks {
         let mut blocks = vec![0.0; self.blocks() * BB];
         let mut rhs = vec![0.0; self.nc * B];
         let mut y: Vec<[f64; 27]> = Vec::new();
+        let mut ws: Vec<[f64; 27]> = Vec::new();
         for j in range {
             let (a0, a1) = (e.point_start[j], e.point_start[j + 1]);
             let vi = &e.vinv[j];
             let g = &e.gp[j];
             y.clear();
+            ws.clear();
+            ws.extend(e.lin[a0..a1].iter().map(Linearised::w));
             for a in a0..a1 {
-                let w = &e.w[a];
+                let w = &ws[a - a0];
                 let ya: [f64; 27] = std::array::from_fn(|k| {
                     let (r, c) = (k / 3, k % 3);
                     w[r * 3] * vi[c] + w[r * 3 + 1] * vi[3 + c] + w[r * 3 + 2] * vi[6 + c]
@@ -174,10 +178,10 @@ impl CameraBlocks {
                         continue;
                     };
                     let block = &mut blocks[id * BB..(id + 1) * BB];
-                    subtract_product(block, ya, &e.w[b]);
+                    subtract_product(block, ya, &ws[b - a0]);
                     if ca == cb && a != b {
                         // Two observations of one point in one camera: the transposed pair too.
-                        subtract_product(block, &y[b - a0], &e.w[a]);
+                        subtract_product(block, &y[b - a0], &ws[a - a0]);
                     }
                 }
             }
