@@ -117,24 +117,69 @@ fn dubrovnik_3_7_cost_and_convergence() {
     assert_eq!(v["termination"], "converged");
 }
 
+/// `packmap bal PATH` exits 1 with nothing on stdout (nothing solved); its stderr.
+fn refused(path: &std::path::Path) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+        .arg("bal")
+        .arg(path)
+        .output()
+        .expect("run packmap");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty(), "nothing solved");
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 #[test]
 fn malformed_file_names_line_and_token() {
     let dir = std::env::temp_dir().join(format!("packmap-bal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("bad.txt");
     std::fs::write(&path, "1 1 1\n0 0 1.0 2.0\n0 0 0 0 0 -5 x 0 0\n1 2 3\n").expect("write");
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .arg("bal")
-        .arg(&path)
-        .output()
-        .expect("run packmap");
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = refused(&path);
     assert!(
         err.contains("bad.txt") && err.contains("line 3") && err.contains("camera 0 f"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A problem of two camera groups that share no point is refused before the solve, naming the first
+/// camera not tied to camera 0 (issue 14, item 4); so is a point seen from one camera only.
+#[test]
+fn disconnected_and_underdetermined_problems_are_refused_by_name() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // Cameras 0-1 see points 0-4, cameras 2-3 points 5-9.
+    let mut text = String::from("4 10 20\n");
+    for j in 0..10 {
+        let first = if j < 5 { 0 } else { 2 };
+        for c in first..first + 2 {
+            text.push_str(&format!("{c} {j} {}.5 -{}.25\n", 10 * c + j, j));
+        }
+    }
+    for c in 0..4 {
+        text.push_str(&format!("0 0 0 {c} 0 -10 500 0 0\n"));
+    }
+    for j in 0..10 {
+        text.push_str(&format!("{j} 0.5 1\n"));
+    }
+    let run = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).expect("write");
+        refused(&path)
+    };
+    let err = run("two.txt", &text);
+    assert!(
+        err.contains("two.txt: cannot be adjusted: camera 2 shares no point, directly or through other cameras, with camera 0: the cameras fall into 2 groups that are not tied together (the largest has 2 cameras, camera 2's 2); adjust each group on its own or add points seen from both"),
+        "{err}"
+    );
+    // Point 7 observed by camera 3 only (its camera-2 observation now names point 0).
+    let one = text.replacen("2 7 27.5 -7.25", "2 0 27.5 -7.25", 1);
+    assert_ne!(one, text);
+    let err = run("one.txt", &one);
+    assert!(
+        err.contains("one.txt: cannot be adjusted: point 7 is seen by 1 camera(s): intersecting a point needs at least 2 cameras"),
+        "{err}"
+    );
 }
 
 /// More threads than cores are clamped to the cores with a note (issue 15): the solve runs, with

@@ -66,6 +66,8 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
         .with_context(|| format!("{}: not a valid BAL problem", args.file.display()))?;
     // The text is as large as the parsed problem: not kept through the solve.
     drop(text);
+    bal::check_structure(&problem)
+        .with_context(|| format!("{}: cannot be adjusted", args.file.display()))?;
     let options = BalOptions {
         threads,
         max_iterations: args.max_iterations,

@@ -4,12 +4,14 @@ pub(crate) mod model;
 pub(crate) mod parse;
 pub(crate) mod solve;
 mod sparse_schur;
+mod structure;
 mod workers;
 
 pub use parse::{BalParseError, parse};
 pub use solve::{
     BalLinearSolver, BalOptions, BalSummary, Termination, gradient_norms, initial_cost, solve,
 };
+pub use structure::{BalStructureError, check_structure};
 pub use workers::WorkerFailure;
 
 /// One image observation: camera, point, measured (x, y) in the BAL image frame.

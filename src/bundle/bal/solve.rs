@@ -548,6 +548,11 @@ pub fn solve(problem: &mut BalProblem, opt: &BalOptions) -> BalSummary {
         initial_gradient_norm: f64::NAN,
         trace: Vec::new(),
     };
+    // Refused before anything is solved: the damping would hide what is undetermined.
+    if let Err(e) = super::check_structure(problem) {
+        summary.termination = Termination::Failed(e.to_string());
+        return summary;
+    }
     match iterate(problem, opt, workers, &mut summary) {
         Ok(Some((cams, pts))) => {
             problem.cameras = cams;
@@ -836,5 +841,23 @@ mod tests {
         // Without the injected failure the same problem solves.
         let summary = solve(&mut p, &BalOptions::default());
         assert!(matches!(summary.termination, Termination::Converged(_)));
+    }
+
+    #[test]
+    fn an_unobserved_camera_fails_the_solve_by_name_and_keeps_the_input() {
+        let mut p = small();
+        p.cameras
+            .push([0.0, 0.0, 0.0, 0.0, 0.0, -5.0, 500.0, 0.0, 0.0]);
+        let before = (p.cameras.clone(), p.points.clone());
+        let summary = solve(&mut p, &BalOptions::default());
+        assert_eq!(
+            summary.termination,
+            Termination::Failed(
+                "camera 3 has 0 observation(s): its 9 parameters need at least 5 (2 equations each)"
+                    .into()
+            )
+        );
+        assert_eq!(summary.iterations, 0);
+        assert_eq!((p.cameras.clone(), p.points.clone()), before);
     }
 }
