@@ -6,14 +6,18 @@ usage: bal_synthetic.py street|loop CAMERAS OUT.txt [--seed N]
 
 - street: the walker goes down a street 1.5 m per photo, looking alternately at the left and the
   right facade (10 m away), so a camera shares points with its neighbours on the same side only:
-  a long, thin reduced camera system.
+  a long, thin reduced camera system. Every 10th photo looks ahead along the street (a backpack's
+  forward camera) and sees both facades 10-28 m ahead: that ties the two sides into one block
+  (without it they share no point, and `packmap bal` refuses the problem as two groups).
 - loop: the same walk around a block (a circle), looking outward; the last photos see the points of
   the first ones, which closes the loop and couples the two ends.
 
 Points lie on the facades on a 1 m × 1 m grid (0.5 … 12.5 m high). Each camera (f = 800 px,
 1600 × 1200 px, k1 = k2 = 0 truth) observes the points in its field of view within 30 m, with
-0.5 px Gaussian noise. The file holds perturbed initial values (0.002 rad, 0.02 m per camera, 0.05 m
-per point) so that the solver has work to do; the problems are deterministic in the seed.
+0.5 px Gaussian noise. The file holds perturbed initial values (0.002 rad and 0.02 m of the centre
+per camera, 0.05 m per point) so that the solver has work to do; the problems are deterministic in
+the seed. The centre is perturbed, not BAL's t = −Rc: a rotation error with t kept would move a
+camera 4.5 km along the street by 9 m.
 The problems stay out of git (benches/bal_scaling.sh writes them under target/).
 """
 import math
@@ -87,7 +91,7 @@ def walk(kind, cameras):
         for i in range(cameras):
             x = i * STEP
             side = 1 if i % 2 == 0 else -1
-            poses.append(([x, 0.0, 1.6], (0.0, side)))
+            poses.append(([x, 0.0, 1.6], (1.0, 0.0) if i % 10 == 9 else (0.0, side)))
         for y in (OFFSET, -OFFSET):
             for k in range(int(length) + 20):
                 for h in range(13):
@@ -156,10 +160,12 @@ def main():
         f.write(f"{len(cams)} {len(new)} {len(obs)}\n")
         for i, j, u, v in obs:
             f.write(f"{i} {j} {u:.6f} {v:.6f}\n")
-        for r, t in cams:
+        for (r, _), (c, _) in zip(cams, poses):
             w = angle_axis(r)
             w = [x + rng.gauss(0, 0.002) for x in w]
-            t = [x + rng.gauss(0, 0.02) for x in t]
+            c = [x + rng.gauss(0, 0.02) for x in c]
+            rw = rodrigues(w)
+            t = [-sum(rw[a][b] * c[b] for b in range(3)) for a in range(3)]
             for x in w + t + [F, 0.0, 0.0]:
                 f.write(f"{x:.12e}\n")
         for p in new:
