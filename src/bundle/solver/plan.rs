@@ -148,3 +148,56 @@ pub(crate) fn reuse_or_new(
         _ => Arc::new(Plan::new(rows, np, n2, storage)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Matrix3;
+
+    use super::*;
+    use crate::bundle::observations::Kind;
+
+    /// An image-like row of point `point` on the reduced columns `first..first + 3` and `extra`.
+    fn row(k: usize, point: Option<usize>, first: usize, extra: usize) -> Row {
+        let mut r =
+            Row::with_components(Kind::Image(k), &Matrix3::identity(), [true, true, false], 2)
+                .expect("positive definite");
+        r.point = point;
+        r.add_block(first, &Matrix3::identity(), 3);
+        r.add_block(extra, &Matrix3::identity(), 1);
+        r
+    }
+
+    #[test]
+    fn positions_are_the_patterns_and_a_changed_structure_makes_a_new_plan() {
+        let rows = vec![
+            row(0, Some(0), 0, 9),
+            row(1, Some(0), 3, 9),
+            row(2, None, 6, 9),
+        ];
+        let plan = reuse_or_new(None, &rows, 1, 10, Storage::Sparse);
+        let pattern = plan.pattern.clone().expect("sparse");
+        // Row 1: columns 3, 4, 5, 9; the pairs with d ≥ c, x-major.
+        let want: Vec<usize> = [(3, 3), (4, 3), (5, 3), (9, 3), (4, 4), (5, 4), (9, 4)]
+            .into_iter()
+            .chain([(5, 5), (9, 5), (9, 9)])
+            .map(|(d, c)| pattern.position(d, c).expect("on the pattern"))
+            .collect();
+        assert_eq!(plan.row_pos(1), &want[..]);
+        // Point 0 couples columns 0-5 and 9 (first appearance order), so (5, 0) is fill.
+        assert_eq!(plan.n12_cols[0], vec![0, 1, 2, 9, 3, 4, 5]);
+        assert_eq!(plan.row_n12(1), &[4, 5, 6, 3]);
+        assert!(pattern.position(5, 0).is_some() && pattern.position(8, 0).is_none());
+        assert_eq!(plan.point_pos.len(), 7 * 8 / 2);
+        // The same structure keeps the plan; a dropped row or a row of another point does not.
+        assert!(Arc::ptr_eq(
+            &plan,
+            &reuse_or_new(Some(plan.clone()), &rows, 1, 10, Storage::Sparse)
+        ));
+        let fewer = reuse_or_new(Some(plan.clone()), &rows[..2], 1, 10, Storage::Sparse);
+        assert!(!Arc::ptr_eq(&plan, &fewer));
+        let mut other = rows.clone();
+        other[2].point = Some(0);
+        assert!(!plan.fits(&other, 1, 10, Storage::Sparse));
+        assert!(!plan.fits(&rows, 1, 10, Storage::Dense));
+    }
+}
