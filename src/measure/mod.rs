@@ -428,7 +428,7 @@ fn rows_of(
         if known.role != ROLE_NEW {
             continue;
         }
-        let photos = identified
+        let photos: Vec<String> = identified
             .iter()
             .enumerate()
             .filter(|(_, id)| {
@@ -437,11 +437,14 @@ fn rows_of(
             })
             .map(|(p, _)| inputs.photos[p].id.clone())
             .collect();
-        new_points.push(NewPoint {
-            name: known.name.clone(),
-            photos,
-            weak: false,
-        });
+        // A first pass's point that no photo identifies again is no point.
+        if !photos.is_empty() {
+            new_points.push(NewPoint {
+                name: known.name.clone(),
+                photos,
+                weak: false,
+            });
+        }
     }
     for t in &matching.tracks {
         let name = names.next();

@@ -264,17 +264,19 @@ pub(crate) fn match_views(views: &[View], opt: &TrackOptions) -> Matching {
             // As well supported as a kept track it shares a detection with, and taking another
             // detection than that track in one of its photos: the two are ambiguous. (Another
             // hypothesis of the same point differs at most in which photos it reached.)
-            for &t in &owners {
+            // The first kept track (in the order they were kept) that the hypothesis rivals.
+            if let Some(&t) = owners.iter().find(|&&t| {
                 let kept = &accepted[t];
-                let rival = kept.members.len() == h.members.len()
+                kept.members.len() == h.members.len()
                     && h.members
                         .iter()
-                        .any(|&(p, k)| kept.members.iter().any(|&(q, j)| q == p && j != k));
-                if rival && ambiguous.insert(t) {
-                    let mut both = kept.members.clone();
-                    both.extend(h.members.iter().filter(|m| !kept.members.contains(m)));
-                    matching.ambiguous.push(both);
-                }
+                        .any(|&(p, k)| kept.members.iter().any(|&(q, j)| q == p && j != k))
+            }) && ambiguous.insert(t)
+            {
+                let kept = &accepted[t];
+                let mut both = kept.members.clone();
+                both.extend(h.members.iter().filter(|m| !kept.members.contains(m)));
+                matching.ambiguous.push(both);
             }
             continue;
         }
