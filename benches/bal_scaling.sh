@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmark (not a test; issue 14): packmap `bal` against Ceres Solver 2.1 SPARSE_SCHUR on synthetic
+# Benchmark (not a test; issue 14): packmap `bal` against Ceres Solver 2.1 (SPARSE_SCHUR, ITERATIVE_SCHUR) on synthetic
 # backpack walks (benches/bal_synthetic.py: a street and a closed loop) and on the shared BAL
 # problems, same machine, same threads, one after the other. Prints time, iterations, final cost and
 # peak RSS of each and the ratios packmap / Ceres of time and of memory. The generated problems go to target/bal_synthetic/ (not in git).
@@ -47,11 +47,15 @@ printf '%-22s %-13s | %8s %5s %12s %7s | %8s %5s %12s %7s | %6s %6s\n' problem s
 for f in "${problems[@]}"; do
   header=$(head -1 "$f")
   read -r nc _ _ <<< "$header"
-  for solver in sparse_schur dense_schur; do
+  for solver in sparse_schur iterative_schur dense_schur; do
     # Dense above 500 cameras is not tried: 1000 cameras take ~40 s per factorisation (9000³/3), and
     # 3000 cameras are 27000² doubles (5.8 GB).
     if [ "$solver" = dense_schur ] && [ "$nc" -gt 500 ]; then continue; fi
-    read -r ps pi pc pr <<< "$(run "$packmap" bal "$f" --json --threads "$threads" --linear-solver "$solver")"
+    # Ceres' ITERATIVE_SCHUR (Schur–Jacobi preconditioner) is set against packmap's sparse_schur,
+    # whose numbers are those of the row above: packmap has no iterative solver.
+    if [ "$solver" != iterative_schur ]; then
+      read -r ps pi pc pr <<< "$(run "$packmap" bal "$f" --json --threads "$threads" --linear-solver "$solver")"
+    fi
     read -r cs ci cc cr <<< "$(run "$ceres" "$f" "$solver" "$threads")"
     ratio=$(awk -v a="$ps" -v b="$cs" 'BEGIN { printf "%.2f", a / b }')
     mem=$(awk -v a="$pr" -v b="$cr" 'BEGIN { printf "%.2f", a / b }')

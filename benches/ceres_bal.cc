@@ -2,7 +2,7 @@
 // simple_bundle_adjuster example (SnavelyReprojectionError, automatic differentiation), used by
 // benches/bal_vs_ceres.sh to time packmap's `bal` against Ceres on the same machine (bundle.md §9).
 //
-// usage: ceres_bal FILE [dense_schur|sparse_schur] [threads]
+// usage: ceres_bal FILE [dense_schur|sparse_schur|iterative_schur] [threads]
 // prints one JSON line: solver, threads, iterations, initial_cost, final_cost, seconds (wall time of
 // Solve()), minimizer_seconds, termination.
 
@@ -72,7 +72,7 @@ struct SnavelyReprojectionError {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s FILE [dense_schur|sparse_schur] [threads]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s FILE [dense_schur|sparse_schur|iterative_schur] [threads]\n", argv[0]);
     return 2;
   }
   const std::string solver = argc > 2 ? argv[2] : "dense_schur";
@@ -91,7 +91,16 @@ int main(int argc, char** argv) {
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = solver == "sparse_schur" ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+  // sparse_schur, iterative_schur (conjugate gradients on the reduced camera system with Ceres'
+  // Schur–Jacobi preconditioner, its choice for large problems) or dense_schur.
+  if (solver == "sparse_schur") {
+    options.linear_solver_type = ceres::SPARSE_SCHUR;
+  } else if (solver == "iterative_schur") {
+    options.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    options.preconditioner_type = ceres::SCHUR_JACOBI;
+  } else {
+    options.linear_solver_type = ceres::DENSE_SCHUR;
+  }
   options.num_threads = threads;
   options.max_num_iterations = 100;
   options.minimizer_progress_to_stdout = std::getenv("CERES_BAL_PROGRESS") != nullptr;
