@@ -61,6 +61,16 @@ fn report_path(output: &Path) -> PathBuf {
     output.with_file_name(format!("{stem}.report.txt"))
 }
 
+/// A hidden working file beside `output`: `.NAME.SUFFIX` (the verification's candidates, the file
+/// written before it is renamed over the output).
+fn hidden_beside(output: &Path, suffix: &str) -> PathBuf {
+    let name = output.file_name().map_or_else(
+        || "measurements".into(),
+        |s| s.to_string_lossy().into_owned(),
+    );
+    output.with_file_name(format!(".{name}.{suffix}"))
+}
+
 /// The measurements file `-o` names, or the project's `[inputs] measurements`.
 fn output_path(args: &MeasureArgs) -> anyhow::Result<PathBuf> {
     if let Some(o) = &args.output {
@@ -100,13 +110,7 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
     inputs.extend(exposures.clone());
     super::overwrite::refuse_output_over_input(&output, &inputs)?;
     super::overwrite::refuse_output_over_input(&report, &inputs)?;
-    let scratch = output.with_file_name(format!(
-        ".{}.verify.csv",
-        output.file_name().map_or_else(
-            || "measurements".into(),
-            |s| s.to_string_lossy().into_owned()
-        )
-    ));
+    let scratch = hidden_beside(&output, "verify.csv");
     let opt = Options {
         sigma_floor_px: args.sigma_floor_px,
         threads,
@@ -116,16 +120,9 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
     .with_max_target_px(args.max_target_px)
     .with_two_photo_points(args.two_photo);
     let outcome = measure(&args.project, exposures.as_deref(), &scratch, &opt)?;
-    let sigma = crate::pick::project::Project::load(&args.project)?.image_sigma_px;
-    let text = crate::pick::measurements_csv::format(&outcome.rows, sigma);
+    let text = crate::pick::measurements_csv::format(&outcome.rows, outcome.image_sigma_px);
     // Written beside the target and renamed over it, so that a crash never leaves half a file.
-    let tmp = output.with_file_name(format!(
-        ".{}.part",
-        output.file_name().map_or_else(
-            || "measurements".into(),
-            |s| s.to_string_lossy().into_owned()
-        )
-    ));
+    let tmp = hidden_beside(&output, "part");
     std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
     std::fs::rename(&tmp, &output).with_context(|| {
         format!(

@@ -111,6 +111,8 @@ pub struct Outcome {
     pub summary: report::Summary,
     /// The text report.
     pub report: String,
+    /// The project's `observations.image.sigma_px`: the σ a row without one is written with.
+    pub image_sigma_px: f64,
 }
 
 /// Decodes and detects every photo, `threads` photos at a time. An image that cannot be read, or
@@ -278,6 +280,7 @@ pub fn measure(
         rows,
         summary,
         report: text,
+        image_sigma_px: inputs.project.image_sigma_px,
     })
 }
 

@@ -11,16 +11,8 @@ use super::detect::PhotoDetections;
 use super::identify::Identified;
 use super::inputs::Inputs;
 use super::tracks::{Matching, View};
-use super::verify::Verification;
+use super::verify::{Rejected, Verification};
 use crate::pick::measurements_csv::{Row, SOURCE_AUTO};
-
-/// An automatic measurement the adjustment rejected.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RejectedRow {
-    pub photo: String,
-    pub point: String,
-    pub w: Option<f64>,
-}
 
 /// The run in numbers.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -52,7 +44,7 @@ pub struct Summary {
     pub replaced_auto_rows: usize,
     /// Automatic rows written (after the verification).
     pub auto_measurements: usize,
-    pub rejected: Vec<RejectedRow>,
+    pub rejected: Vec<Rejected>,
     pub verified: bool,
     pub sigma0: Option<f64>,
     pub seconds_detect: f64,
@@ -123,16 +115,7 @@ pub(crate) fn summary(p: Parts<'_>) -> Summary {
         auto_measurements: auto.len(),
         rejected: p
             .verification
-            .map(|v| {
-                v.rejected
-                    .iter()
-                    .map(|r| RejectedRow {
-                        photo: r.photo.clone(),
-                        point: r.point.clone(),
-                        w: r.w,
-                    })
-                    .collect()
-            })
+            .map(|v| v.rejected.clone())
             .unwrap_or_default(),
         verified: p.verification.is_some(),
         sigma0: p.verification.map(|v| v.sigma0),

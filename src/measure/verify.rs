@@ -8,13 +8,13 @@ use std::path::{Path, PathBuf};
 use crate::pick::measurements_csv::{self, Row, SOURCE_AUTO};
 
 /// An automatic measurement the adjustment rejected.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Rejected {
-    pub(crate) photo: String,
-    pub(crate) point: String,
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Rejected {
+    pub photo: String,
+    pub point: String,
     /// The normalised residual at rejection, when the snooping gave one (a measurement dropped by
     /// the cascade has none).
-    pub(crate) w: Option<f64>,
+    pub w: Option<f64>,
 }
 
 /// What the verification found.
