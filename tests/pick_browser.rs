@@ -351,7 +351,8 @@ fn measure_a_target_in_headless_chromium_and_export() {
     d.screenshot("pick-browser.png");
 
     let csv = std::fs::read_to_string(&export).expect("exported file");
-    let rows = packmap::pick::measurements_csv::parse(&csv, "measurements.csv").expect("valid CSV");
+    let rows =
+        packmap::project::measurements_csv::parse(&csv, "measurements.csv").expect("valid CSV");
     assert_eq!(rows.len(), 1, "{csv}");
     assert_eq!(
         (rows[0].photo.as_str(), rows[0].point.as_str()),

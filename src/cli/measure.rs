@@ -61,8 +61,8 @@ fn report_path(output: &Path) -> PathBuf {
     output.with_file_name(format!("{stem}.report.txt"))
 }
 
-/// A hidden working file beside `output`: `.NAME.SUFFIX` (the verification's candidates, the file
-/// written before it is renamed over the output).
+/// A hidden working file beside `output`: `.NAME.SUFFIX` (the file written before it is renamed over
+/// the output).
 fn hidden_beside(output: &Path, suffix: &str) -> PathBuf {
     let name = output.file_name().map_or_else(
         || "measurements".into(),
@@ -76,7 +76,7 @@ fn output_path(args: &MeasureArgs) -> anyhow::Result<PathBuf> {
     if let Some(o) = &args.output {
         return Ok(o.clone());
     }
-    let project = crate::pick::project::Project::load(&args.project)?;
+    let project = crate::project::read::Project::load(&args.project)?;
     Ok(project
         .measurements
         .unwrap_or_else(|| project.dir.join("measurements.csv")))
@@ -110,7 +110,6 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
     inputs.extend(exposures.clone());
     super::overwrite::refuse_output_over_input(&output, &inputs)?;
     super::overwrite::refuse_output_over_input(&report, &inputs)?;
-    let scratch = hidden_beside(&output, "verify.csv");
     let opt = Options {
         sigma_floor_px: args.sigma_floor_px,
         threads,
@@ -119,8 +118,8 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
     }
     .with_max_target_px(args.max_target_px)
     .with_two_photo_points(args.two_photo);
-    let outcome = measure(&args.project, exposures.as_deref(), &scratch, &opt)?;
-    let text = crate::pick::measurements_csv::format(&outcome.rows, outcome.image_sigma_px);
+    let outcome = measure(&args.project, exposures.as_deref(), &output, &opt)?;
+    let text = crate::project::measurements_csv::format(&outcome.rows, outcome.image_sigma_px);
     // Written beside the target and renamed over it, so that a crash never leaves half a file.
     let tmp = hidden_beside(&output, "part");
     std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;

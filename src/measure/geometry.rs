@@ -6,7 +6,7 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::bundle::camera::Interior;
-use crate::pick::geometry::Orientation;
+use crate::project::geometry::Orientation;
 
 /// A ray: its origin (the perspective centre) and unit direction, ECEF.
 pub(crate) type Ray = (Vector3<f64>, Vector3<f64>);

@@ -12,7 +12,7 @@ use nalgebra::{Vector2, Vector3};
 use super::detect::Detection;
 use super::geometry::refine_attitude;
 use super::inputs::{KnownPoint, Photo};
-use crate::pick::geometry::Orientation;
+use crate::project::geometry::Orientation;
 
 /// What the known points gave in one photo.
 #[derive(Debug, Clone)]

@@ -7,12 +7,12 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use crate::bundle::camera::Interior;
-use crate::pick::geometry::Orientation;
-use crate::pick::inputs::{
+use crate::project::geometry::Orientation;
+use crate::project::measurements_csv::{self, Row};
+use crate::project::navigation::{
     InputError, field, number, read_exposures, read_points, read_roles, table,
 };
-use crate::pick::measurements_csv::{self, Row};
-use crate::pick::project::{Project, ProjectError, image_files};
+use crate::project::read::{Project, ProjectError, image_files};
 
 #[derive(Debug, thiserror::Error)]
 pub enum MeasureInputError {
@@ -132,7 +132,7 @@ impl Inputs {
                     file.display()
                 ))
             })?;
-        let navigation = read_exposures(&exposures_path, &project.cameras)?;
+        let (navigation, frame) = read_exposures(&exposures_path, &project)?;
         let sig = sigmas(&exposures_path)?;
         let mut photos = Vec::new();
         for (id, path) in image_files(&images)? {
@@ -152,10 +152,6 @@ impl Inputs {
                 sigma_position_m: pos,
             });
         }
-        let mean_antenna = (!navigation.is_empty()).then(|| {
-            navigation.iter().map(|(_, a)| a).sum::<Vector3<f64>>() / navigation.len() as f64
-        });
-        let frame = project.frame_or(mean_antenna);
         let mut known = Vec::new();
         if let Some(control) = &project.control {
             let roles = read_roles(control)?;

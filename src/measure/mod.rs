@@ -33,7 +33,7 @@ use inputs::{Inputs, KnownPoint, MeasureInputError};
 use tracks::{Matching, TrackOptions, View};
 
 use crate::imaging::raster::Gray;
-use crate::pick::measurements_csv::{Row, SOURCE_AUTO};
+use crate::project::measurements_csv::{Row, SOURCE_AUTO};
 
 #[derive(Debug, thiserror::Error)]
 pub enum MeasureError {
@@ -204,12 +204,12 @@ fn earlier_points(inputs: &Inputs) -> Vec<KnownPoint> {
         .collect()
 }
 
-/// Runs the measurement of the project `project` (exposures from `exposures` when given). `scratch`
-/// is a file path the verification may write and removes.
+/// Runs the measurement of the project `project` (exposures from `exposures` when given). `output`
+/// is the measurements file the rows are for: the verification's errors name it.
 pub fn measure(
     project: &Path,
     exposures: Option<&Path>,
-    scratch: &Path,
+    output: &Path,
     opt: &Options,
 ) -> Result<Outcome, MeasureError> {
     let t0 = Instant::now();
@@ -250,7 +250,7 @@ pub fn measure(
                 exposures,
                 &mut rows,
                 inputs.project.image_sigma_px,
-                scratch,
+                output,
             )
             .map_err(MeasureError::Verify)?,
         )
@@ -295,7 +295,7 @@ fn identify_all(
     let mut views = Vec::new();
     for (p, d) in inputs.photos.iter().zip(detections) {
         let mut view = View {
-            orientation: crate::pick::geometry::Orientation {
+            orientation: crate::project::geometry::Orientation {
                 photo: p.id.clone(),
                 r_ec: nalgebra::Matrix3::identity(),
                 centre: Vector3::zeros(),

@@ -12,7 +12,7 @@ use super::identify::Identified;
 use super::inputs::Inputs;
 use super::tracks::{Matching, View};
 use super::verify::{Rejected, Verification};
-use crate::pick::measurements_csv::{Row, SOURCE_AUTO};
+use crate::project::measurements_csv::{Row, SOURCE_AUTO};
 
 /// The run in numbers.
 #[derive(Debug, Clone, PartialEq, Serialize)]

@@ -17,7 +17,7 @@ use nalgebra::{Vector2, Vector3};
 
 use super::geometry::{angle, intersect};
 use crate::bundle::camera::Interior;
-use crate::pick::geometry::Orientation;
+use crate::project::geometry::Orientation;
 
 /// One photo as the matching sees it.
 #[derive(Debug, Clone)]

@@ -3,9 +3,9 @@
 //! an automatic measurement the snooping rejects is dropped. The adjustment is repeated until it
 //! rejects no automatic measurement, so that a blunder that hid another is found too.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use crate::pick::measurements_csv::{self, Row, SOURCE_AUTO};
+use crate::project::measurements_csv::{self, Row, SOURCE_AUTO};
 
 /// An automatic measurement the adjustment rejected.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -28,32 +28,23 @@ pub(crate) struct Verification {
 /// The most adjustments the verification runs.
 const ROUNDS: usize = 4;
 
-/// A candidate file that is removed when dropped, whatever happens.
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
-}
-
-/// Adjusts `rows` and removes from them the automatic measurements the adjustment rejects. `scratch`
-/// is where the candidate file is written for the project loader (removed afterwards).
+/// Adjusts `rows` and removes from them the automatic measurements the adjustment rejects. The rows
+/// reach the project loader in memory; errors call them by `name` (the file they are to be written
+/// to).
 pub(crate) fn verify(
     project: &Path,
     exposures: Option<&Path>,
     rows: &mut Vec<Row>,
     default_sigma_px: f64,
-    scratch: &Path,
+    name: &Path,
 ) -> Result<Verification, String> {
-    let file = Scratch(scratch.to_path_buf());
     let mut rejected = Vec::new();
     let mut sigma0 = f64::NAN;
     let mut adjustments = 0;
     for _ in 0..ROUNDS {
-        std::fs::write(&file.0, measurements_csv::format(rows, default_sigma_px))
-            .map_err(|e| format!("{}: cannot write: {e}", file.0.display()))?;
-        let loaded = crate::project::load::load_with_files(project, exposures, Some(&file.0))
+        let text = measurements_csv::format(rows, default_sigma_px);
+        let from = crate::project::load::Measurements::Text { text: &text, name };
+        let loaded = crate::project::load::load_with_measurements(project, exposures, from)
             .map_err(|e| e.to_string())?;
         let mut net = loaded.net.clone();
         let adj = crate::bundle::adjust::adjust(&mut net, &loaded.options)

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::inputs::{InputError, field, number, table};
+use crate::project::navigation::{InputError, field, number, table};
 
 /// One measurement's fit in the adjustment.
 #[derive(Debug, Clone, PartialEq, Serialize)]

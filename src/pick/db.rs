@@ -8,7 +8,7 @@ use std::path::Path;
 use rusqlite::{Connection, OptionalExtension, Transaction, params};
 use serde::Serialize;
 
-use super::measurements_csv::{self, Row, valid_name};
+use crate::project::measurements_csv::{self, Row, valid_name};
 
 mod undo;
 pub(crate) use undo::UndoStatus;

@@ -4,8 +4,4 @@
 
 pub(crate) mod adjusted;
 pub mod db;
-pub mod geometry;
-pub(crate) mod inputs;
-pub mod measurements_csv;
-pub(crate) mod project;
 pub mod server;

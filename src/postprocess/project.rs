@@ -5,8 +5,6 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
-
 use super::attitude::{
     self as att, AccelCalibration, MagCalibration, Method, Placement, WarmupPolicy,
 };
@@ -14,328 +12,17 @@ use super::error::{PostError, Result};
 use super::exposure_time::ExposureOffset;
 use super::interpolate::{Correlation, Settings as InterpolationSettings};
 use super::trajectory::csv_map::CsvMap;
+use crate::project::schema::ProjectFile;
+use crate::project::schema_postprocess::{
+    AttitudeTable, DeclinationSection, InterpolationSection, NumberOrWord, PostAttitudeSection,
+    PostprocessSection, TrajectorySection,
+};
 
-#[derive(Debug, Clone, Deserialize)]
-struct Document {
-    #[serde(default)]
-    project: Option<ProjectSection>,
-    #[serde(default)]
-    inputs: Option<InputsSection>,
-    #[serde(default)]
-    postprocess: Option<PostprocessSection>,
-    #[serde(default)]
-    attitude: Option<AttitudeSection>,
-}
-
-/// `[project]`: only the mapping frame matters here (for the informative `x_m, y_m, z_m`).
-#[derive(Debug, Clone, Deserialize)]
-struct ProjectSection {
-    #[serde(default)]
-    frame: Option<String>,
-    #[serde(default)]
-    origin: Option<OriginLlh>,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct OriginLlh {
     pub(crate) lat_deg: f64,
     pub(crate) lon_deg: f64,
     pub(crate) h_m: f64,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-struct InputsSection {
-    #[serde(default)]
-    cameras: Vec<String>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
-enum NumberOrWord {
-    Number(f64),
-    Word(String),
-}
-
-fn default_mark_input() -> String {
-    "MARK1".into()
-}
-fn default_match() -> String {
-    "order".into()
-}
-fn f1_5() -> f64 {
-    1.5
-}
-fn f0_2() -> f64 {
-    0.2
-}
-fn auto() -> NumberOrWord {
-    NumberOrWord::Word("auto".into())
-}
-fn exif() -> NumberOrWord {
-    NumberOrWord::Word("exif".into())
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PostprocessSection {
-    #[serde(default)]
-    sessions: Vec<String>,
-    #[serde(default)]
-    images: Option<String>,
-    #[serde(default = "default_mark_input")]
-    mark_input: String,
-    #[serde(default = "default_match", rename = "match")]
-    match_mode: String,
-    #[serde(default = "f1_5")]
-    match_tolerance_s: f64,
-    #[serde(default = "auto")]
-    camera_clock_offset_s: NumberOrWord,
-    #[serde(default = "f0_2")]
-    min_mark_interval_s: f64,
-    #[serde(default = "exif")]
-    exposure_offset: NumberOrWord,
-    #[serde(default)]
-    camera_delay_s: f64,
-    #[serde(default)]
-    trajectory: TrajectorySection,
-    #[serde(default)]
-    interpolation: InterpolationSection,
-    #[serde(default)]
-    attitude: PostAttitudeSection,
-}
-
-fn rtklib() -> String {
-    "rtklib".into()
-}
-fn pos_file() -> Option<String> {
-    Some("trajectory.pos".into())
-}
-fn q12() -> Vec<u32> {
-    vec![1, 2]
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TrajectorySection {
-    #[serde(default = "rtklib")]
-    source: String,
-    #[serde(default = "pos_file")]
-    file: Option<String>,
-    #[serde(default = "q12")]
-    accept_quality: Vec<u32>,
-    #[serde(default)]
-    accept_types: Option<Vec<String>>,
-    #[serde(default)]
-    csv: Option<CsvMap>,
-}
-
-impl Default for TrajectorySection {
-    fn default() -> Self {
-        TrajectorySection {
-            source: rtklib(),
-            file: pos_file(),
-            accept_quality: q12(),
-            accept_types: None,
-            csv: None,
-        }
-    }
-}
-
-fn two() -> usize {
-    2
-}
-fn four() -> usize {
-    4
-}
-fn f2() -> f64 {
-    2.0
-}
-fn f0_5() -> f64 {
-    0.5
-}
-fn word(w: &str) -> String {
-    w.to_string()
-}
-fn error_word() -> String {
-    word("error")
-}
-fn bound_word() -> String {
-    word("bound")
-}
-fn ecef_word() -> String {
-    word("ecef")
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct InterpolationSection {
-    #[serde(default = "two")]
-    degree: usize,
-    #[serde(default = "four")]
-    points: usize,
-    #[serde(default = "two")]
-    before: usize,
-    #[serde(default = "f2")]
-    max_gap_s: f64,
-    #[serde(default = "error_word")]
-    on_gap: String,
-    #[serde(default = "bound_word")]
-    error_correlation: String,
-    #[serde(default = "ecef_word")]
-    frame: String,
-    #[serde(default = "f0_5")]
-    max_speed_m_s: f64,
-}
-
-impl Default for InterpolationSection {
-    fn default() -> Self {
-        InterpolationSection {
-            degree: 2,
-            points: 4,
-            before: 2,
-            max_gap_s: 2.0,
-            on_gap: error_word(),
-            error_correlation: bound_word(),
-            frame: ecef_word(),
-            max_speed_m_s: 0.5,
-        }
-    }
-}
-
-fn average_word() -> String {
-    word("average")
-}
-fn centred_word() -> String {
-    word("centred")
-}
-fn f1() -> f64 {
-    1.0
-}
-fn three() -> usize {
-    3
-}
-fn floor() -> [f64; 3] {
-    [0.5, 0.5, 1.0]
-}
-fn spread() -> [f64; 3] {
-    [1.0, 1.0, 3.0]
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PostAttitudeSection {
-    #[serde(default = "average_word")]
-    method: String,
-    #[serde(default = "f1")]
-    window_s: f64,
-    #[serde(default = "centred_word")]
-    window: String,
-    #[serde(default = "three")]
-    min_samples: usize,
-    #[serde(default = "floor")]
-    #[serde(deserialize_with = "crate::config::exact")]
-    sigma_floor_deg: [f64; 3],
-    #[serde(default = "spread")]
-    #[serde(deserialize_with = "crate::config::exact")]
-    max_spread_deg: [f64; 3],
-}
-
-impl Default for PostAttitudeSection {
-    fn default() -> Self {
-        PostAttitudeSection {
-            method: average_word(),
-            window_s: 1.0,
-            window: centred_word(),
-            min_samples: 3,
-            sigma_floor_deg: floor(),
-            max_spread_deg: spread(),
-        }
-    }
-}
-
-fn wmm_word() -> String {
-    word("wmm")
-}
-fn f1800() -> f64 {
-    1800.0
-}
-fn inflate_word() -> String {
-    word("inflate")
-}
-
-/// `[attitude]` of the project: declination and warm-up (attitude.md §4.4, §6), the device signs
-/// (§2.4), sensor latency (§1.3) and the raw-mode calibrations (§4, §5).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct AttitudeSection {
-    #[serde(default)]
-    declination: DeclinationSection,
-    #[serde(default = "f1800")]
-    warmup_s: f64,
-    #[serde(default = "inflate_word")]
-    warmup_policy: String,
-    #[serde(default)]
-    sensor_latency_s: f64,
-    #[serde(default)]
-    signs: Option<SignsSection>,
-    #[serde(default)]
-    accelerometer: Option<AccelSection>,
-    #[serde(default)]
-    magnetometer: Option<MagSection>,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DeclinationSection {
-    #[serde(default = "wmm_word")]
-    source: String,
-    #[serde(default)]
-    deg: Option<f64>,
-    #[serde(default)]
-    sigma_deg: Option<f64>,
-}
-
-impl Default for DeclinationSection {
-    fn default() -> Self {
-        DeclinationSection {
-            source: wmm_word(),
-            deg: None,
-            sigma_deg: None,
-        }
-    }
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SignsSection {
-    #[serde(default = "one")]
-    azimuth: f64,
-    #[serde(default = "one")]
-    elevation: f64,
-    #[serde(default = "one")]
-    bank: f64,
-}
-
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct AccelSection {
-    #[serde(deserialize_with = "crate::config::exact")]
-    bias_mgal: [f64; 3],
-    #[serde(deserialize_with = "crate::config::exact")]
-    scale_ppm: [f64; 3],
-}
-
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct MagSection {
-    #[serde(deserialize_with = "crate::config::exact")]
-    offset_nt: [f64; 3],
-    matrix: [[f64; 3]; 3],
 }
 
 /// `match`.
@@ -410,47 +97,17 @@ fn invalid(path: &Path, key: &str, message: impl std::fmt::Display) -> PostError
     PostError::in_file(path, format!("{key}: {message}"))
 }
 
+/// The camera file's id, lever arm and boresight, through the one camera-file reader.
 fn read_camera(path: &Path) -> Result<CameraInfo> {
-    let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
-    let value: toml::Value =
-        toml::from_str(&text).map_err(|e| PostError::in_file(path, e.to_string()))?;
-    let get3 = |table: &str, key: &str, default: [f64; 3]| -> Result<[f64; 3]> {
-        match value.get(table).and_then(|t| t.get(key)) {
-            None => Ok(default),
-            Some(v) => {
-                let a = v.as_array().filter(|a| a.len() == 3).ok_or_else(|| {
-                    invalid(
-                        path,
-                        &format!("{table}.{key}"),
-                        "expected an array of three numbers",
-                    )
-                })?;
-                let mut out = [0.0; 3];
-                for (k, x) in a.iter().enumerate() {
-                    out[k] = x
-                        .as_float()
-                        .or_else(|| x.as_integer().map(|i| i as f64))
-                        .ok_or_else(|| {
-                            invalid(path, &format!("{table}.{key}"), "expected numbers")
-                        })?;
-                }
-                Ok(out)
-            }
-        }
-    };
+    use crate::project::camera_file::{CameraFile, CameraFileError};
+    let f = CameraFile::read(path).map_err(|e| match e {
+        CameraFileError::Read { error, .. } => PostError::read(path, error),
+        CameraFileError::Invalid { message, .. } => PostError::in_file(path, message),
+    })?;
     Ok(CameraInfo {
-        id: value
-            .get("camera")
-            .and_then(|c| c.get("id"))
-            .and_then(|v| v.as_str())
-            .map(str::to_string)
-            .unwrap_or_else(|| {
-                path.file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            }),
-        boresight_opk_deg: get3("boresight", "omega_phi_kappa_deg", [-90.0, 0.0, 180.0])?,
-        lever_arm_m: get3("lever_arm", "xyz_m", [0.0, 0.0, 0.0])?,
+        id: f.camera.id.clone(),
+        boresight_opk_deg: f.boresight_deg(),
+        lever_arm_m: f.lever_arm_m(),
     })
 }
 
@@ -462,12 +119,12 @@ impl Project {
 
     pub fn parse(text: &str, path: &Path) -> Result<Project> {
         // toml's message carries "at line L, column C" and the expected keys.
-        let doc: Document = toml::from_str(text)
-            .map_err(|e| PostError::in_file(path, e.to_string().trim_end().to_string()))?;
+        let doc = ProjectFile::parse(text).map_err(|e| PostError::in_file(path, e))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let resolve = |p: &str| dir.join(p);
         let pp = doc
             .postprocess
+            .clone()
             .ok_or_else(|| PostError::in_file(path, "no [postprocess] table"))?;
         if pp.sessions.is_empty() {
             return Err(invalid(path, "[postprocess] sessions", "lists no session"));
@@ -478,23 +135,15 @@ impl Project {
         let trajectory = trajectory_source(path, dir, tr)?;
         let ip = &pp.interpolation;
         let (interpolation, on_gap) = interpolation(path, ip)?;
-        let top = doc.attitude.unwrap_or(AttitudeSection {
-            declination: DeclinationSection::default(),
-            warmup_s: 1800.0,
-            warmup_policy: inflate_word(),
-            sensor_latency_s: 0.0,
-            signs: None,
-            accelerometer: None,
-            magnetometer: None,
-        });
+        let top = doc.attitude.clone().unwrap_or_default();
         let attitude = attitude_settings(path, &pp.attitude, &top)?;
         let declination = declination(path, &top.declination)?;
-        let frame = mapping_frame(path, doc.project.as_ref())?;
-        let camera = match doc.inputs.as_ref().and_then(|i| i.cameras.first()) {
+        let frame = mapping_frame(path, &doc)?;
+        let camera = match doc.inputs.cameras.first() {
             Some(c) => read_camera(&resolve(c))?,
             None => CameraInfo {
                 id: "camera".into(),
-                boresight_opk_deg: [-90.0, 0.0, 180.0],
+                boresight_opk_deg: crate::project::camera_file::NOMINAL_BORESIGHT_DEG,
                 lever_arm_m: [0.0; 3],
             },
         };
@@ -653,7 +302,7 @@ fn interpolation(path: &Path, ip: &InterpolationSection) -> Result<(Interpolatio
 fn attitude_settings(
     path: &Path,
     pa: &PostAttitudeSection,
-    top: &AttitudeSection,
+    top: &AttitudeTable,
 ) -> Result<att::Settings> {
     let attitude = att::Settings {
         method: match pa.method.as_str() {
@@ -749,15 +398,22 @@ fn declination(path: &Path, d: &DeclinationSection) -> Result<DeclinationSource>
 }
 
 /// `[project] frame` and `origin`: the mapping frame of the informative `x_m, y_m, z_m`.
-fn mapping_frame(path: &Path, project: Option<&ProjectSection>) -> Result<MappingFrame> {
-    Ok(match project.and_then(|p| p.frame.as_deref()) {
-        Some("ecef") => MappingFrame::Ecef,
-        None | Some("local_level") => MappingFrame::LocalLevel(project.and_then(|p| p.origin)),
-        Some(other) => {
+fn mapping_frame(path: &Path, doc: &ProjectFile) -> Result<MappingFrame> {
+    let origin = doc.project.origin.map(|o| OriginLlh {
+        lat_deg: o.lat_deg,
+        lon_deg: o.lon_deg,
+        h_m: o.h_m,
+    });
+    Ok(match doc.project.frame.as_str() {
+        "ecef" => MappingFrame::Ecef,
+        "local_level" => MappingFrame::LocalLevel(origin),
+        other => {
             return Err(invalid(
                 path,
                 "[project] frame",
-                format!("expected \"local_level\" or \"ecef\"; found {other:?}"),
+                format!(
+                    "{other:?}: post-processing gives geodetic antenna positions, which a frame = \"local\" project has no place for; use \"local_level\" or \"ecef\""
+                ),
             ));
         }
     })

@@ -8,7 +8,10 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::camera_file::{CameraFile, CameraFileError};
 use super::csv::{self, Table, number};
-use super::schema::{AttitudeSection, GpsSection, ProjectFile};
+pub use super::error::LoadError;
+use super::error::invalid;
+use super::exposures::{RawExposure, read_exposures};
+use super::schema::{GpsSection, ProjectFile};
 use super::terrestrial;
 use crate::bundle::adjust::{Datum, Options};
 use crate::bundle::camera::{IO_NAMES, Interior};
@@ -23,30 +26,7 @@ use crate::bundle::problem::{
 use crate::bundle::rotation;
 use crate::bundle::solver::lm::Method;
 use crate::bundle::solver::normals::LinearSolver;
-use crate::geodesy::{
-    HEIGHT_M, LATITUDE_DEG, LONGITUDE_DEG, ecef_to_geodetic_rad, geodetic_to_ecef_rad,
-};
-
-/// A bad input: the file and what is wrong with it.
-#[derive(Debug, thiserror::Error)]
-pub enum LoadError {
-    // The I/O error is part of the message and not a `source`, so that `{:#}` at the CLI does not
-    // print it twice (issue 15: "(os error 2): No such file or directory (os error 2)").
-    #[error("{path}: {error}")]
-    Io {
-        path: PathBuf,
-        error: std::io::Error,
-    },
-    #[error("{path}: {message}")]
-    Invalid { path: PathBuf, message: String },
-}
-
-fn invalid(path: &Path, message: impl std::fmt::Display) -> LoadError {
-    LoadError::Invalid {
-        path: path.to_path_buf(),
-        message: message.to_string(),
-    }
-}
+use crate::geodesy::ecef_to_geodetic_rad;
 
 /// A loaded project ready to adjust.
 #[derive(Debug, Clone)]
@@ -173,11 +153,6 @@ fn gnss_offset(
     }))
 }
 
-/// σ ← max(scale·σ, floor) (§3.2).
-fn scaled(s: f64, scale: f64, floor: f64) -> f64 {
-    (scale * s).max(floor)
-}
-
 /// Load a project as `packmap adjust` does.
 pub fn load(project_path: &Path) -> Result<Loaded, LoadError> {
     load_with_exposures(project_path, None)
@@ -199,11 +174,33 @@ pub(crate) fn load_with_files(
     exposures: Option<&Path>,
     measurements: Option<&Path>,
 ) -> Result<Loaded, LoadError> {
+    let from = measurements.map_or(Measurements::Project, Measurements::File);
+    load_with_measurements(project_path, exposures, from)
+}
+
+/// Where the image measurements of a load come from.
+pub(crate) enum Measurements<'a> {
+    /// `[inputs] measurements`.
+    Project,
+    /// Another measurements file.
+    File(&'a Path),
+    /// Rows in memory, as measurements.csv text; `name` is what errors call them (`packmap
+    /// measure`'s candidates are named by the file they are to be written to).
+    Text { text: &'a str, name: &'a Path },
+}
+
+/// Load a project with the exposures from `exposures` when given and the measurements from `from`.
+pub(crate) fn load_with_measurements(
+    project_path: &Path,
+    exposures: Option<&Path>,
+    from: Measurements<'_>,
+) -> Result<Loaded, LoadError> {
     let mut inputs = Vec::new();
     let text = read(project_path, &mut inputs)?;
-    let pf: ProjectFile =
-        toml::from_str(&text).map_err(|e| invalid(project_path, e.to_string()))?;
-    pf.validate().map_err(|e| invalid(project_path, e))?;
+    let pf = ProjectFile::parse(&text).map_err(|e| invalid(project_path, e))?;
+    let named = pf
+        .adjustment_inputs()
+        .map_err(|e| invalid(project_path, e))?;
     let dir = project_path
         .parent()
         .unwrap_or(Path::new("."))
@@ -220,14 +217,14 @@ pub(crate) fn load_with_files(
     let options = options_from(&pf, pp)?;
     let (cameras, camera_frames) = load_cameras(&pf, pp, &dir, &mut inputs)?;
     // Exposures.
-    let ep = exposures.map_or_else(|| at(&pf.inputs.exposures), Path::to_path_buf);
+    let ep = exposures.map_or_else(|| at(named.exposures), Path::to_path_buf);
     if exposures.is_none() && !ep.exists() {
         return Err(no_exposures_file(pp, &ep));
     }
     let ex = table(&ep, &mut inputs)?;
     ex.check_columns(EXPOSURE_COLUMNS, &["photo"])
         .map_err(|m| invalid(&ep, m))?;
-    let raws = read_exposures(&ep, &ex, &pf, &cameras)?;
+    let raws = read_exposures(&ep, &ex, &pf, &camera_ids(&cameras))?;
     let exposure_times: HashMap<String, f64> = raws
         .iter()
         .filter_map(|r| Some((r.id.clone(), r.gps_tow_s?)))
@@ -263,8 +260,7 @@ pub(crate) fn load_with_files(
         }
         None => PointSet::default(),
     };
-    let mp = measurements.map_or_else(|| at(&pf.inputs.measurements), Path::to_path_buf);
-    let mt = table(&mp, &mut inputs)?;
+    let (mp, mt) = measurements_table(from, &at(named.measurements), &mut inputs)?;
     let image = read_measurements(&mp, &mt, &ep, &pf, &photo_index, &mut set, &mut warnings)?;
     let PointSet {
         points,
@@ -318,7 +314,7 @@ pub(crate) fn load_with_files(
         net.terrestrial[k].local_level_to_mapping = net.frame.local_level_to_mapping(&x);
     }
     Ok(Loaded {
-        name: pf.project.name.clone(),
+        name: pf.name(project_path),
         net,
         options,
         min_intersection_angle_deg: pf.quality.min_intersection_angle_deg,
@@ -338,6 +334,27 @@ pub(crate) fn load_with_files(
         camera_frames,
         output_crs: pf.project.output_crs.clone(),
     })
+}
+
+/// The measurements' file (or name) and table: `project_file` is `[inputs] measurements`.
+fn measurements_table(
+    from: Measurements<'_>,
+    project_file: &Path,
+    inputs: &mut Vec<(String, String)>,
+) -> Result<(PathBuf, Table), LoadError> {
+    Ok(match from {
+        Measurements::Project => (project_file.to_path_buf(), table(project_file, inputs)?),
+        Measurements::File(f) => (f.to_path_buf(), table(f, inputs)?),
+        Measurements::Text { text, name } => (
+            name.to_path_buf(),
+            csv::parse(text).map_err(|m| invalid(name, m))?,
+        ),
+    })
+}
+
+/// The cameras' ids, in the order exposures.csv's `camera` column indexes them.
+fn camera_ids(cameras: &[Camera]) -> Vec<String> {
+    cameras.iter().map(|c| c.id.clone()).collect()
 }
 
 /// The project's `[inputs] exposures` does not exist: say which command writes it (issue 17: a bare
@@ -414,341 +431,6 @@ fn apply_overrides(pf: &ProjectFile, pp: &Path, cameras: &mut [Camera]) -> Resul
         }
     }
     Ok(())
-}
-
-/// One row of exposures.csv, parsed and validated (bundle.md §3.2–§3.4, postprocess.md §5.1).
-struct RawExposure {
-    id: String,
-    camera: usize,
-    gps_tow_s: Option<f64>,
-    ecef: Option<Vector3<f64>>,
-    /// Antenna covariance in ENU, σ scaled and floored (§3.2).
-    c_enu: Option<Matrix3<f64>>,
-    /// (roll, pitch, yaw) [rad], yaw = −true azimuth.
-    rpy: Option<Vector3<f64>>,
-    s_rpy: Option<Matrix3<f64>>,
-    opk: Option<Vector3<f64>>,
-}
-
-/// A numeric field of the current row: blank is `None`, text that is no number an error.
-type Field<'a> = dyn Fn(&str) -> Result<Option<f64>, LoadError> + 'a;
-
-/// exposures.csv → one validated row per photo.
-fn read_exposures(
-    ep: &Path,
-    ex: &Table,
-    pf: &ProjectFile,
-    cameras: &[Camera],
-) -> Result<Vec<RawExposure>, LoadError> {
-    let col = |n: &str| ex.col(n);
-    let local_frame = pf.project.frame == "local";
-    let cam_index: HashMap<String, usize> = cameras
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.id.clone(), i))
-        .collect();
-    let mut raws = Vec::new();
-    let mut seen = HashMap::new();
-    for row in &ex.rows {
-        let line = row.0;
-        let id = row.1[col("photo").unwrap_or(0)].clone();
-        if id.is_empty() {
-            return Err(invalid(
-                ep,
-                format!("line {line}: field photo: expected a photo id, found a blank"),
-            ));
-        }
-        if seen.insert(id.clone(), line).is_some() {
-            return Err(invalid(
-                ep,
-                format!("line {line}: photo {id} appears twice"),
-            ));
-        }
-        let camera = match col("camera")
-            .map(|c| row.1[c].as_str())
-            .filter(|s| !s.is_empty())
-        {
-            Some(c) => *cam_index.get(c).ok_or_else(|| {
-                invalid(
-                    ep,
-                    format!("line {line}: field camera: unknown camera {c:?}"),
-                )
-            })?,
-            None if cameras.len() == 1 => 0,
-            None => {
-                return Err(invalid(
-                    ep,
-                    format!(
-                        "line {line}: field camera: blank, and the project has {} cameras",
-                        cameras.len()
-                    ),
-                ));
-            }
-        };
-        let num = |n: &str| number(row, col(n), n).map_err(|m| invalid(ep, m));
-        let ecef = match (num("lat_deg")?, num("lon_deg")?, num("h_m")?) {
-            (Some(la), Some(lo), Some(h)) => {
-                if !(LATITUDE_DEG.contains(&la)
-                    && LONGITUDE_DEG.contains(&lo)
-                    && HEIGHT_M.contains(&h))
-                {
-                    return Err(invalid(
-                        ep,
-                        format!(
-                            "line {line}: lat_deg, lon_deg, h_m = {la}, {lo}, {h}: expected latitude −90 … 90, \
-                             longitude −360 … 360, height −10 000 … 100 000 m"
-                        ),
-                    ));
-                }
-                Some(geodetic_to_ecef_rad(la.to_radians(), lo.to_radians(), h))
-            }
-            (None, None, None) => None,
-            _ => {
-                return Err(invalid(
-                    ep,
-                    format!("line {line}: lat_deg, lon_deg and h_m must be given together"),
-                ));
-            }
-        };
-        let local_xyz = match (num("x_m")?, num("y_m")?, num("z_m")?) {
-            (Some(x), Some(y), Some(z)) => Some(Vector3::new(x, y, z)),
-            (None, None, None) => None,
-            _ => {
-                return Err(invalid(
-                    ep,
-                    format!("line {line}: x_m, y_m and z_m must be given together"),
-                ));
-            }
-        };
-        // A local frame has no latitude: its positions are x_m, y_m, z_m (issue 16).
-        let ecef = match (local_frame, ecef, local_xyz) {
-            (true, Some(_), _) => {
-                return Err(invalid(
-                    ep,
-                    format!(
-                        "line {line}: lat_deg, lon_deg, h_m given in a [project] frame = \"local\" project; expected x_m, y_m, z_m in the project's frame"
-                    ),
-                ));
-            }
-            (true, None, xyz) => xyz,
-            // Elsewhere x_m, y_m, z_m are post-processing's informative copy of lat/lon/h in the
-            // mapping frame (postprocess.md §5.1): lat/lon/h is what is read.
-            (false, ecef, _) => ecef,
-        };
-        let c_enu = antenna_covariance(ep, line, &num, &pf.observations.gps)?;
-        let rpy = compass_angles(
-            ep,
-            line,
-            &num,
-            col("azimuth_ref").map(|c| row.1[c].as_str()),
-        )?;
-        let s_rpy = compass_covariance(ep, line, &num, &pf.observations.attitude)?;
-        if local_frame && rpy.is_some() {
-            return Err(invalid(
-                ep,
-                format!(
-                    "line {line}: roll_deg, pitch_deg, azimuth_deg given in a [project] frame = \"local\" project, which has no level or north; expected omega_deg, phi_deg, kappa_deg in the project's frame"
-                ),
-            ));
-        }
-        let opk = match (num("omega_deg")?, num("phi_deg")?, num("kappa_deg")?) {
-            (Some(o), Some(p), Some(k)) => Some(Vector3::new(o, p, k).map(f64::to_radians)),
-            _ => None,
-        };
-        raws.push(RawExposure {
-            id,
-            camera,
-            gps_tow_s: num("gps_tow_s")?,
-            ecef,
-            c_enu,
-            rpy,
-            s_rpy,
-            opk,
-        });
-    }
-    Ok(raws)
-}
-
-/// The antenna's ENU covariance of one row (§3.2): σ ← max(scale·σ, floor), correlations kept.
-fn antenna_covariance(
-    ep: &Path,
-    line: usize,
-    num: &Field,
-    g: &GpsSection,
-) -> Result<Option<Matrix3<f64>>, LoadError> {
-    Ok(match (num("se_m")?, num("sn_m")?, num("su_m")?) {
-        (Some(se), Some(sn), Some(su)) if g.use_ => {
-            for (name, v) in [("se_m", se), ("sn_m", sn), ("su_m", su)] {
-                if v < 0.0 {
-                    return Err(invalid(
-                        ep,
-                        format!(
-                            "line {line}: field {name}: {v} is negative; expected σ ≥ 0 (0: the floor alone)"
-                        ),
-                    ));
-                }
-            }
-            let s = [
-                scaled(se, g.sigma_scale, g.sigma_floor_m[0]),
-                scaled(sn, g.sigma_scale, g.sigma_floor_m[1]),
-                scaled(su, g.sigma_scale, g.sigma_floor_m[2]),
-            ];
-            if s.iter().any(|v| v.is_nan() || *v <= 0.0) {
-                return Err(invalid(
-                    ep,
-                    format!(
-                        "line {line}: σ = 0 (fixed) antenna positions are not supported; give σ > 0 or a sigma_floor_m"
-                    ),
-                ));
-            }
-            // Correlations are kept; the covariances scale with the σ.
-            // A σ of 0 in the file (an exact solution) has no correlation to carry: the floor alone
-            // sets the σ, and 0/0 would turn the covariance into NaN.
-            let rho = |name: &str, a: f64, b: f64| -> Result<f64, LoadError> {
-                let r = match num(name)? {
-                    Some(c) if a * b > 0.0 => c / (a * b),
-                    _ => 0.0,
-                };
-                // A covariance larger than σ·σ is no covariance (rounding in the file allowed).
-                if r.abs() > 1.0 + 1e-9 {
-                    return Err(invalid(
-                        ep,
-                        format!(
-                            "line {line}: field {name}: a correlation of {r:.3} with the σ of the row; expected |ρ| ≤ 1"
-                        ),
-                    ));
-                }
-                Ok(r)
-            };
-            let (r_ne, r_nu, r_eu) = (
-                rho("c_ne_m2", sn, se)?,
-                rho("c_nu_m2", sn, su)?,
-                rho("c_eu_m2", se, su)?,
-            );
-            Some(Matrix3::new(
-                s[0] * s[0],
-                r_ne * s[0] * s[1],
-                r_eu * s[0] * s[2],
-                r_ne * s[0] * s[1],
-                s[1] * s[1],
-                r_nu * s[1] * s[2],
-                r_eu * s[0] * s[2],
-                r_nu * s[1] * s[2],
-                s[2] * s[2],
-            ))
-        }
-        _ => None,
-    })
-}
-
-/// Roll, pitch and yaw of one row [rad]; a magnetic azimuth is made true with the row's declination.
-fn compass_angles(
-    ep: &Path,
-    line: usize,
-    num: &Field,
-    azimuth_ref: Option<&str>,
-) -> Result<Option<Vector3<f64>>, LoadError> {
-    let azimuth_ref = azimuth_ref.unwrap_or("true");
-    Ok(
-        match (num("roll_deg")?, num("pitch_deg")?, num("azimuth_deg")?) {
-            (Some(r), Some(p), Some(a)) => {
-                let a_true = match azimuth_ref {
-                    "true" | "" => a,
-                    "magnetic" => {
-                        a + num("declination_deg")?.ok_or_else(|| {
-                            invalid(
-                                ep,
-                                format!(
-                                    "line {line}: azimuth_ref = magnetic needs declination_deg"
-                                ),
-                            )
-                        })?
-                    }
-                    other => {
-                        return Err(invalid(
-                            ep,
-                            format!(
-                                "line {line}: field azimuth_ref: expected true or magnetic, found {other:?}"
-                            ),
-                        ));
-                    }
-                };
-                // Yaw = −azimuth (bundle.md §1).
-                Some(Vector3::new(
-                    r.to_radians(),
-                    p.to_radians(),
-                    (-a_true).to_radians(),
-                ))
-            }
-            _ => None,
-        },
-    )
-}
-
-/// The compass angles' covariance of one row (§3.3), σ scaled and floored, yaw = −azimuth.
-fn compass_covariance(
-    ep: &Path,
-    line: usize,
-    num: &Field,
-    t: &AttitudeSection,
-) -> Result<Option<Matrix3<f64>>, LoadError> {
-    Ok(
-        match (
-            num("s_roll_deg")?,
-            num("s_pitch_deg")?,
-            num("s_azimuth_deg")?,
-        ) {
-            (Some(a), Some(b), Some(c)) => {
-                for (name, v) in [("s_roll_deg", a), ("s_pitch_deg", b), ("s_azimuth_deg", c)] {
-                    if v < 0.0 {
-                        return Err(invalid(
-                            ep,
-                            format!("line {line}: field {name}: {v} is negative; expected σ ≥ 0"),
-                        ));
-                    }
-                }
-                let s = [
-                    scaled(a, t.sigma_scale, t.sigma_floor_deg[0]),
-                    scaled(b, t.sigma_scale, t.sigma_floor_deg[1]),
-                    scaled(c, t.sigma_scale, t.sigma_floor_deg[2]),
-                ]
-                .map(f64::to_radians);
-                if s.iter().any(|v| v.is_nan() || *v <= 0.0) {
-                    return Err(invalid(ep, format!("line {line}: attitude σ must be > 0")));
-                }
-                let r = |n: &str| {
-                    let v = num(n)?.unwrap_or(0.0);
-                    if v.abs() > 1.0 {
-                        return Err(invalid(
-                            ep,
-                            format!(
-                                "line {line}: field {n}: {v} is no correlation; expected −1 … 1"
-                            ),
-                        ));
-                    }
-                    Ok(v)
-                };
-                let (r01, r02, r12) = (
-                    r("r_roll_pitch")?,
-                    r("r_roll_azimuth")?,
-                    r("r_pitch_azimuth")?,
-                );
-                // Yaw = −azimuth flips the sign of the azimuth correlations.
-                Some(Matrix3::new(
-                    s[0] * s[0],
-                    r01 * s[0] * s[1],
-                    -r02 * s[0] * s[2],
-                    r01 * s[0] * s[1],
-                    s[1] * s[1],
-                    -r12 * s[1] * s[2],
-                    -r02 * s[0] * s[2],
-                    -r12 * s[1] * s[2],
-                    s[2] * s[2],
-                ))
-            }
-            _ => None,
-        },
-    )
 }
 
 /// The mapping frame: origin from the project or the mean antenna position (§1).

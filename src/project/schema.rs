@@ -5,10 +5,18 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
+pub(crate) use super::schema_postprocess::{AttitudeTable, PostprocessSection};
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProjectFile {
+    /// `[project]`; every key has a default, so that a file holding only `[postprocess]` (the
+    /// post-processing stage) is a project too.
+    #[serde(default)]
     pub(crate) project: ProjectSection,
+    /// `[inputs]`: the files the adjustment reads. `adjust` requires exposures, measurements and a
+    /// camera ([`ProjectFile::adjustment_inputs`]); the picker and post-processing need fewer.
+    #[serde(default)]
     pub(crate) inputs: Inputs,
     #[serde(default)]
     pub(crate) observations: ObservationsSection,
@@ -20,13 +28,13 @@ pub struct ProjectFile {
     pub(crate) solver: SolverSection,
     #[serde(default)]
     pub(crate) quality: QualitySection,
-    /// The post-processing stage's tables (postprocess.md); `adjust` does not read them.
+    /// The post-processing stage's tables (postprocess.md §1); `adjust` does not read them.
     #[serde(default)]
-    pub postprocess: Option<toml::Value>,
+    pub(crate) postprocess: Option<PostprocessSection>,
     /// `[attitude]` (declination, warm-up; attitude.md §4.4, §6) belongs to post-processing too, and
     /// `packmap simulate` writes it into the shared project file; `adjust` does not read it.
     #[serde(default)]
-    pub attitude: Option<toml::Value>,
+    pub(crate) attitude: Option<AttitudeTable>,
     /// `[rigs]` (relative orientations, bundle.md §3.5): read only to refuse it with a reason.
     #[serde(default)]
     pub(crate) rigs: Option<toml::Value>,
@@ -35,6 +43,8 @@ pub struct ProjectFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ProjectSection {
+    /// Blank when not given: [`ProjectFile::name`] then names the project by its file.
+    #[serde(default)]
     pub(crate) name: String,
     #[serde(default = "default_frame")]
     pub(crate) frame: String,
@@ -48,6 +58,20 @@ fn default_frame() -> String {
     "local_level".into()
 }
 
+impl Default for ProjectSection {
+    fn default() -> Self {
+        ProjectSection {
+            name: String::new(),
+            frame: default_frame(),
+            origin: None,
+            output_crs: None,
+        }
+    }
+}
+
+/// The three mapping frames of `[project] frame` (bundle.md §1, §8).
+pub(crate) const FRAMES: [&str; 3] = ["local_level", "ecef", "local"];
+
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Origin {
@@ -56,14 +80,21 @@ pub(crate) struct Origin {
     pub(crate) h_m: f64,
 }
 
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Inputs {
-    pub(crate) exposures: String,
-    pub(crate) measurements: String,
+    pub(crate) exposures: Option<String>,
+    pub(crate) measurements: Option<String>,
     pub(crate) control: Option<String>,
     pub(crate) terrestrial: Option<String>,
+    #[serde(default)]
     pub(crate) cameras: Vec<String>,
+}
+
+/// The files an adjustment cannot do without, from `[inputs]`.
+pub(crate) struct AdjustmentInputs<'a> {
+    pub(crate) exposures: &'a str,
+    pub(crate) measurements: &'a str,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -371,6 +402,55 @@ fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), 
 }
 
 impl ProjectFile {
+    /// Parse and validate a project file's text: the one reader of project.toml. `toml` reports an
+    /// unknown key or a wrong type with its line and column; the domains are checked after.
+    pub(crate) fn parse(text: &str) -> Result<ProjectFile, String> {
+        let pf: ProjectFile =
+            toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
+        pf.validate().map_err(|e| e.to_string())?;
+        Ok(pf)
+    }
+
+    /// `[project] name`, or the project file's stem when the name is blank.
+    pub(crate) fn name(&self, path: &std::path::Path) -> String {
+        if !self.project.name.is_empty() {
+            return self.project.name.clone();
+        }
+        path.file_stem()
+            .map_or_else(|| "project".into(), |s| s.to_string_lossy().into_owned())
+    }
+
+    /// `[inputs] exposures` and `measurements`, which an adjustment needs, and at least one camera.
+    pub(crate) fn adjustment_inputs(&self) -> Result<AdjustmentInputs<'_>, DomainError> {
+        let missing = |key: &'static str, rule: &'static str| DomainError {
+            key: key.into(),
+            value: "(missing)".into(),
+            rule: rule.into(),
+        };
+        let exposures = self.inputs.exposures.as_deref().ok_or_else(|| {
+            missing(
+                "[inputs] exposures",
+                "required: the exposures.csv to adjust (postprocess.md §5.1)",
+            )
+        })?;
+        let measurements = self.inputs.measurements.as_deref().ok_or_else(|| {
+            missing(
+                "[inputs] measurements",
+                "required: the image measurements (bundle.md §8)",
+            )
+        })?;
+        if self.inputs.cameras.is_empty() {
+            return Err(missing(
+                "[inputs] cameras",
+                "required: at least one camera file (bundle.md §2.3)",
+            ));
+        }
+        Ok(AdjustmentInputs {
+            exposures,
+            measurements,
+        })
+    }
+
     /// The domain of every number of the project file (bundle.md §8), checked once on reading.
     pub(crate) fn validate(&self) -> Result<(), DomainError> {
         if let Some(o) = &self.project.origin {
@@ -393,6 +473,13 @@ impl ProjectFile {
                 HEIGHT_M.contains(&o.h_m),
                 "expected −10 000 … 100 000 m",
             )?;
+        }
+        if !FRAMES.contains(&self.project.frame.as_str()) {
+            return Err(DomainError {
+                key: "[project] frame".into(),
+                value: format!("{:?}", self.project.frame),
+                rule: "expected \"local_level\", \"ecef\" or \"local\"".into(),
+            });
         }
         let ob = &self.observations;
         let s = ob.image.sigma_px;

@@ -17,7 +17,7 @@ use super::state::{AppState, Photo};
 use crate::imaging::centring::{self, Centre};
 use crate::imaging::raster::Gray;
 use crate::pick::db::{DbError, Measurement, Method};
-use crate::pick::geometry;
+use crate::project::geometry;
 
 pub(crate) type Shared = Arc<AppState>;
 
@@ -489,7 +489,7 @@ pub(crate) async fn import(
     // import used to block every request for 170 s).
     let shared = s.clone();
     let summary = blocking(move || {
-        let rows = crate::pick::measurements_csv::parse(&text, &name)
+        let rows = crate::project::measurements_csv::parse(&text, &name)
             .map_err(|e| unprocessable(e.to_string()))?;
         if rows.len() > MAX_IMPORT_ROWS {
             return Err(ApiError(

@@ -13,9 +13,9 @@ use crate::imaging::centring;
 use crate::imaging::raster::Gray;
 use crate::pick::adjusted::Adjusted;
 use crate::pick::db::{Database, DbError, Image};
-use crate::pick::geometry::Orientation;
-use crate::pick::inputs::{self, InputError};
-use crate::pick::project::{CameraFile, Project, ProjectError, image_files};
+use crate::project::geometry::Orientation;
+use crate::project::navigation::{self, InputError};
+use crate::project::read::{CameraFile, Project, ProjectError, image_files};
 
 /// How a run is set up (`packmap pick` flags).
 #[derive(Debug, Clone, Default)]
@@ -161,7 +161,7 @@ impl AppState {
             });
         }
         if let Some(control) = project.control.as_ref().filter(|p| p.is_file()) {
-            for (point, role) in inputs::read_roles(control)? {
+            for (point, role) in navigation::read_roles(control)? {
                 db.set_point_role(&point, &role).map_err(db_err)?;
             }
         }
@@ -170,18 +170,14 @@ impl AppState {
             .clone()
             .or_else(|| project.exposures.clone().filter(|p| p.is_file()));
         let mut orientations = HashMap::new();
-        let mut mean_antenna = None;
+        let mut frame = project.frame_or(None);
         if let Some(path) = &exposures {
-            let rows = inputs::read_exposures(path, &project.cameras)?;
-            if !rows.is_empty() {
-                let sum: Vector3<f64> = rows.iter().map(|(_, a)| *a).sum();
-                mean_antenna = Some(sum / rows.len() as f64);
-            }
+            let (rows, exposures_frame) = navigation::read_exposures(path, &project)?;
+            frame = exposures_frame;
             for (o, _) in rows {
                 orientations.insert(o.photo.clone(), o);
             }
         }
-        let frame = project.frame_or(mean_antenna);
         let mut orientation_source = exposures.filter(|_| !orientations.is_empty());
         let adjusted = s.adjusted.as_deref().map(Adjusted::read).transpose()?;
         // An adjustment's own orientations and points are the better geometry aids, unless the
@@ -197,7 +193,7 @@ impl AppState {
             .clone()
             .or_else(|| from_adjustment("orientations.csv"));
         if let Some(path) = &adjusted_orientations {
-            for o in inputs::read_orientations(path, &frame)? {
+            for o in navigation::read_orientations(path, &frame)? {
                 orientations.insert(o.photo.clone(), o);
             }
             orientation_source = Some(path.clone());
@@ -208,7 +204,7 @@ impl AppState {
             .or_else(|| from_adjustment("points.csv"))
             .or_else(|| project.control.clone().filter(|p| p.is_file()));
         let object_points = match &points_path {
-            Some(p) => inputs::read_points(p, &frame)?,
+            Some(p) => navigation::read_points(p, &frame)?,
             None => Vec::new(),
         };
         let export_path = project

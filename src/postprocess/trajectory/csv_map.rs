@@ -5,108 +5,14 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
-use serde::Deserialize;
 
 use super::{Epoch, Quality, Trajectory, enu_cov, enu_cov_to_ecef, llh_to_ecef};
 use crate::geodesy::gpstime::GpsTime;
 use crate::geodesy::gpstime::builtin_leap_seconds;
 use crate::geodesy::{Geodetic, LocalLevel, ecef_to_geodetic};
 use crate::postprocess::error::{PostError, Result};
-
-fn comma() -> String {
-    ",".into()
-}
-
-fn yes() -> bool {
-    true
-}
-
-/// `[postprocess.trajectory.csv]`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CsvMap {
-    #[serde(default = "comma")]
-    pub(crate) delimiter: String,
-    #[serde(default)]
-    pub(crate) comment: Option<String>,
-    /// Without a header row, columns are named by their 1-based number ("1", "2", …).
-    #[serde(default = "yes")]
-    pub(crate) header: bool,
-    pub(crate) time: TimeMap,
-    pub(crate) position: PositionMap,
-    #[serde(default)]
-    pub(crate) sigma: Option<SigmaMap>,
-    #[serde(default)]
-    pub(crate) quality: Option<QualityMap>,
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub(crate) enum TimeMap {
-    GpsWeekTow {
-        week: String,
-        tow: String,
-    },
-    /// Seconds since the GPS epoch.
-    GpsSeconds {
-        col: String,
-    },
-    /// ISO 8601 UTC (`2026-06-12T08:15:00.5Z`, an offset `+02:00` allowed).
-    UtcIso {
-        col: String,
-    },
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct Origin {
-    pub(crate) lat_deg: f64,
-    pub(crate) lon_deg: f64,
-    pub(crate) h_m: f64,
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub(crate) enum PositionMap {
-    Llh {
-        lat: String,
-        lon: String,
-        h: String,
-    },
-    Xyz {
-        x: String,
-        y: String,
-        z: String,
-    },
-    Enu {
-        e: String,
-        n: String,
-        u: String,
-        origin: Origin,
-    },
-}
-
-/// σ north/east/up (m) and optional covariances (m², plain values, not signed roots).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct SigmaMap {
-    pub(crate) n: String,
-    pub(crate) e: String,
-    pub(crate) u: String,
-    #[serde(default)]
-    pub(crate) cne: Option<String>,
-    #[serde(default)]
-    pub(crate) cnu: Option<String>,
-    #[serde(default)]
-    pub(crate) ceu: Option<String>,
-}
-
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(crate) struct QualityMap {
-    pub(crate) col: String,
-    pub(crate) accept: Vec<String>,
-}
+pub use crate::project::schema_postprocess::CsvMap;
+pub(crate) use crate::project::schema_postprocess::{PositionMap, QualityMap, TimeMap};
 
 /// Parse an ISO 8601 UTC time into GPS time with `leap_s`.
 pub(crate) fn parse_utc_iso(text: &str, leap_s: i64) -> Option<GpsTime> {

@@ -1,5 +1,6 @@
-//! The picker's geometric inputs, read at the edge: exterior orientations from an `exposures.csv`
-//! (postprocess.md §5.1: antenna latitude, longitude, height and the compass roll, pitch, azimuth) and
+//! The picker's and `packmap measure`'s geometric inputs: navigation orientations from an
+//! `exposures.csv` (postprocess.md §5.1, through the one exposures reader), adjusted orientations
+//! from an `orientations.csv`, and
 //! object points from a `control.csv` or an adjustment's `points.csv` (bundle.md §8: `point`, `x`,
 //! `y`, `z` in the mapping frame).
 
@@ -7,10 +8,12 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
+use super::camera_file::NOMINAL_BORESIGHT_DEG;
 use super::geometry::Orientation;
-use super::project::CameraFile;
+use super::read::Project;
 use crate::bundle::frames::MappingFrame;
-use crate::geodesy::geodetic_to_ecef_rad;
+use crate::bundle::rotation::{from_opk, from_roll_pitch_yaw};
+use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad};
 
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
@@ -25,6 +28,9 @@ pub enum InputError {
         line: usize,
         message: String,
     },
+    /// A row of exposures.csv refused by the one exposures reader (it names the file and line).
+    #[error(transparent)]
+    Exposures(#[from] super::error::LoadError),
 }
 
 /// A CSV file: its header and its records with their line numbers.
@@ -118,50 +124,71 @@ fn six_numbers(
     Ok(complete.then_some(v))
 }
 
-/// Orientations of the photos of an `exposures.csv`. A row without a position or an attitude (a photo
-/// without a mark, say) has none. The row's `camera` column (else the first camera) gives the lever arm
-/// and boresight.
+/// A photo's navigation orientation and its antenna (ECEF).
+pub(crate) type Navigated = (Orientation, Vector3<f64>);
+
+/// The navigation orientations of the photos of an `exposures.csv`, read by the one exposures reader
+/// (`exposures.rs`: the same columns, forms and checks as `adjust`), with each photo's antenna (ECEF;
+/// the project's own coordinates in a `frame = "local"` project). The attitude is the compass' roll,
+/// pitch and azimuth through the row's camera's boresight, or the row's ω φ κ (`R_M^c`, bundle.md
+/// §8) where it has no compass angles; the centre is `r_c = p − R_E^cᵀ a` (§2.1). A row without a
+/// position or an attitude (a photo without a mark, say) has none. Returns the orientations and the
+/// mapping frame, which defaults to the local level at the mean antenna (bundle.md §1).
 pub(crate) fn read_exposures(
     path: &Path,
-    cameras: &[CameraFile],
-) -> Result<Vec<(Orientation, Vector3<f64>)>, InputError> {
-    let cols = [
-        "photo",
-        "lat_deg",
-        "lon_deg",
-        "h_m",
-        "roll_deg",
-        "pitch_deg",
-        "azimuth_deg",
-    ];
-    let (header, rows) = table(path, &cols)?;
+    project: &Project,
+) -> Result<(Vec<Navigated>, MappingFrame), InputError> {
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |e: super::csv::CsvError| InputError::Invalid {
+        path: path.to_path_buf(),
+        line: e.line,
+        message: e.message,
+    };
+    let table = super::csv::parse(&text).map_err(bad)?;
+    table
+        .check_columns(&super::exposures_columns::COLUMNS, &["photo"])
+        .map_err(bad)?;
+    let ids: Vec<String> = project.cameras.iter().map(|c| c.id.clone()).collect();
+    let rows = super::exposures::read_exposures(path, &table, &project.schema, &ids)?;
+    let with: Vec<Vector3<f64>> = rows.iter().filter_map(|r| r.ecef).collect();
+    let mean = (!with.is_empty()).then(|| with.iter().sum::<Vector3<f64>>() / with.len() as f64);
+    let frame = project.frame_or(mean);
+    let r_em = match &frame {
+        MappingFrame::Ecef | MappingFrame::Local => nalgebra::Matrix3::identity(),
+        MappingFrame::LocalLevel { lat, lon, .. } => crate::geodesy::ecef_to_enu_rad(*lat, *lon),
+    };
     let mut out = Vec::new();
-    for (line, row) in rows {
-        let Some(photo) = field(&header, &row, "photo") else {
-            continue;
-        };
-        let Some(v) = six_numbers(path, line, &header, &row, &cols[1..])? else {
-            continue;
-        };
-        let camera = field(&header, &row, "camera")
-            .and_then(|id| cameras.iter().find(|c| c.id == id))
-            .or(cameras.first());
-        let (lever, bore) = camera.map_or(([0.0; 3], [-90.0, 0.0, 180.0]), |c| {
+    for r in &rows {
+        let Some(antenna) = r.ecef else { continue };
+        let camera = project.cameras.get(r.camera);
+        let (lever, bore) = camera.map_or(([0.0; 3], NOMINAL_BORESIGHT_DEG), |c| {
             (c.lever_arm, c.boresight_deg)
         });
-        let o = Orientation::from_antenna_attitude(
-            photo,
-            v[0],
-            v[1],
-            v[2],
-            [v[3], v[4], v[5]],
-            lever,
-            bore,
-        );
-        let antenna = geodetic_to_ecef_rad(v[0].to_radians(), v[1].to_radians(), v[2]);
-        out.push((o, antenna));
+        let r_ec = match (r.rpy, r.opk) {
+            (Some(rpy), _) => {
+                let (lat, lon, _) = ecef_to_geodetic_rad(&antenna);
+                let [bo, bp, bk] = bore.map(f64::to_radians);
+                from_opk(bo, bp, bk)
+                    * from_roll_pitch_yaw(rpy.x, rpy.y, rpy.z)
+                    * ecef_to_enu_rad(lat, lon)
+            }
+            (None, Some(o)) => from_opk(o.x, o.y, o.z) * r_em,
+            (None, None) => continue,
+        };
+        let centre = antenna - r_ec.transpose() * Vector3::from(lever);
+        out.push((
+            Orientation {
+                photo: r.id.clone(),
+                r_ec,
+                centre,
+            },
+            antenna,
+        ));
     }
-    Ok(out)
+    Ok((out, frame))
 }
 
 /// Adjusted orientations of an adjustment's `orientations.csv` (bundle.md §8): the perspective centre

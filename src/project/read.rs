@@ -1,10 +1,11 @@
-//! What the picker needs from a project file (bundle.md §8, postprocess.md §1.3): where the photos,
-//! measurements, exposures, control and cameras are, the mapping frame, and the default image σ.
-//! Paths are relative to the project file. The bundle engine validates the adjustment's own tables;
-//! this reader takes only these keys and ignores the rest.
+//! A project as the picker and `packmap measure` open it (bundle.md §8, postprocess.md §1.3): the
+//! project file through the one schema (`schema.rs`, so the same keys, defaults and domains as
+//! `adjust`), its camera files, and where the photos, measurements, exposures and control are.
+//! Paths are relative to the project file.
 
 use std::path::{Path, PathBuf};
 
+use super::schema::ProjectFile;
 use crate::bundle::camera::Interior;
 use crate::bundle::frames::MappingFrame;
 use crate::geodesy::geodetic_to_ecef_rad;
@@ -49,6 +50,8 @@ pub(crate) struct Project {
     /// read.
     pub(crate) frame: Option<MappingFrame>,
     pub(crate) image_sigma_px: f64,
+    /// The project file as read and validated.
+    pub(crate) schema: ProjectFile,
 }
 
 fn invalid(path: &Path, message: impl Into<String>) -> ProjectError {
@@ -63,12 +66,6 @@ fn read(path: &Path) -> Result<String, ProjectError> {
         path: path.to_path_buf(),
         source,
     })
-}
-
-fn num(v: &toml::Value, path: &Path, key: &str) -> Result<f64, ProjectError> {
-    v.as_float()
-        .or_else(|| v.as_integer().map(|i| i as f64))
-        .ok_or_else(|| invalid(path, format!("{key}: expected a number")))
 }
 
 /// Reads a camera file (bundle.md §2.3) through the one camera-file reader; the picker needs the
@@ -98,9 +95,10 @@ pub(crate) fn read_camera(path: &Path) -> Result<CameraFile, ProjectError> {
 }
 
 impl Project {
+    /// Read and validate the project file (the one schema, `schema.rs`) and its camera files.
     pub(crate) fn load(file: &Path) -> Result<Project, ProjectError> {
         let text = read(file)?;
-        let doc: toml::Value = toml::from_str(&text).map_err(|e| invalid(file, e.to_string()))?;
+        let schema = ProjectFile::parse(&text).map_err(|e| invalid(file, e))?;
         let dir = file
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
@@ -109,81 +107,40 @@ impl Project {
         } else {
             dir
         };
-        let path_of = |table: &str, key: &str| -> Result<Option<PathBuf>, ProjectError> {
-            match doc.get(table).and_then(|t| t.get(key)) {
-                None => Ok(None),
-                Some(v) => v
-                    .as_str()
-                    .map(|s| Some(dir.join(s)))
-                    .ok_or_else(|| invalid(file, format!("{table}.{key}: expected a path string"))),
-            }
+        let path_of = |p: &Option<String>| p.as_deref().map(|s| dir.join(s));
+        let cameras = schema
+            .inputs
+            .cameras
+            .iter()
+            .map(|p| read_camera(&dir.join(p)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let frame = match schema.project.frame.as_str() {
+            "ecef" => Some(MappingFrame::Ecef),
+            "local" => Some(MappingFrame::Local),
+            // local_level; `validate` refused every other word.
+            _ => schema.project.origin.map(|o| MappingFrame::LocalLevel {
+                lat: o.lat_deg.to_radians(),
+                lon: o.lon_deg.to_radians(),
+                h: o.h_m,
+            }),
         };
-        let mut cameras = Vec::new();
-        if let Some(list) = doc.get("inputs").and_then(|t| t.get("cameras")) {
-            let list = list
-                .as_array()
-                .ok_or_else(|| invalid(file, "inputs.cameras: expected an array of paths"))?;
-            for c in list {
-                let p = c
-                    .as_str()
-                    .ok_or_else(|| invalid(file, "inputs.cameras: expected path strings"))?;
-                cameras.push(read_camera(&dir.join(p))?);
-            }
-        }
-        let project = doc.get("project");
-        let frame = match project
-            .and_then(|p| p.get("frame"))
-            .and_then(|f| f.as_str())
-        {
-            Some("ecef") => Some(MappingFrame::Ecef),
-            Some("local") => Some(MappingFrame::Local),
-            None | Some("local_level") => match project.and_then(|p| p.get("origin")) {
-                Some(o) => {
-                    let g = |k: &str| -> Result<f64, ProjectError> {
-                        o.get(k)
-                            .ok_or_else(|| invalid(file, format!("project.origin.{k}: required")))
-                            .and_then(|v| num(v, file, &format!("project.origin.{k}")))
-                    };
-                    Some(MappingFrame::LocalLevel {
-                        lat: g("lat_deg")?.to_radians(),
-                        lon: g("lon_deg")?.to_radians(),
-                        h: g("h_m")?,
-                    })
-                }
-                None => None,
-            },
-            Some(other) => {
-                return Err(invalid(
-                    file,
-                    format!(
-                        "project.frame {other:?}: expected \"local_level\", \"ecef\" or \"local\""
-                    ),
-                ));
-            }
-        };
-        let image_sigma_px = match doc
-            .get("observations")
-            .and_then(|o| o.get("image"))
-            .and_then(|i| i.get("sigma_px"))
-        {
-            Some(v) => num(v, file, "observations.image.sigma_px")?,
-            None => 1.0,
-        };
+        let images = schema
+            .postprocess
+            .as_ref()
+            .and_then(|pp| pp.images.as_deref())
+            .map(|s| dir.join(s));
         Ok(Project {
             file: file.to_path_buf(),
-            name: project
-                .and_then(|p| p.get("name"))
-                .and_then(|n| n.as_str())
-                .unwrap_or("project")
-                .to_string(),
-            images: path_of("postprocess", "images")?,
-            measurements: path_of("inputs", "measurements")?,
-            exposures: path_of("inputs", "exposures")?,
-            control: path_of("inputs", "control")?,
+            name: schema.name(file),
+            images,
+            measurements: path_of(&schema.inputs.measurements),
+            exposures: path_of(&schema.inputs.exposures),
+            control: path_of(&schema.inputs.control),
             cameras,
             frame,
-            image_sigma_px,
+            image_sigma_px: schema.observations.image.sigma_px,
             dir,
+            schema,
         })
     }
 

@@ -1,0 +1,403 @@
+//! The `[postprocess]` and `[attitude]` tables of the project file (postprocess.md §1, attitude.md
+//! §4.4, §6): the schema with its defaults, part of the one project-file schema in `schema.rs`.
+//! Post-processing turns these values into its settings (`postprocess::project`), and `project new`
+//! writes them.
+
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum NumberOrWord {
+    Number(f64),
+    Word(String),
+}
+
+fn default_mark_input() -> String {
+    "MARK1".into()
+}
+fn default_match() -> String {
+    "order".into()
+}
+fn f1_5() -> f64 {
+    1.5
+}
+fn f0_2() -> f64 {
+    0.2
+}
+fn auto() -> NumberOrWord {
+    NumberOrWord::Word("auto".into())
+}
+fn exif() -> NumberOrWord {
+    NumberOrWord::Word("exif".into())
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PostprocessSection {
+    #[serde(default)]
+    pub(crate) sessions: Vec<String>,
+    #[serde(default)]
+    pub(crate) images: Option<String>,
+    #[serde(default = "default_mark_input")]
+    pub(crate) mark_input: String,
+    #[serde(default = "default_match", rename = "match")]
+    pub(crate) match_mode: String,
+    #[serde(default = "f1_5")]
+    pub(crate) match_tolerance_s: f64,
+    #[serde(default = "auto")]
+    pub(crate) camera_clock_offset_s: NumberOrWord,
+    #[serde(default = "f0_2")]
+    pub(crate) min_mark_interval_s: f64,
+    #[serde(default = "exif")]
+    pub(crate) exposure_offset: NumberOrWord,
+    #[serde(default)]
+    pub(crate) camera_delay_s: f64,
+    #[serde(default)]
+    pub(crate) trajectory: TrajectorySection,
+    #[serde(default)]
+    pub(crate) interpolation: InterpolationSection,
+    #[serde(default)]
+    pub(crate) attitude: PostAttitudeSection,
+}
+
+fn rtklib() -> String {
+    "rtklib".into()
+}
+fn pos_file() -> Option<String> {
+    Some("trajectory.pos".into())
+}
+fn q12() -> Vec<u32> {
+    vec![1, 2]
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TrajectorySection {
+    #[serde(default = "rtklib")]
+    pub(crate) source: String,
+    #[serde(default = "pos_file")]
+    pub(crate) file: Option<String>,
+    #[serde(default = "q12")]
+    pub(crate) accept_quality: Vec<u32>,
+    #[serde(default)]
+    pub(crate) accept_types: Option<Vec<String>>,
+    #[serde(default)]
+    pub(crate) csv: Option<CsvMap>,
+}
+
+impl Default for TrajectorySection {
+    fn default() -> Self {
+        TrajectorySection {
+            source: rtklib(),
+            file: pos_file(),
+            accept_quality: q12(),
+            accept_types: None,
+            csv: None,
+        }
+    }
+}
+
+fn two() -> usize {
+    2
+}
+fn four() -> usize {
+    4
+}
+fn f2() -> f64 {
+    2.0
+}
+fn f0_5() -> f64 {
+    0.5
+}
+fn word(w: &str) -> String {
+    w.to_string()
+}
+fn error_word() -> String {
+    word("error")
+}
+fn bound_word() -> String {
+    word("bound")
+}
+fn ecef_word() -> String {
+    word("ecef")
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct InterpolationSection {
+    #[serde(default = "two")]
+    pub(crate) degree: usize,
+    #[serde(default = "four")]
+    pub(crate) points: usize,
+    #[serde(default = "two")]
+    pub(crate) before: usize,
+    #[serde(default = "f2")]
+    pub(crate) max_gap_s: f64,
+    #[serde(default = "error_word")]
+    pub(crate) on_gap: String,
+    #[serde(default = "bound_word")]
+    pub(crate) error_correlation: String,
+    #[serde(default = "ecef_word")]
+    pub(crate) frame: String,
+    #[serde(default = "f0_5")]
+    pub(crate) max_speed_m_s: f64,
+}
+
+impl Default for InterpolationSection {
+    fn default() -> Self {
+        InterpolationSection {
+            degree: 2,
+            points: 4,
+            before: 2,
+            max_gap_s: 2.0,
+            on_gap: error_word(),
+            error_correlation: bound_word(),
+            frame: ecef_word(),
+            max_speed_m_s: 0.5,
+        }
+    }
+}
+
+fn average_word() -> String {
+    word("average")
+}
+fn centred_word() -> String {
+    word("centred")
+}
+fn f1() -> f64 {
+    1.0
+}
+fn three() -> usize {
+    3
+}
+fn floor() -> [f64; 3] {
+    [0.5, 0.5, 1.0]
+}
+fn spread() -> [f64; 3] {
+    [1.0, 1.0, 3.0]
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PostAttitudeSection {
+    #[serde(default = "average_word")]
+    pub(crate) method: String,
+    #[serde(default = "f1")]
+    pub(crate) window_s: f64,
+    #[serde(default = "centred_word")]
+    pub(crate) window: String,
+    #[serde(default = "three")]
+    pub(crate) min_samples: usize,
+    #[serde(default = "floor")]
+    #[serde(deserialize_with = "crate::config::exact")]
+    pub(crate) sigma_floor_deg: [f64; 3],
+    #[serde(default = "spread")]
+    #[serde(deserialize_with = "crate::config::exact")]
+    pub(crate) max_spread_deg: [f64; 3],
+}
+
+impl Default for PostAttitudeSection {
+    fn default() -> Self {
+        PostAttitudeSection {
+            method: average_word(),
+            window_s: 1.0,
+            window: centred_word(),
+            min_samples: 3,
+            sigma_floor_deg: floor(),
+            max_spread_deg: spread(),
+        }
+    }
+}
+
+fn wmm_word() -> String {
+    word("wmm")
+}
+fn f1800() -> f64 {
+    1800.0
+}
+fn inflate_word() -> String {
+    word("inflate")
+}
+
+/// `[attitude]` of the project: declination and warm-up (attitude.md §4.4, §6), the device signs
+/// (§2.4), sensor latency (§1.3) and the raw-mode calibrations (§4, §5).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AttitudeTable {
+    #[serde(default)]
+    pub(crate) declination: DeclinationSection,
+    #[serde(default = "f1800")]
+    pub(crate) warmup_s: f64,
+    #[serde(default = "inflate_word")]
+    pub(crate) warmup_policy: String,
+    #[serde(default)]
+    pub(crate) sensor_latency_s: f64,
+    #[serde(default)]
+    pub(crate) signs: Option<SignsSection>,
+    #[serde(default)]
+    pub(crate) accelerometer: Option<AccelSection>,
+    #[serde(default)]
+    pub(crate) magnetometer: Option<MagSection>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct DeclinationSection {
+    #[serde(default = "wmm_word")]
+    pub(crate) source: String,
+    #[serde(default)]
+    pub(crate) deg: Option<f64>,
+    #[serde(default)]
+    pub(crate) sigma_deg: Option<f64>,
+}
+
+impl Default for DeclinationSection {
+    fn default() -> Self {
+        DeclinationSection {
+            source: wmm_word(),
+            deg: None,
+            sigma_deg: None,
+        }
+    }
+}
+
+impl Default for AttitudeTable {
+    fn default() -> Self {
+        AttitudeTable {
+            declination: DeclinationSection::default(),
+            warmup_s: f1800(),
+            warmup_policy: inflate_word(),
+            sensor_latency_s: 0.0,
+            signs: None,
+            accelerometer: None,
+            magnetometer: None,
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SignsSection {
+    #[serde(default = "one")]
+    pub(crate) azimuth: f64,
+    #[serde(default = "one")]
+    pub(crate) elevation: f64,
+    #[serde(default = "one")]
+    pub(crate) bank: f64,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AccelSection {
+    #[serde(deserialize_with = "crate::config::exact")]
+    pub(crate) bias_mgal: [f64; 3],
+    #[serde(deserialize_with = "crate::config::exact")]
+    pub(crate) scale_ppm: [f64; 3],
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct MagSection {
+    #[serde(deserialize_with = "crate::config::exact")]
+    pub(crate) offset_nt: [f64; 3],
+    pub(crate) matrix: [[f64; 3]; 3],
+}
+
+fn comma() -> String {
+    ",".into()
+}
+
+fn csv_header_default() -> bool {
+    true
+}
+
+/// `[postprocess.trajectory.csv]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvMap {
+    #[serde(default = "comma")]
+    pub(crate) delimiter: String,
+    #[serde(default)]
+    pub(crate) comment: Option<String>,
+    /// Without a header row, columns are named by their 1-based number ("1", "2", …).
+    #[serde(default = "csv_header_default")]
+    pub(crate) header: bool,
+    pub(crate) time: TimeMap,
+    pub(crate) position: PositionMap,
+    #[serde(default)]
+    pub(crate) sigma: Option<SigmaMap>,
+    #[serde(default)]
+    pub(crate) quality: Option<QualityMap>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum TimeMap {
+    GpsWeekTow {
+        week: String,
+        tow: String,
+    },
+    /// Seconds since the GPS epoch.
+    GpsSeconds {
+        col: String,
+    },
+    /// ISO 8601 UTC (`2026-06-12T08:15:00.5Z`, an offset `+02:00` allowed).
+    UtcIso {
+        col: String,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Origin {
+    pub(crate) lat_deg: f64,
+    pub(crate) lon_deg: f64,
+    pub(crate) h_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum PositionMap {
+    Llh {
+        lat: String,
+        lon: String,
+        h: String,
+    },
+    Xyz {
+        x: String,
+        y: String,
+        z: String,
+    },
+    Enu {
+        e: String,
+        n: String,
+        u: String,
+        origin: Origin,
+    },
+}
+
+/// σ north/east/up (m) and optional covariances (m², plain values, not signed roots).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SigmaMap {
+    pub(crate) n: String,
+    pub(crate) e: String,
+    pub(crate) u: String,
+    #[serde(default)]
+    pub(crate) cne: Option<String>,
+    #[serde(default)]
+    pub(crate) cnu: Option<String>,
+    #[serde(default)]
+    pub(crate) ceu: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct QualityMap {
+    pub(crate) col: String,
+    pub(crate) accept: Vec<String>,
+}
