@@ -292,7 +292,7 @@ fn record(
 }
 
 /// SIGTERM lets the fake receiver remove its link; a link it could not remove is removed here, so
-/// the demo leaves no dangling `novatel -> /dev/pts/N` (issue 18).
+/// the demo leaves no dangling `novatel -> /dev/pts/N`.
 fn stop_fake(mut fake: Guard, link: &Path) {
     let pid = nix::unistd::Pid::from_raw(fake.child.id() as i32);
     if nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM).is_ok() {

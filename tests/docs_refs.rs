@@ -48,7 +48,9 @@ fn headings(text: &str) -> BTreeSet<String> {
 }
 
 fn is_number(s: &str) -> bool {
-    !s.is_empty() && s.split('.').all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+    !s.is_empty()
+        && s.split('.')
+            .all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
 }
 
 fn name_char(c: char) -> bool {
@@ -57,7 +59,9 @@ fn name_char(c: char) -> bool {
 
 /// A section number at the start of `s`: digits and single dots, the trailing dot not included.
 fn number(s: &str) -> Option<(&str, &str)> {
-    let end = s.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(s.len());
+    let end = s
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(s.len());
     let n = s[..end].trim_end_matches('.');
     is_number(n).then(|| (n, &s[n.len()..]))
 }
@@ -94,7 +98,9 @@ fn references(line: &str) -> Vec<(&str, &str)> {
         if after.chars().next().is_some_and(name_char) {
             continue; // `q.mdb`, `x.mdx`
         }
-        let start = line[..at].rfind(|c: char| !name_char(c)).map_or(0, |j| j + 1);
+        let start = line[..at]
+            .rfind(|c: char| !name_char(c))
+            .map_or(0, |j| j + 1);
         if start == at || line[..start].ends_with('.') {
             continue;
         }
@@ -108,7 +114,10 @@ fn design_references_point_into_docs() {
     let root = root();
     let docs_dir = root.join("docs");
     let mut docs: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for entry in std::fs::read_dir(&docs_dir).expect("docs/ exists").flatten() {
+    for entry in std::fs::read_dir(&docs_dir)
+        .expect("docs/ exists")
+        .flatten()
+    {
         let path = entry.path();
         if path.extension().is_some_and(|e| e == "md") {
             let text = std::fs::read_to_string(&path).expect("read docs file");
@@ -130,12 +139,18 @@ fn design_references_point_into_docs() {
         let Ok(text) = std::fs::read_to_string(path) else {
             continue; // binary
         };
-        let shown = path.strip_prefix(&root).unwrap_or(path).display().to_string();
+        let shown = path
+            .strip_prefix(&root)
+            .unwrap_or(path)
+            .display()
+            .to_string();
         for (i, line) in text.lines().enumerate() {
             let at = format!("{shown}:{}", i + 1);
             for refused in REFUSED {
                 if line.contains(refused) {
-                    failures.push(format!("{at}: cites {refused}; cite docs/ or the thesis itself"));
+                    failures.push(format!(
+                        "{at}: cites {refused}; cite docs/ or the thesis itself"
+                    ));
                 }
             }
             for (name, after) in references(line) {
@@ -154,8 +169,16 @@ fn design_references_point_into_docs() {
             }
         }
     }
-    assert!(checked > 100, "only {checked} references found: is the scan broken?");
-    assert!(failures.is_empty(), "{} broken references:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        checked > 100,
+        "only {checked} references found: is the scan broken?"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} broken references:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]

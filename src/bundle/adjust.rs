@@ -250,8 +250,8 @@ pub(crate) fn apply(net: &mut Network, layout: &Layout, step: &normals::Step) {
     }
 }
 
-/// The parameters a step changes, kept so that a rejected trial step is undone in place (issue 14:
-/// the loop cloned the whole network, observations included, for every trial step).
+/// The parameters a step changes, kept so that a rejected trial step is undone in place rather than
+/// by cloning the whole network, observations included, for every trial step.
 struct Snapshot {
     points: Vec<Vector3<f64>>,
     photos: Vec<(Vector3<f64>, Matrix3<f64>)>,

@@ -12,14 +12,14 @@ pub struct Removal {
 }
 
 impl Removal {
-    /// A photo or a point: measured work that the result no longer contains (issue 15).
+    /// A photo or a point: measured work that the result no longer contains.
     pub(crate) fn loses_work(&self) -> bool {
         self.what.starts_with("photo") || self.what.starts_with("point")
     }
 }
 
 /// Removals for an error message: the count first, then one per line (a list of hundreds stays
-/// readable, issue 15).
+/// readable).
 pub(crate) fn removal_lines(removals: &[Removal]) -> String {
     let mut out = format!(
         "{} dropped:",

@@ -16,7 +16,7 @@ pub enum MappingFrame {
         h: f64,
     },
     /// A Cartesian frame of the project's own, in metres, with no geodetic position (a lab wall, a
-    /// close-range object; issue 16). Its "local level" is the frame itself: roll, pitch, azimuth,
+    /// close-range object). Its "local level" is the frame itself: roll, pitch, azimuth,
     /// GPS and output CRSs need a geodetic frame, and the project loader refuses them here.
     Local,
 }

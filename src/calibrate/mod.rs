@@ -1,4 +1,4 @@
-//! Calibrations of the backpack (architecture.md "calibrates"; issue 8): accelerometers by the thesis'
+//! Calibrations of the backpack (architecture.md "calibrates"): accelerometers by the thesis'
 //! six-position method (attitude.md §4), boresight and lever arm from a target field (attitude.md §2.4,
 //! bundle.md §3.2, §3.3), and camera self-calibration with a Table 6.1-style comparison (bundle.md §2).
 //!

@@ -1,5 +1,5 @@
-//! Conversion between packmap's interior orientation and the PhotoModeler / DBAT convention (issue
-//! 16, item 4), by refitting one model to the other on a dense grid of pixels.
+//! Conversion between packmap's interior orientation and the PhotoModeler / DBAT convention, by
+//! refitting one model to the other on a dense grid of pixels.
 //!
 //! packmap (README "Camera files"; thesis eqs. 2.21–2.22): in pixels, x̄ = u − x_o, ȳ = v − y_o, and
 //! the ideal image direction (right, down) is ((x̄ + δx)/c, (ȳ + δy)/c), δ evaluated at the measured

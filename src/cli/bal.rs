@@ -53,7 +53,7 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
         Some(0) => anyhow::bail!("--threads 0: allowed is 1 to {cores}, the cores of this machine"),
         Some(t) if t <= cores => t,
         Some(t) => {
-            // Clamped, not refused: a script written on a bigger machine still runs (issue 15).
+            // Clamped, not refused: a script written on a bigger machine still runs.
             eprintln!(
                 "packmap: note: --threads {t}: this machine has {cores} cores; using {cores} (more only slow the solve)"
             );

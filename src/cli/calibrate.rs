@@ -1,4 +1,4 @@
-//! `packmap calibrate accel|boresight|camera` (cli.md; issue 8): the calibrations of the backpack. Each
+//! `packmap calibrate accel|boresight|camera` (cli.md): the calibrations of the backpack. Each
 //! sub-command reads its inputs, calls the library (`calibrate/`), prints a report and writes a
 //! calibration file.
 

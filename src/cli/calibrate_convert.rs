@@ -1,4 +1,4 @@
-//! `packmap calibrate camera --convert FILE -o OUT` (issue 16): a camera file in packmap's model
+//! `packmap calibrate camera --convert FILE -o OUT` (cli.md): a camera file in packmap's model
 //! becomes a `[photomodeler]` file in the PhotoModeler / DBAT convention and back, by refitting one
 //! model to the other on a 16 px grid (calibrate::photomodeler); the worst residual is printed.
 

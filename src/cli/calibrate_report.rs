@@ -1,4 +1,4 @@
-//! The report of `packmap calibrate camera --project` (issue 16, item 5): beside the camera file
+//! The report of `packmap calibrate camera --project` (cli.md): beside the camera file
 //! `OUT`, `OUT.report.txt` and a self-contained `OUT.report.html` with the adjustment's summary, the
 //! Table 6.1-style comparison with the project's previous camera file, and the correlations of the
 //! estimated parameters.

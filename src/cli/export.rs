@@ -1,5 +1,5 @@
 //! `packmap export raw SESSION... -o FILE` and `packmap export csv SESSION... -o DIR` (cli.md,
-//! postprocess.md §6, recording.md §6.1); `packmap export colmap OUT_DIR --project FILE` (issue 21).
+//! postprocess.md §6, recording.md §6.1); `packmap export colmap OUT_DIR --project FILE`.
 
 use std::io::BufWriter;
 use std::path::PathBuf;

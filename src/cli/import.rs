@@ -1,4 +1,4 @@
-//! `packmap import colmap MODEL_DIR --project FILE -o FILE` (issue 21): a COLMAP sparse model's
+//! `packmap import colmap MODEL_DIR --project FILE -o FILE` (cli.md): a COLMAP sparse model's
 //! tracks as tie-point measurements.
 
 use std::path::PathBuf;

@@ -1,4 +1,4 @@
-//! `packmap measure --project FILE [-o measurements.csv]` (cli.md, issue 19): automatic image
+//! `packmap measure --project FILE [-o measurements.csv]` (cli.md): automatic image
 //! measurement. Detects the targets in every photo, identifies known points through the navigation,
 //! matches new ones across photos, verifies everything by an adjustment with data snooping, and writes
 //! a `measurements.csv` whose automatic rows say `source = auto`, plus a report beside it.

@@ -22,7 +22,7 @@ pub mod replay;
 pub mod simulate;
 pub mod status;
 
-/// The adjustment's tests as one line each (issue 18): what `report.html` shows beside them, so a
+/// The adjustment's tests as one line each: what `report.html` shows beside them, so a
 /// check-point RMSE that "meets" its target is never read without the global test.
 pub(crate) fn print_verdicts(summary: &serde_json::Value) {
     for v in crate::report::verdicts::verdicts(summary) {

@@ -1,5 +1,5 @@
 //! An output path that names one of the command's inputs is refused before anything is written
-//! (issue 15: `packmap replay stream.gps -o stream.gps` replaced the capture with an MCAP file).
+//! (`packmap replay stream.gps -o stream.gps` would replace the capture with an MCAP file).
 
 use std::os::unix::fs::MetadataExt;
 use std::path::Path;

@@ -1,5 +1,5 @@
-//! `packmap pick --project FILE [--port N]` (issue 9): the image-measurement tool, a local web page on
-//! 127.0.0.1 only, with a per-run token in the URL it prints.
+//! `packmap pick --project FILE [--port N]` (cli.md): the image-measurement tool, a local web page
+//! on 127.0.0.1 only, with a per-run token in the URL it prints.
 
 use std::net::{Ipv4Addr, SocketAddr};
 use std::path::PathBuf;

@@ -110,8 +110,8 @@ pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// What post-processing read and wrote (issue 17: a project that pointed at the simulated session
-/// processed it without saying so).
+/// What post-processing read and wrote, so that a project pointing at another session (the
+/// simulated one, say) does not process it silently.
 fn print_inputs(summary: &serde_json::Value, out: &std::path::Path) {
     let sessions: Vec<&str> = summary["sessions"]
         .as_array()

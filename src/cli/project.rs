@@ -1,5 +1,5 @@
 //! `packmap project new SESSION... --images DIR --trajectory FILE -o PROJECT.toml` (cli.md): the step
-//! from a recorded session to a project, without writing one by hand (issue 17).
+//! from a recorded session to a project, without writing one by hand.
 
 use std::path::PathBuf;
 

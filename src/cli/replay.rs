@@ -27,7 +27,7 @@ pub struct ReplayArgs {
     pub(crate) quiet: bool,
 }
 
-/// Files above this size get a progress bar (issue 4: "on long files").
+/// Files above this size get a progress bar: a long file would otherwise replay in silence.
 const PROGRESS_MIN_BYTES: u64 = 8 << 20;
 
 pub fn run(args: ReplayArgs) -> anyhow::Result<()> {

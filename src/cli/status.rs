@@ -82,8 +82,8 @@ fn snapshot(state_dir: &Path, json: bool) -> anyhow::Result<String> {
     let now = crate::record::clock::now_unix_ns();
     let shown = status.shown_state();
     // The daemon rewrites status.json every status_interval_ms (1 s by default); a live daemon's
-    // file 10 s old means it cannot write there (issue 15: `recording` was shown while the disk
-    // was full).
+    // file 10 s old means it cannot write there (a full disk, say), and `recording` would be
+    // wrong.
     let stale = status.stale_s(now, 10.0);
     if json {
         let live = status_file::is_live_state(&shown);

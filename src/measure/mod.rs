@@ -1,4 +1,4 @@
-//! `packmap measure` (issue 19): automatic image measurement, from the photos and the navigation to a
+//! `packmap measure` (cli.md): automatic image measurement, from the photos and the navigation to a
 //! `measurements.csv`, with no click.
 //!
 //! 1. **Detection** ([`detect`]): every target-like blob of every photo, either polarity, centred by

@@ -1,4 +1,4 @@
-//! An adjustment's results as the picker shows them (issue 18): per measurement its image residual
+//! An adjustment's results as the picker shows them: per measurement its image residual
 //! (`residuals.csv` of `packmap adjust`) and per point its σ east, north, up (`points.csv`), read from
 //! the adjustment's output directory (`packmap pick --adjusted DIR`, DIR being `adjust -o DIR`).
 

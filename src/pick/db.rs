@@ -1,4 +1,4 @@
-//! The picker's project database (issue 9): SQLite beside the project file, holding the images
+//! The picker's project database: SQLite beside the project file, holding the images
 //! (path, size, camera, checksum), the points (name, role), the measurements (image, point, x, y, σ,
 //! how made, when) and an edit history. Every change to a measurement writes its old and new values to
 //! `history` in the same transaction, so nothing a user measured is ever silently lost.

@@ -1,4 +1,4 @@
-//! Geometry aids of the picker (issue 9), once exterior orientations exist: the epipolar line of an
+//! Geometry aids of the picker, once exterior orientations exist: the epipolar line of an
 //! image point in another photo, and the back-projection of object points. Both go through the bundle
 //! engine's camera model (bundle.md §2.1, `bundle::camera`), distortion included, so an epipolar line
 //! is a slightly curved polyline and a back-projected point lands where `packmap adjust` predicts it.

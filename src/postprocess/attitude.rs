@@ -283,7 +283,7 @@ fn average(
         // which no window shows) is uncorrelated between the axes, so the correlation of the whole σ is
         // cov_spread / (σ_i σ_j): without this scaling a 1 s window's chance correlation of ±0.5 was
         // imposed on errors dominated by the floor, and the adjustment trusted combinations of angles
-        // that are no better than the angles (issue 12: up error/σ 1.14 over 100 seeds).
+        // that are no better than the angles (up error/σ 1.14 over 100 simulated seeds).
         let total = |i: usize, j: usize, r: f64| {
             let denominator = sigma[i] * sigma[j];
             if denominator > 0.0 {

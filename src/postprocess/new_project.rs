@@ -1,5 +1,5 @@
-//! `packmap project new SESSION... --images DIR --trajectory FILE -o PROJECT.toml` (cli.md; issue
-//! 17): a complete, commented project file from recorded sessions, so that nobody has to write one
+//! `packmap project new SESSION... --images DIR --trajectory FILE -o PROJECT.toml` (cli.md): a
+//! complete, commented project file from recorded sessions, so that nobody has to write one
 //! by hand after a survey. Before it is written, post-processing's own reading, pairing and
 //! interpolation run on it: what would fail in `packmap postprocess` fails here, naming the input,
 //! and nothing is left behind.

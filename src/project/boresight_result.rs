@@ -1,4 +1,4 @@
-//! What an estimated boresight is worth (issue 12, item 5): its σ about each body axis beside its
+//! What an estimated boresight is worth: its σ about each body axis beside its
 //! prior, the share of its information that came from the data, and the unknown it is most correlated
 //! with. Without control the network's orientation comes from GPS and the compass; along a nearly
 //! straight walk the GPS positions fix the rotation about the vertical but not the tilt about the line

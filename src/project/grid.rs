@@ -1,4 +1,4 @@
-//! `[project] output_crs` (issue 17): the adjusted points in a map grid. PROJ (through
+//! `[project] output_crs`: the adjusted points in a map grid. PROJ (through
 //! [`crate::geodesy::crs`]) gives easting and northing and, at each point, the grid convergence γ
 //! and the point scale factor k; the local-level (east, north) covariance becomes the grid one by
 //! `J C Jᵀ` with `J = k R(γ)`, so σE, σN and ρEN are grid metres. Heights stay WGS 84 ellipsoidal.

@@ -31,7 +31,7 @@ use crate::geodesy::{
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
     // The I/O error is part of the message and not a `source`, so that `{:#}` at the CLI does not
-    // print it twice (issue 15: "(os error 2): No such file or directory (os error 2)").
+    // print it twice ("(os error 2): No such file or directory (os error 2)").
     #[error("{path}: {error}")]
     Io {
         path: PathBuf,
@@ -340,8 +340,8 @@ pub(crate) fn load_with_files(
     })
 }
 
-/// The project's `[inputs] exposures` does not exist: say which command writes it (issue 17: a bare
-/// "No such file" left the user guessing that postprocess writes it).
+/// The project's `[inputs] exposures` does not exist: say which command writes it, which a bare
+/// "No such file" does not.
 fn no_exposures_file(pp: &Path, ep: &Path) -> LoadError {
     let p = pp.display();
     invalid(
@@ -520,7 +520,7 @@ fn read_exposures(
                 ));
             }
         };
-        // A local frame has no latitude: its positions are x_m, y_m, z_m (issue 16).
+        // A local frame has no latitude: its positions are x_m, y_m, z_m.
         let ecef = match (local_frame, ecef, local_xyz) {
             (true, Some(_), _) => {
                 return Err(invalid(
@@ -1233,7 +1233,7 @@ fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, 
     let (d, left_out) = match dlt::dlt_rejecting_blunders(&obs) {
         Ok(fit) => fit,
         // A planar target field (a calibration wall): the plane's homography gives the pose the
-        // DLT cannot (issue 16), with the camera file's c, x_o, y_o.
+        // DLT cannot, with the camera file's c, x_o, y_o.
         Err(dlt::DltFailure::Coplanar { .. }) => {
             let v = &io.values;
             let p = homography::planar_pose(&obs, v[0], (v[1], v[2]))

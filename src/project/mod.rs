@@ -47,8 +47,8 @@ pub enum RunError {
 /// The adjustment stage as one call: load the project (with an optional exposures file in place of
 /// `[inputs] exposures`), adjust, and write the result files into `out`. Returns the summary JSON and the
 /// adjustment. A photo or point dropped on the way is an error after the files are written, unless
-/// `allow_drop` (`--allow-drop`) or the project's `[quality] allow_drop` accepts it (issue 15). This is what `packmap adjust` runs and what `packmap postprocess` calls after writing
-/// its exposures.csv.
+/// `allow_drop` (`--allow-drop`) or the project's `[quality] allow_drop` accepts it. This is what
+/// `packmap adjust` runs and what `packmap postprocess` calls after writing its exposures.csv.
 pub fn adjust_project(
     project: &Path,
     exposures: Option<&Path>,

@@ -76,7 +76,7 @@ fn point_results(net: &Network, adj: &Adjustment, scale: f64) -> Vec<PointResult
     out
 }
 
-/// What the adjustment measured, said plainly (issue 12): direct georeferencing when no control point
+/// What the adjustment measured, said plainly: direct georeferencing when no control point
 /// is observed, with the check points' RMSE predicted by their own σ beside the achieved one.
 pub(crate) struct Measured {
     pub(crate) method: &'static str,
@@ -232,7 +232,7 @@ fn points_csv(net: &Network, res: &Results) -> String {
             Role::Check => "check",
         };
         // Every digit (the shortest string that reads back to the same double): a close-range
-        // project's σ of 0.04 mm must survive the file (issue 16).
+        // project's σ of 0.04 mm must survive the file.
         let every_digit = |v: f64| format!("{v}");
         let check: [String; 3] = match p.check {
             Some(d) => [every_digit(d.x), every_digit(d.y), every_digit(d.z)],
@@ -682,7 +682,7 @@ fn report_cameras(
 
 /// The advice of a significant attitude-residual mean about `angle` (0 roll, 1 pitch, 2 yaw): loosen
 /// the boresight about that body axis only (roll is about y, pitch about x, yaw about z). Loosening the
-/// tilts as well lets the network swing about the line of stations (issue 12).
+/// tilts as well lets the network swing about the line of stations.
 fn boresight_advice(net: &Network, angle: usize) -> String {
     let axis = [1, 0, 2][angle];
     let Some(cam) = net.cameras.first() else {
@@ -750,7 +750,7 @@ fn report_attitude_means(r: &mut String, net: &Network, sol: &crate::bundle::adj
 }
 
 fn report_points(r: &mut String, net: &Network, points: &[PointResult]) {
-    // m or mm, with the digits the smallest σ needs (issue 16).
+    // m or mm, with the digits the smallest σ needs.
     let f = crate::report::precision::LengthFormat::for_sigmas(
         points
             .iter()

@@ -1,4 +1,4 @@
-//! report.txt's exposures table (bundle.md §8; issue 16: per-photo ω φ κ σ were written nowhere):
+//! report.txt's exposures table (bundle.md §8), the one place that gives per-photo ω φ κ σ:
 //! each adjusted photo's perspective centre and ω φ κ with their σ, propagated from the photo's
 //! 6 × 6 cofactor block (position and rotation increments) through the Jacobian of
 //! (r_c, ω φ κ) = (p − Rᵀa, opk(R)), taken by central differences.

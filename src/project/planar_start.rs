@@ -1,4 +1,4 @@
-//! Initial values for photos of a planar target field (issue 16): the pinhole correspondences the
+//! Initial values for photos of a planar target field: the pinhole correspondences the
 //! DLT and the homography take, and the camera's c from the photos' homographies (Zhang 2000, §3.1)
 //! before any photo is posed. A calibration project gives a nominal c (focal length over pixel
 //! size); poses made with a c a few per cent off start the adjustment farther from its minimum.

@@ -344,8 +344,8 @@ pub fn read_session(
     Ok(session)
 }
 
-/// The half-open index range of the sorted times that lie in `[from, to]` (the indexed time-window read
-/// of the issue: a binary search on the GPS-sorted series).
+/// The half-open index range of the sorted times that lie in `[from, to]`: the indexed time-window
+/// read, a binary search on the GPS-sorted series.
 pub(crate) fn window<T>(
     series: &[T],
     time: impl Fn(&T) -> GpsTime,

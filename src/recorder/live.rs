@@ -142,7 +142,7 @@ impl Live {
 
     /// A valid compass record released at host time `now_ns`. The rate is taken on the records'
     /// own receiver time: the timing fit releases them up to ≈2 s late and in bunches, so
-    /// counting them against the wall clock showed 18 Hz for a 30 Hz compass (issue 17).
+    /// counting them against the wall clock shows 18 Hz for a 30 Hz compass.
     fn attitude_valid(&mut self, time: &crate::record::TimeFields, now_ns: u64) {
         let t = match (time.gps_week, time.gps_seconds) {
             (Some(week), Some(s)) if time.receiver_time_valid() => f64::from(week) * 604_800.0 + s,

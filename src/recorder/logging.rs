@@ -136,8 +136,8 @@ pub(crate) fn init(log_level: &str, mcap_log_level: &str) -> McapLogTarget {
             .with(
                 tracing_subscriber::fmt::layer()
                     .with_writer(std::io::stderr)
-                    // Colour only for a person at a terminal: a file or a pipe gets plain text
-                    // (issue 17: daemon.stderr was full of escape codes).
+                    // Colour only for a person at a terminal: a file or a pipe gets plain text,
+                    // so daemon.stderr holds no escape codes.
                     .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
                     .with_target(false)
                     .with_filter(filter),

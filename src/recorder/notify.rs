@@ -1,5 +1,5 @@
 //! systemd notification (recording.md §3.3): `READY=1` once the daemon owns its state directory,
-//! before it waits for the port (issue 17: a backpack without its receiver must not hold
+//! before it waits for the port (a backpack without its receiver must not hold
 //! `systemctl start` or the package's install), with `STATUS=waiting for /dev/novatel`; the set-up
 //! and then the recording are told by `STATUS=` lines (and the journal); `STOPPING=1`; and the
 //! watchdog, pinged only while the writer loops and bytes arrive — so a reader hung on an open port

@@ -158,8 +158,8 @@ impl Operator {
     fn warnings(&self, marks_without_fix: u64) -> Vec<String> {
         let mut out = self.setup_warnings.clone();
         if !self.recording() {
-            // A stopped or reconnecting daemon's live conditions are no longer true (issue 17:
-            // status.json said "silent" after SIGTERM).
+            // A stopped or reconnecting daemon's live conditions are no longer true (status.json
+            // must not say "silent" after SIGTERM).
             return out;
         }
         if self.silent {
@@ -242,7 +242,7 @@ impl Operator {
         }
     }
 
-    /// The journal's last word on a session (issue 17): what it holds, and the next command.
+    /// The journal's last word on a session: what it holds, and the next command.
     pub(crate) fn session_summary(
         &self,
         live: &super::live::Live,

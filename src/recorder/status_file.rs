@@ -198,7 +198,7 @@ pub(crate) fn fix_age_s(status: &StatusFile, now_ns: u64, live: bool) -> Option<
 }
 
 /// The fix line: the current fix, or, when it is stale or not a fix, the last one and its age, so
-/// `NARROW_INT 14 sats` never stands beside "no GNSS fix" unexplained (issue 17).
+/// `NARROW_INT 14 sats` never stands beside "no GNSS fix" unexplained.
 fn fix_text(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
     let Some(f) = &status.last_fix else {
         return "none yet".into();

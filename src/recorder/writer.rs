@@ -550,8 +550,7 @@ impl Writer {
     }
 
     /// session.json after the abandoned `.part` was recovered on resume: its entry names the
-    /// finished file, `recovered`, with the messages it holds (issue 15: it stayed `abandoned,
-    /// messages 0` although the file was recovered).
+    /// finished file, `recovered`, with the messages it holds, not `abandoned, messages 0`.
     fn note_recovered(&mut self, part: &std::path::Path, outcome: &super::recover::Outcome) {
         let super::recover::Outcome::Recovered {
             finished, salvage, ..

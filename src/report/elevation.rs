@@ -1,6 +1,7 @@
-//! Elevation view along the walk (issue 18: heights had no plot): each point is drawn at its
-//! chainage — the distance along the perspective-centre track to the point's foot on it — and its
-//! height, with a 95 % bar of its σ up, exaggerated as the plan view's ellipses are.
+//! Elevation view along the walk, so that heights are seen as the plan view shows positions: each
+//! point is drawn at its chainage — the distance along the perspective-centre track to the point's
+//! foot on it — and its height, with a 95 % bar of its σ up, exaggerated as the plan view's
+//! ellipses are.
 
 use super::ReportData;
 use super::html::{K95_1D, PLOT_W, exaggeration_for, role_marker};

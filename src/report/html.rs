@@ -16,7 +16,7 @@ th{background:#f4f4f4}td.l,th.l{text-align:left}.small{display:inline-block;marg
 pub(crate) const END: &str = "</body></html>\n";
 
 /// The width of the page's main plots [px]: the page's 75 em at 16 px less its margins, so the
-/// plots fill a 1400 px window (issue 18: they used half of it).
+/// plots fill a 1400 px window.
 pub(crate) const PLOT_W: f64 = 1120.0;
 
 /// √χ²₂(0.95): the 95 % confidence ellipse in two dimensions.
@@ -137,7 +137,7 @@ fn plan_view(d: &ReportData) -> (String, f64) {
 }
 
 /// A scale bar of a round length (1, 2 or 5 × 10ᵏ m, about a fifth of the plot's width) and a
-/// north arrow, at the left edge half-way up (issue 18). The plot is east–north, so north is up.
+/// north arrow, at the left edge half-way up. The plot is east–north, so north is up.
 fn scale_bar_and_north(p: &mut Plot, x: (f64, f64), y: (f64, f64), north_up: bool) {
     let width = x.1 - x.0;
     if !(width.is_finite() && width > 0.0 && y.0.is_finite() && y.1.is_finite()) {
@@ -416,8 +416,8 @@ fn adjustment_table(h: &mut String, s: &serde_json::Value) {
     tests_table(h, s);
 }
 
-/// Each test with its result and one line of what it means and what to do (issue 18: a red
-/// "failed" beside a green "meets" explained nothing).
+/// Each test with its result and one line of what it means and what to do, so that a red "failed"
+/// beside a green "meets" is explained.
 fn tests_table(h: &mut String, s: &serde_json::Value) {
     let verdicts = super::verdicts::verdicts(s);
     if verdicts.is_empty() {

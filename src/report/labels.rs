@@ -1,5 +1,5 @@
-//! Label placement for the plan and elevation views (issue 18: the labels of close points — 1/2,
-//! 6/7, 8/9, 11/12 in the demo — overlapped). Greedy: each label takes the first of a ring of
+//! Label placement for the plan and elevation views, so that the labels of close points (1/2, 6/7,
+//! 8/9, 11/12 in the demo) do not overlap. Greedy: each label takes the first of a ring of
 //! positions around its marker, ring after ring outwards, whose box hits no label already placed
 //! and no marker. A label away from the first ring gets a leader line back to its marker.
 

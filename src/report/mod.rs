@@ -1,4 +1,4 @@
-//! `report.html` (cli.md; bundle.md §8; issue 8): one self-contained page — inline CSS and SVG, no
+//! `report.html` (cli.md; bundle.md §8): one self-contained page — inline CSS and SVG, no
 //! network, one small inline script that sorts the points table — with the adjustment's statistics and four plots: the network in plan view
 //! with error ellipses, the image residual vectors of every photo, the check-point errors, and the
 //! compass-minus-adjusted attitude differences over time.
@@ -151,8 +151,8 @@ pub(crate) fn gather(
     let (lat, lon, _) = ecef_to_geodetic_rad(&centre);
     let r_enu: Matrix3<f64> = ecef_to_enu_rad(lat, lon);
     // A local-level project is drawn in its own coordinates, so the plan view's axes read as
-    // points.csv does; an ECEF project east and north of the points' centroid (issue 18: the axes
-    // said "east [m]" but were shifted by the centroid).
+    // points.csv does; an ECEF project east and north of the points' centroid, and the axes say
+    // so.
     let local = matches!(
         net.frame,
         MappingFrame::LocalLevel { .. } | MappingFrame::Local

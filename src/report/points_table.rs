@@ -1,4 +1,4 @@
-//! The points table of report.html (issue 18): every adjusted point with its coordinates (the
+//! The points table of report.html: every adjusted point with its coordinates (the
 //! project's and, where `[project] output_crs` is set, the grid's), σ, rays, the widest intersection
 //! angle, the check differences and flags. Check points come first, the worst first, so a reader
 //! sees at once which points to look at; a header click sorts by any column (SORT_SCRIPT).
@@ -104,7 +104,7 @@ pub(crate) fn html(h: &mut String, d: &ReportData) {
     if d.points.is_empty() {
         return;
     }
-    // Lengths in m or mm with the digits the smallest σ needs (issue 16).
+    // Lengths in m or mm with the digits the smallest σ needs (`precision`).
     let f = super::precision::LengthFormat::for_sigmas(d.points.iter().flat_map(|p| {
         [
             p.cov_en[(0, 0)].max(0.0).sqrt(),

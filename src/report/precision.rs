@@ -1,5 +1,5 @@
-//! How many digits a report prints (issue 16: a close-range project's point σ of 0.04–0.09 mm all
-//! showed as 0.0000 or 0.0001 m). Lengths print in m or mm, with enough decimals to show the
+//! How many digits a report prints, so that a close-range project's point σ of 0.04–0.09 mm does
+//! not show as 0.0000 or 0.0001 m. Lengths print in m or mm, with enough decimals to show the
 //! smallest σ to two significant figures, never fewer than 0.1 mm; the CSV files carry every digit.
 
 /// The unit and decimals of one report's lengths.
@@ -74,7 +74,7 @@ mod tests {
         assert_eq!((f.unit(), f.value(40.61279)), ("m", "40.6128".to_string()));
         // σ 1.2 mm still shows to two figures in metres.
         assert_eq!(LengthFormat::for_sigmas([0.0012]).value(0.0012), "0.0012");
-        // The close-range calibration of issue 16: σ 0.04–0.09 mm, in mm to 3 decimals.
+        // A close-range calibration: σ 0.04–0.09 mm, in mm to 3 decimals.
         let f = LengthFormat::for_sigmas([0.00004, 0.00009]);
         assert_eq!(f.unit(), "mm");
         assert_eq!(f.value(0.000042), "0.042");

@@ -1,4 +1,4 @@
-//! Per-point ray geometry for the points table (issue 18): how many rays measured a point, how many
+//! Per-point ray geometry for the points table: how many rays measured a point, how many
 //! the adjustment left out, and the widest angle between two of its rays. A point seen only along
 //! nearly parallel rays is fixed in depth by little more than its σ say.
 

@@ -1,4 +1,4 @@
-//! The adjustment's tests as verdicts a reader can act on (issue 18): each with its result, whether it
+//! The adjustment's tests as verdicts a reader can act on: each with its result, whether it
 //! passed, and one line of what it means and what to do. `report.html` shows them beside the numbers;
 //! `demo`, `postprocess` and `adjust` print the same lines, one per test.
 

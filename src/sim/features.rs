@@ -1,4 +1,4 @@
-//! Untargeted natural features (issue 21): points of the scene that no one signalised, tracked from
+//! Untargeted natural features: points of the scene that no one signalised, tracked from
 //! photo to photo as COLMAP's feature matching would track them, with image noise. They are written as
 //! a COLMAP sparse model (`colmap/`) so that `packmap import colmap` brings them in as tie points,
 //! exactly as it would bring in a real COLMAP reconstruction.

@@ -1,4 +1,4 @@
-//! The survey simulator (issue 4): a scenario → the truth → the files `packmap simulate` writes, the
+//! The survey simulator: a scenario → the truth → the files `packmap simulate` writes, the
 //! receiver byte stream, and a fake receiver on a pseudo-terminal (recording.md §5).
 
 pub mod camera;

@@ -98,7 +98,7 @@ pub fn simulate_to_dir(scenario: &Scenario, dir: &Path) -> Result<Simulated, Sim
     write(dir, "images.txt", files::images_txt(&survey).as_bytes())?;
     write(dir, files::TRUTH, files::truth_json(&survey).as_bytes())?;
     if let Some(model) = super::features::model(&survey) {
-        // The untargeted features as COLMAP's mapper would leave them (`[features]`, issue 21).
+        // The untargeted features as COLMAP's mapper would leave them (`[features]`).
         let sub = dir.join(FEATURES_DIR);
         std::fs::create_dir_all(&sub).map_err(|source| SimulateError::Write {
             path: sub.clone(),

@@ -1,5 +1,5 @@
-//! Rendered photos of a simulated survey (issue 9): circular targets — a bright disc on a dark square
-//! card, or with `Polarity::Dark` a dark disc on a light card (issue 18) — on a facade, with the
+//! Rendered photos of a simulated survey: circular targets — a bright disc on a dark square
+//! card, or with `Polarity::Dark` a dark disc on a light card — on a facade, with the
 //! degradations the thesis describes for its test images (Figure 6.12): blur, noise and uneven
 //! exposure. Each pixel is rendered through the bundle.md §2.1 camera model
 //! (the *backward* model maps a pixel straight to its ray, so no inversion is needed), so the target
@@ -58,7 +58,7 @@ pub struct Degradation {
     pub clutter: Clutter,
 }
 
-/// Things in a photo that are not targets (issue 19): blobs that look like a target's disc (a lamp, a
+/// Things in a photo that are not targets: blobs that look like a target's disc (a lamp, a
 /// reflection), placed anew in every photo, so that they are in no two photos at one object point;
 /// and poles in front of the facade, which hide what is behind them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -1,4 +1,4 @@
-//! Seeded randomness for the simulator: same seed, same bytes (issue 4). A fixed, self-contained
+//! Seeded randomness for the simulator: same seed, same bytes. A fixed, self-contained
 //! generator (xoshiro256**, seeded by SplitMix64; Blackman & Vigna 2018) rather than a crate, so the
 //! output cannot change with a dependency upgrade.
 

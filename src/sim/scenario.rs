@@ -1,5 +1,5 @@
 //! The survey scenario: a TOML file describing the scene, the walk, the sensors and their errors, and
-//! the receiver's behaviour (issue 4 item 1). Unknown keys are errors with line and column
+//! the receiver's behaviour. Unknown keys are errors with line and column
 //! (`deny_unknown_fields` + toml's spans, architecture.md "Errors that help").
 
 use crate::project::camera_file::{CameraSection, InteriorSection};
@@ -47,7 +47,7 @@ pub struct Scenario {
     pub(crate) points: Vec<Point>,
     #[serde(rename = "stations")]
     pub(crate) stations: Vec<Station>,
-    /// Untargeted natural features tracked between the photos, written as a COLMAP model (issue 21).
+    /// Untargeted natural features tracked between the photos, written as a COLMAP model.
     /// Optional; without it nothing else changes.
     #[serde(default)]
     pub(crate) features: Option<super::features::Features>,

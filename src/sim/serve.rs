@@ -333,8 +333,8 @@ impl Session<'_> {
         Ok(())
     }
 
-    /// Say once, on stderr, that everything is sent and the line now idles (issue 17: the fake never
-    /// said so, and a user could not tell a finished scenario from a stuck one).
+    /// Say once, on stderr, that everything is sent and the line now idles, so that a user can tell
+    /// a finished scenario from a stuck one.
     fn announce_end(&mut self) {
         let over = match &self.options.stream {
             Some(stream) => self.clock_start.is_some() && self.stream_sent == stream.len(),

@@ -1,4 +1,4 @@
-//! The reduced camera system of a BAL problem on its block pattern (issue 14; bundle.md §5.2–5.3):
+//! The reduced camera system of a BAL problem on its block pattern (bundle.md §5.2–5.3):
 //! `S = U − Σ_j W_j V_j⁻¹ W_jᵀ` couples two cameras only when they see a common point, so it is
 //! kept as 9×9 blocks of those camera pairs alone and factorised by faer's supernodal LLᵀ (AMD
 //! order). The pattern and its symbolic analysis are made once per problem; every LM step only

@@ -1,5 +1,5 @@
-//! What a BAL problem needs to be solvable beyond BAL's own gauge freedom (bundle.md §9; issue 14,
-//! item 4). BAL fixes no datum: the seven similarity degrees of freedom of the whole block are left to
+//! What a BAL problem needs to be solvable beyond BAL's own gauge freedom (bundle.md §9).
+//! BAL fixes no datum: the seven similarity degrees of freedom of the whole block are left to
 //! the damping, as Ceres leaves them. Anything else undetermined is refused before the solve, naming
 //! the camera or point, because the damping would hide it: a point in one camera only moves along its
 //! ray, a camera with fewer than 5 observations has fewer equations than its 9 parameters, and two

@@ -1,4 +1,4 @@
-//! Exterior orientation of one photo of a planar target field (issue 16): the plane-to-image
+//! Exterior orientation of one photo of a planar target field: the plane-to-image
 //! homography and its decomposition into a pose (Zhang 2000, §2.2 and §3.1), for a camera whose
 //! interior orientation is approximately known. The DLT (§6 step 2) cannot do this: on a plane it
 //! determines only 8 of its 11 parameters. The pose seeds space resection (§6 step 3), which then

@@ -4,7 +4,7 @@
 //! the position in the values array of each product it adds. One [`Layout`](crate::bundle::params::Layout)
 //! gives the same rows in every iteration, so a solve builds the plan once and every assembly and
 //! every reduction fills by these positions: no pattern rebuilt and compared, no binary search per
-//! scalar (issue 14).
+//! scalar.
 
 use std::sync::Arc;
 

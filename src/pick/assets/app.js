@@ -1,4 +1,4 @@
-// packmap pick: the single-page point picker (issue 9). Plain JavaScript, no build step, nothing loaded
+// packmap pick: the single-page point picker. Plain JavaScript, no build step, nothing loaded
 // from elsewhere. Image coordinates are those of bundle.md §1: origin at the top-left corner of the
 // first pixel, u right, v down; screen = image · scale + offset.
 'use strict';

@@ -1,4 +1,4 @@
-//! Undo and redo of the user's edits (issue 18), on the history table: each history row carries an
+//! Undo and redo of the user's edits, on the history table: each history row carries an
 //! `undo` state. A user's create, replace, move or delete is `applied` (on the undo stack); undoing it
 //! makes it `undone` (on the redo stack) and redoing it `applied` again; a new edit turns every
 //! `undone` row into `discarded` (a linear history: the steps undone before it cannot be redone on

@@ -1,4 +1,4 @@
-//! The HTTP API of the picker (issue 9). JSON in and out; every failure is a 4xx (or, for a broken
+//! The HTTP API of the picker. JSON in and out; every failure is a 4xx (or, for a broken
 //! database, 500) with `{"error": "…"}` naming what was expected, never a panic.
 
 use std::collections::BTreeMap;
@@ -485,8 +485,8 @@ pub(crate) async fn import(
         }
     };
     // Parsing and the database work run off the server's one async thread, and the database lock is
-    // taken per chunk of rows, so other requests are served between chunks (issue 15: one 61 MB
-    // import used to block every request for 170 s).
+    // taken per chunk of rows, so other requests are served between chunks (a 61 MB import would
+    // otherwise block every request for minutes).
     let shared = s.clone();
     let summary = blocking(move || {
         let rows = crate::pick::measurements_csv::parse(&text, &name)

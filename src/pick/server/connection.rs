@@ -1,7 +1,7 @@
-//! Bounded connections for the picker (issue 15: 4,500 idle and half-sent connections were held for
-//! 35 s): at most [`Limits::max_connections`] at a time, and a connection on which nothing is read or
-//! written for [`Limits::idle`] (30 s) is closed. That covers an idle keep-alive connection, a request whose headers or body
-//! stop half-way, and a client that stops reading its response.
+//! Bounded connections for the picker, so that idle and half-sent connections cannot pile up: at
+//! most [`Limits::max_connections`] at a time, and a connection on which nothing is read or written
+//! for [`Limits::idle`] (30 s) is closed. That covers an idle keep-alive connection, a request
+//! whose headers or body stop half-way, and a client that stops reading its response.
 //!
 //! axum's `serve` sets no timer on hyper's connections, so its header-read timeout never fires; the
 //! deadline lives in the connection's I/O instead.

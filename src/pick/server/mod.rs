@@ -1,4 +1,4 @@
-//! The picker's web server (issue 9): axum on 127.0.0.1 only, every request guarded by the per-run
+//! The picker's web server: axum on 127.0.0.1 only, every request guarded by the per-run
 //! token, a loopback `Host` and no foreign `Origin` (`security`), the embedded single-page application
 //! (`assets`) and the JSON API (`api`).
 

@@ -1,4 +1,4 @@
-//! Request guard of the picker (issue 9). The server listens on loopback only, but any page open in the
+//! Request guard of the picker. The server listens on loopback only, but any page open in the
 //! same browser can still send requests to 127.0.0.1, so every request must
 //! 1. carry the per-run token (`?token=` or the `X-Packmap-Token` header);
 //! 2. name a loopback `Host` with this port (defeats DNS rebinding, where a foreign name resolves to

@@ -130,7 +130,7 @@ impl AppState {
             source,
         };
         // A database created now starts from the project's measurements.csv, so the measurements
-        // already made are on screen without an import (issue 18).
+        // already made are on screen without an import.
         let new_database = !db_path.exists();
         let mut db = Database::open(&db_path).map_err(db_err)?;
         let mut photos = Vec::new();

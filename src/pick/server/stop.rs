@@ -1,4 +1,4 @@
-//! Stopping the picker from its page (issue 18): the same clean stop as Ctrl-C in the terminal that
+//! Stopping the picker from its page: the same clean stop as Ctrl-C in the terminal that
 //! started it. Every measurement is committed to the database when it is made, so a stop loses
 //! nothing; it only ends the server, and `packmap pick` exits.
 

@@ -1,4 +1,4 @@
-//! The per-run access token (issue 9, as Jupyter does): 128 random bits from the kernel, printed in
+//! The per-run access token (as Jupyter does): 128 random bits from the kernel, printed in
 //! the URL and required on every request, so that other pages in the same browser cannot drive the
 //! picker. Read from `/dev/urandom` through std rather than another crate.
 

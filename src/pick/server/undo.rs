@@ -1,4 +1,4 @@
-//! The undo and redo endpoints (issue 18) over the database's undo stack (`pick::db::undo`): the
+//! The undo and redo endpoints over the database's undo stack (`pick::db::undo`): the
 //! page's Undo and Redo buttons and its Ctrl+Z / Ctrl+Shift+Z call them.
 
 use axum::Json;

@@ -1,4 +1,4 @@
-//! An adjusted project as a COLMAP text model (issue 21): the cameras refitted to `OPENCV` or
+//! An adjusted project as a COLMAP text model: the cameras refitted to `OPENCV` or
 //! `FULL_OPENCV`, every oriented photo as a registered image, every adjusted point with its track.
 //!
 //! Coordinates are those of a local ENU frame: the project's own local level, or for an ECEF project the

@@ -1,4 +1,4 @@
-//! A COLMAP sparse model's 2-D tracks as `measurements.csv` rows (issue 21): every observation of a
+//! A COLMAP sparse model's 2-D tracks as `measurements.csv` rows: every observation of a
 //! 3-D point becomes a row `photo,point,x_px,y_px,sigma_px,source`, so that COLMAP's natural-feature
 //! tracks join the adjustment as tie points. COLMAP's pixel convention is packmap's (bundle.md §1), so
 //! coordinates are copied unchanged and exactly.

@@ -1,4 +1,4 @@
-//! COLMAP interoperability (issue 21): an adjusted project out as a COLMAP sparse model, and a COLMAP
+//! COLMAP interoperability: an adjusted project out as a COLMAP sparse model, and a COLMAP
 //! model's natural-feature tracks back in as tie-point measurements.
 //!
 //! COLMAP (<https://colmap.github.io>, Debian 3.8) reads and writes a model as three files, in a text
