@@ -170,7 +170,7 @@ pub struct Attitude {
     pub(crate) tag_bias_s: f64,
     pub(crate) timing: Timing,
     pub(crate) trailer_check: TrailerCheck,
-    /// 0 means 1.5 record periods, the spec's default.
+    /// 0 means 1.5 record periods, attitude.md §1.4's default.
     pub(crate) max_idle_s: f64,
     pub(crate) sensor_latency_s: f64,
     /// Nominal record rate, for the anchored estimator's slope and the gap rule.

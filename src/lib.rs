@@ -1,7 +1,8 @@
 //! packmap: the software of a backpack mobile mapping system.
 //!
-//! See `README.md` and the specifications the project follows (architecture, CLI contract, NovAtel
-//! protocol, attitude, recording, post-processing, bundle adjustment).
+//! See `README.md` and the design documents in `docs/` (architecture, CLI contract, NovAtel
+//! protocol, attitude, recording, post-processing, bundle adjustment, file formats); `X.md §N` in a
+//! comment means section N of `docs/X.md`.
 
 pub mod bundle;
 pub mod calibrate;

@@ -1,4 +1,4 @@
-//! `packmap`: one binary, one subcommand per job (see the CLI contract). This file only parses and
+//! `packmap`: one binary, one subcommand per job (the CLI contract, cli.md). This file only parses and
 //! dispatches; each job lives in the library.
 
 use std::process::ExitCode;

@@ -53,7 +53,7 @@ impl BoresightResult {
 
     /// The misalignment from the nominal mount as a rotation vector about the body axes, degrees:
     /// `R_b^c = P_b^c·exp([δ]×)`, the axes of the residuals and of the bundle's boresight update. (The
-    /// spec's `R_b^c = ΔR·P_b^c` of attitude.md §2.4 is the same rotation with ΔR = exp([P_b^c·δ]×),
+    /// `R_b^c = ΔR·P_b^c` of attitude.md §2.4 is the same rotation with ΔR = exp([P_b^c·δ]×),
     /// about the camera axes.)
     pub fn misalignment_deg(&self) -> Vector3<f64> {
         rotation::log(&(rotation::nominal_mount().transpose() * self.rotation)).map(f64::to_degrees)

@@ -33,7 +33,7 @@ pub struct AccelFields {
 }
 
 impl AccelFields {
-    /// The fields named `ax`, `ay`, `az` (the spec's names, §2.1) in a unit of acceleration.
+    /// The fields named `ax`, `ay`, `az` (attitude.md §2.1's names) in a unit of acceleration.
     pub fn of(layout: &RecordLayout) -> Result<Self> {
         let mut index = [0; 3];
         let mut to_m_s2 = [0.0; 3];

@@ -11,7 +11,7 @@
 //! means (3 axes × 6 positions, off-axis components included, because they enter through â), and each
 //! position mean's 3×3 covariance S/N from its own samples. The thesis calls this "full error propagation,
 //! including the effect of uncertain misalignment angles"; propagating the on-axis means alone gave
-//! σ̂ = 18 against a scatter of 22–27 mGal in the spec's prototype of test 2 (§4.2).
+//! σ̂ = 18 against a scatter of 22–27 mGal in attitude.md §4.2's prototype of test 2.
 
 use std::ops::Range;
 

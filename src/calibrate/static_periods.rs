@@ -26,8 +26,8 @@ pub(crate) struct StaticOptions {
     pub(crate) reference_s: f64,
     /// Minimum length of a static period, s (10 s).
     pub(crate) min_static_s: f64,
-    /// Threshold factor k on the reference variance. The spec leaves k open (imu_tk tries 2…10,
-    /// attitude.md §4.3). With 1-s windows of 10 samples the summed variance has 27 degrees of freedom and
+    /// Threshold factor k on the reference variance. attitude.md §4.1 leaves k open (imu_tk tries
+    /// 2…10, attitude.md §4.3). With 1-s windows of 10 samples the summed variance has 27 degrees of freedom and
     /// the quietest 10 s sit ≈ 20 % below the mean, so k = 3 lets ≈ 1e−4 of static samples through as
     /// "moving" and splits periods (seen in the six-position simulation); k = 6 puts that below 1e−12,
     /// while a hand-held turn is 10³–10⁴ times noisier than the noise.

@@ -7,7 +7,7 @@
 //! 1e−6 s²/m. At rest `a = R_ll^b·(0, 0, g)ᵀ` (thesis eq. 3.24 forward model, attitude.md §3.1); the
 //! magnetometers read `R_ll^b·m_ll` (§3.2).
 //!
-//! The records use a table layout (default: the spec's placeholder, §2.1) encoded by the drivers'
+//! The records use a table layout (default: attitude.md §2.1's placeholder) encoded by the drivers'
 //! table encoder, sent on the compass line back to back at `baud`, chunked as the receiver's
 //! pass-through does ([`super::passcom::chunks`]) and wrapped in binary PASSCOMx logs.
 

@@ -15,7 +15,7 @@ pub struct DeviceSigns {
 }
 
 impl Default for DeviceSigns {
-    /// All +1, the spec's default until a capture proves otherwise.
+    /// All +1, attitude.md §2.4's default until a capture proves otherwise.
     fn default() -> Self {
         DeviceSigns {
             azimuth: 1.0,

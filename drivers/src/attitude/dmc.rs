@@ -14,7 +14,7 @@ pub const ANGLE_RECORD_LEN: usize = 16;
 /// How the two trailer characters of an angle record are checked (§2.1 "Trailer", unverified \[U\]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TrailerCheck {
-    /// Store the trailer, check nothing (the spec's default until a capture settles it).
+    /// Store the trailer, check nothing (attitude.md §2.1's default until a capture settles it).
     #[default]
     Off,
     /// The trailer is two hex digits = Σ bytes[0..13) mod 256, as in Vectronix LRF modules.
@@ -68,7 +68,8 @@ pub enum DmcReply {
     Status { flags: u8, cpu_ok: bool },
     /// `S`/6: bytes 1–2 = decimal count of compensation points taken; byte 4 = `E` means error.
     CompensationPoint { count: u8, error: bool },
-    /// `C`/5 `CSnn`: figure of merit digits (the spec: "FOM/10"); `None` for `CSxx` (compensation failed).
+    /// `C`/5 `CSnn`: figure of merit digits (attitude.md §2.1: "FOM/10"); `None` for `CSxx`
+    /// (compensation failed).
     CompensationResult { figure_of_merit: Option<u8> },
     /// `C`/5 `CS--`: store / recall acknowledged.
     StoreRecallOk,

@@ -61,7 +61,8 @@ mod tests {
             &encode_angles(180.0, -56.25, 22.5, 6400),
             b"S0C80FC180190EA\r"
         );
-        // The spec's row `S0000000000000cc` has 13 zeros (17 bytes); its sum8 C3 is that of 13 zeros.
+        // attitude.md §2.1's row `S0000000000000cc` has 13 zeros (17 bytes); its sum8 C3 is that of
+        // 13 zeros.
         // A 16-byte record has 12, whose sum8 is 0x53 + 12·0x30 = 0x293 → 93.
         assert_eq!(&encode_angles(0.0, 0.0, 0.0, 6400), b"S00000000000093\r");
         assert_eq!(&encode_angles(360.0, 0.0, 0.0, 6400)[1..5], b"0000");

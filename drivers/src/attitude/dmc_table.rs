@@ -127,8 +127,9 @@ pub enum LayoutError {
 }
 
 impl RecordLayout {
-    /// The spec's placeholder raw layout (§2.1): `S`, ax ay az (4 hex, signed, 1e−4 g), bx by bz (4 hex,
-    /// signed, 10 nT), t (2 hex, signed, 1 °C), 2 trailer characters, CR: 30 bytes. Provisional.
+    /// attitude.md §2.1's placeholder raw layout: `S`, ax ay az (4 hex, signed, 1e−4 g), bx by bz
+    /// (4 hex, signed, 10 nT), t (2 hex, signed, 1 °C), 2 trailer characters, CR: 30 bytes.
+    /// Provisional.
     pub fn placeholder_raw() -> Self {
         let accel = |n: &str| FieldSpec::new(n, 4, true, 1.0e-4, Unit::G);
         let field = |n: &str| FieldSpec::new(n, 4, true, 10.0, Unit::NanoTesla);

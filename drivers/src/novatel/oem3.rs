@@ -1,5 +1,5 @@
 //! OEM3 / MiLLennium binary logs (novatel.md §6): POSB, MKTB, MKPB, COM1B/COM2B, RGEB. Times are in the body
-//! (week modulo 1024, §6.1). Offsets below are body offsets = the spec's frame offsets − 12.
+//! (week modulo 1024, §6.1). Offsets below are body offsets = novatel.md §6.3's frame offsets − 12.
 
 use std::borrow::Cow;
 
