@@ -1,8 +1,8 @@
 //! packmap: the software of a backpack mobile mapping system.
 //!
 //! See `README.md` and the design documents in `docs/` (architecture, CLI contract, NovAtel
-//! protocol, attitude, recording, post-processing, bundle adjustment, file formats); `X.md §N` in a
-//! comment means section N of `docs/X.md`.
+//! protocol, attitude, recording, post-processing, bundle adjustment, file formats). A comment's
+//! `bundle.md §5.6` means section 5.6 of `docs/bundle.md`.
 
 pub mod bundle;
 pub mod calibrate;

@@ -1,7 +1,8 @@
 //! Every design-document reference in the code points into the repository: a `NAME.md §N` (or a
-//! bare `NAME.md`) in `src/`, `drivers/src/`, `tests/`, `benches/`, `config/` or `README.md` must
-//! name `docs/NAME.md` (or a file at the repository's root, such as `README.md`), and every section
-//! number cited must be a heading of that file. The heading convention is the one docs/README.md
+//! bare `NAME.md`) in `src/`, `drivers/src/`, `tests/`, `benches/`, `config/`, `README.md` or
+//! `docs/` itself must name `docs/NAME.md` (or a file at the repository's root, such as
+//! `README.md`), and every section number cited must be a heading of that file. A name inside a path
+//! (`nliaudat/…/docs/algorithm.md`) is another project's file and is not looked up. The heading convention is the one docs/README.md
 //! states: a Markdown heading whose first word is the number, `## 5. Solver` or `### 5.6 Datum`.
 //! References to the design as it was asked (outside the repository) and to the thesis' tables kept
 //! beside it are refused: cite `docs/` and the thesis itself. A failure names file:line.
@@ -101,7 +102,7 @@ fn references(line: &str) -> Vec<(&str, &str)> {
         let start = line[..at]
             .rfind(|c: char| !name_char(c))
             .map_or(0, |j| j + 1);
-        if start == at || line[..start].ends_with('.') {
+        if start == at || line[..start].ends_with('.') || line[..start].ends_with('/') {
             continue;
         }
         out.push((&line[start..at], after));
@@ -127,7 +128,7 @@ fn design_references_point_into_docs() {
     }
 
     let mut scanned = Vec::new();
-    for dir in ["src", "drivers/src", "tests", "benches", "config"] {
+    for dir in ["src", "drivers/src", "tests", "benches", "config", "docs"] {
         files(&root.join(dir), &mut scanned);
     }
     scanned.push(root.join("README.md"));
@@ -183,7 +184,8 @@ fn design_references_point_into_docs() {
 
 #[test]
 fn the_reference_grammar() {
-    let refs = references("see bundle.md §5.6, §7.2 and §10.1–10.3; q.mdb is not one (cli.md)");
+    let refs =
+        references("see bundle.md §5.6, §7.2 and §10.1–10.3; q.mdb, a/b.md are not (cli.md)");
     let names: Vec<_> = refs.iter().map(|r| r.0).collect();
     assert_eq!(names, ["bundle", "cli"]);
     assert_eq!(sections(refs[0].1), ["5.6", "7.2", "10.1", "10.3"]);
