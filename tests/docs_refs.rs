@@ -39,7 +39,7 @@ fn headings(text: &str) -> BTreeSet<String> {
         if rest.len() == line.len() || !rest.starts_with(' ') {
             continue;
         }
-        let word = rest.trim_start().split_whitespace().next().unwrap_or("");
+        let word = rest.split_whitespace().next().unwrap_or("");
         let word = word.trim_start_matches('§').trim_end_matches('.');
         if is_number(word) {
             out.insert(word.to_string());
