@@ -1,7 +1,8 @@
 //! packmap: the software of a backpack mobile mapping system.
 //!
-//! See `README.md` and the specifications the project follows (architecture, CLI contract, NovAtel
-//! protocol, attitude, recording, post-processing, bundle adjustment).
+//! See `README.md` and the design documents in `docs/` (architecture, CLI contract, NovAtel
+//! protocol, attitude, recording, post-processing, bundle adjustment, file formats). A comment's
+//! `bundle.md §5.6` means section 5.6 of `docs/bundle.md`.
 
 pub mod bundle;
 pub mod calibrate;

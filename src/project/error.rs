@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
     // The I/O error is part of the message and not a `source`, so that `{:#}` at the CLI does not
-    // print it twice (issue 15: "(os error 2): No such file or directory (os error 2)").
+    // print it twice ("(os error 2): No such file or directory (os error 2)").
     #[error("{path}: {error}")]
     Io {
         path: PathBuf,

@@ -117,7 +117,7 @@ pub(crate) fn read_exposures(
                 ));
             }
         };
-        // A local frame has no latitude: its positions are x_m, y_m, z_m (issue 16).
+        // A local frame has no latitude: its positions are x_m, y_m, z_m.
         let ecef = match (local_frame, ecef, local_xyz) {
             (true, Some(_), _) => {
                 return Err(invalid(

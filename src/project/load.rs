@@ -357,8 +357,8 @@ fn camera_ids(cameras: &[Camera]) -> Vec<String> {
     cameras.iter().map(|c| c.id.clone()).collect()
 }
 
-/// The project's `[inputs] exposures` does not exist: say which command writes it (issue 17: a bare
-/// "No such file" left the user guessing that postprocess writes it).
+/// The project's `[inputs] exposures` does not exist: say which command writes it, which a bare
+/// "No such file" does not.
 fn no_exposures_file(pp: &Path, ep: &Path) -> LoadError {
     let p = pp.display();
     invalid(
@@ -915,7 +915,7 @@ fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, 
     let (d, left_out) = match dlt::dlt_rejecting_blunders(&obs) {
         Ok(fit) => fit,
         // A planar target field (a calibration wall): the plane's homography gives the pose the
-        // DLT cannot (issue 16), with the camera file's c, x_o, y_o.
+        // DLT cannot, with the camera file's c, x_o, y_o.
         Err(dlt::DltFailure::Coplanar { .. }) => {
             let v = &io.values;
             let p = homography::planar_pose(&obs, v[0], (v[1], v[2]))
