@@ -36,42 +36,42 @@ pub enum InputError {
 /// A CSV file: its header and its records with their line numbers.
 pub(crate) type Table = (Vec<String>, Vec<(usize, Vec<String>)>);
 
+/// A CSV file through the project's one CSV reader (`csv.rs`: RFC 4180, `#` comments, a BOM
+/// dropped, every row as long as the header), with the columns `required`.
 pub(crate) fn table(path: &Path, required: &[&str]) -> Result<Table, InputError> {
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
     let bad = |line: usize, message: String| InputError::Invalid {
         path: path.to_path_buf(),
         line,
         message,
     };
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| bad(1, e.to_string()))?
-        .iter()
-        .map(str::to_string)
-        .collect();
+    let t = super::csv::parse(&text).map_err(|e| bad(e.line, e.message))?;
     for r in required {
-        if !header.iter().any(|h| h == r) {
+        if !t.header.iter().any(|h| h == r) {
             return Err(bad(
                 1,
-                format!("expected a column {r:?} (have {})", header.join(",")),
+                format!("expected a column {r:?} (have {})", t.header.join(",")),
             ));
         }
     }
-    let mut rows = Vec::new();
-    for rec in reader.records() {
-        let rec =
-            rec.map_err(|e| bad(e.position().map_or(0, |p| p.line() as usize), e.to_string()))?;
-        let line = rec.position().map_or(0, |p| p.line() as usize);
-        rows.push((line, rec.iter().map(str::to_string).collect()));
-    }
-    Ok((header, rows))
+    Ok((t.header, t.rows))
+}
+
+/// The project's CSV reader's table of the text of an exposures file (already read).
+fn exposures_table(path: &Path, text: &str) -> Result<super::csv::Table, InputError> {
+    let bad = |e: super::csv::CsvError| InputError::Invalid {
+        path: path.to_path_buf(),
+        line: e.line,
+        message: e.message,
+    };
+    let table = super::csv::parse(text).map_err(bad)?;
+    table
+        .check_columns(&super::exposures_columns::COLUMNS, &["photo"])
+        .map_err(bad)?;
+    Ok(table)
 }
 
 pub(crate) fn field<'a>(header: &[String], row: &'a [String], name: &str) -> Option<&'a str> {
@@ -142,15 +142,7 @@ pub(crate) fn read_exposures(
         path: path.to_path_buf(),
         source,
     })?;
-    let bad = |e: super::csv::CsvError| InputError::Invalid {
-        path: path.to_path_buf(),
-        line: e.line,
-        message: e.message,
-    };
-    let table = super::csv::parse(&text).map_err(bad)?;
-    table
-        .check_columns(&super::exposures_columns::COLUMNS, &["photo"])
-        .map_err(bad)?;
+    let table = exposures_table(path, &text)?;
     let ids: Vec<String> = project.cameras.iter().map(|c| c.id.clone()).collect();
     let rows = super::exposures::read_exposures(path, &table, &project.schema, &ids)?;
     let with: Vec<Vector3<f64>> = rows.iter().filter_map(|r| r.ecef).collect();
