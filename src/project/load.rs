@@ -689,17 +689,11 @@ fn read_measurements(
     set: &mut PointSet,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<ImageObservation>, LoadError> {
-    mt.check_columns(
-        &["photo", "point", "x_px", "y_px", "sigma_px", "source"],
-        &["photo", "point", "x_px", "y_px"],
-    )
-    .map_err(|m| invalid(mp, m))?;
+    let rows = super::measurements_csv::rows_of(mt).map_err(|m| invalid(mp, m))?;
     let mut image = Vec::new();
     let mut pairs: BTreeMap<(usize, usize), (usize, Vector2<f64>)> = BTreeMap::new();
-    for row in &mt.rows {
-        let line = row.0;
-        let num = |n: &str| number(row, mt.col(n), n).map_err(|m| invalid(mp, m));
-        let pid = &row.1[mt.col("photo").unwrap_or(0)];
+    for (line, row) in rows {
+        let pid = &row.photo;
         let Some(&photo) = photo_index.get(pid) else {
             let msg = format!(
                 "line {line}: field photo: unknown photo {pid:?} (not in {})",
@@ -711,13 +705,7 @@ fn read_measurements(
             }
             return Err(invalid(mp, msg));
         };
-        let qid = row.1[mt.col("point").unwrap_or(1)].clone();
-        if qid.is_empty() {
-            return Err(invalid(
-                mp,
-                format!("line {line}: field point: expected a point id, found a blank"),
-            ));
-        }
+        let qid = row.point.clone();
         let point = *set.index.entry(qid.clone()).or_insert_with(|| {
             set.points.push(Point {
                 id: qid.clone(),
@@ -731,36 +719,8 @@ fn read_measurements(
             set.known.push(false);
             set.points.len() - 1
         });
-        let uv = Vector2::new(
-            num("x_px")?.ok_or_else(|| {
-                invalid(
-                    mp,
-                    format!("line {line}: field x_px: expected a number, found a blank"),
-                )
-            })?,
-            num("y_px")?.ok_or_else(|| {
-                invalid(
-                    mp,
-                    format!("line {line}: field y_px: expected a number, found a blank"),
-                )
-            })?,
-        );
-        if let Some((n, v)) = [("x_px", uv.x), ("y_px", uv.y)]
-            .into_iter()
-            .find(|(_, v)| v.abs() > super::schema::PIXEL_LIMIT)
-        {
-            return Err(invalid(
-                mp,
-                format!("line {line}: field {n}: {v:e} is outside ±1e6 px"),
-            ));
-        }
-        let sigma = num("sigma_px")?.unwrap_or(pf.observations.image.sigma_px);
-        if !super::schema::IMAGE_SIGMA_PX.contains(&sigma) {
-            return Err(invalid(
-                mp,
-                format!("line {line}: field sigma_px: {sigma} is outside 1e-6 … 1000 px"),
-            ));
-        }
+        let uv = Vector2::new(row.x_px, row.y_px);
+        let sigma = row.sigma_px.unwrap_or(pf.observations.image.sigma_px);
         if let Some((l0, uv0)) = pairs.get(&(photo, point)) {
             if *uv0 == uv {
                 warnings.push(format!(
@@ -777,10 +737,7 @@ fn read_measurements(
             ));
         }
         pairs.insert((photo, point), (line, uv));
-        let source = mt
-            .col("source")
-            .and_then(|c| row.1.get(c).cloned())
-            .filter(|s| !s.is_empty());
+        let source = row.source;
         image.push(ImageObservation {
             photo,
             point,

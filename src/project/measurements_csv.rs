@@ -54,110 +54,117 @@ pub(crate) fn valid_name(s: &str) -> bool {
 /// What [`valid_name`] allows, for error messages.
 pub(crate) const NAME_RULE: &str = "expected a non-empty name of at most 256 characters without commas, quotes, line breaks, control or bidi characters";
 
+/// The header this file has, for errors.
+const HEADER: &str = "photo,point,x_px,y_px[,sigma_px][,source]";
+
 /// Parses the file (through the project's CSV reader). `source_name` names it in errors. Blank lines
 /// and `#` comments are skipped.
 pub fn parse(text: &str, source_name: &str) -> Result<Vec<Row>, CsvError> {
-    let err = |line: usize, message: String| CsvError {
+    let err = |e: crate::project::csv::CsvError| CsvError {
         source_name: source_name.to_string(),
-        line,
-        message,
+        line: e.line,
+        message: e.message,
     };
-    let records = crate::project::csv::records(text).map_err(|e| err(e.line, e.message))?;
-    let mut records = records.into_iter();
-    let Some((hl, header)) = records.next() else {
-        return Err(err(
-            1,
-            "empty file: expected the header photo,point,x_px,y_px[,sigma_px][,source]".into(),
+    if crate::project::csv::records(text).map_err(err)?.is_empty() {
+        return Err(CsvError {
+            source_name: source_name.to_string(),
+            line: 1,
+            message: format!("empty file: expected the header {HEADER}"),
+        });
+    }
+    let table = crate::project::csv::parse(text).map_err(err)?;
+    Ok(rows_of(&table)
+        .map_err(err)?
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect())
+}
+
+/// The rows of a measurements table, each with its line, checked: two names, two finite
+/// coordinates within the pixel limit, an optional σ in its domain, an optional source. The columns
+/// may come in any order. This is the one reader of measurements.csv: `adjust` builds its image
+/// observations from these rows, and the picker and `packmap measure` keep them.
+pub(crate) fn rows_of(
+    t: &crate::project::csv::Table,
+) -> Result<Vec<(usize, Row)>, crate::project::csv::CsvError> {
+    use crate::project::csv::CsvError as LineError;
+    let known = ["photo", "point", "x_px", "y_px", "sigma_px", "source"];
+    t.check_columns(&known, &known[..4])
+        .map_err(|_| LineError {
+            line: 1,
+            message: format!("header {:?}: expected {HEADER}", t.header.join(",")),
+        })?;
+    let col = |n: &str| t.col(n);
+    let (photo, point, x, y) = (col("photo"), col("point"), col("x_px"), col("y_px"));
+    let (sigma, source) = (col("sigma_px"), col("source"));
+    let mut out = Vec::with_capacity(t.rows.len());
+    for (line, f) in &t.rows {
+        let fail = |message: String| LineError {
+            line: *line,
+            message,
+        };
+        let text = |c: Option<usize>| c.map_or("", |k| f[k].as_str());
+        for (what, c) in [("photo", photo), ("point", point)] {
+            let v = text(c);
+            if v.is_empty() {
+                return Err(fail(format!(
+                    "field {what}: expected a {what} id, found a blank"
+                )));
+            }
+            if !valid_name(v) {
+                let shown: String = v.chars().take(40).collect();
+                return Err(fail(format!("field {what} {shown:?}: {NAME_RULE}")));
+            }
+        }
+        let num = |c: Option<usize>, what: &str| -> Result<f64, LineError> {
+            let v = text(c);
+            let x = v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    fail(format!(
+                        "field {what} {v:?}: expected a number within ±1e6 px"
+                    ))
+                })?;
+            if x.abs() > PIXEL_LIMIT {
+                return Err(fail(format!("field {what}: {x:e} is outside ±1e6 px")));
+            }
+            Ok(x)
+        };
+        let sigma_px = match text(sigma) {
+            "" => None,
+            _ => {
+                let s = num(sigma, "sigma_px")?;
+                if !SIGMA_PX.contains(&s) {
+                    return Err(fail(format!(
+                        "field sigma_px: {s} is outside its domain; expected 1e-6 … 1000 px"
+                    )));
+                }
+                Some(s)
+            }
+        };
+        let source = match text(source) {
+            "" => None,
+            s if valid_name(s) => Some(s.to_string()),
+            s => {
+                let shown: String = s.chars().take(40).collect();
+                return Err(fail(format!("source {shown:?}: {NAME_RULE}")));
+            }
+        };
+        out.push((
+            *line,
+            Row {
+                photo: text(photo).to_string(),
+                point: text(point).to_string(),
+                x_px: num(x, "x_px")?,
+                y_px: num(y, "y_px")?,
+                sigma_px,
+                source,
+            },
         ));
-    };
-    let names: Vec<&str> = header.iter().map(String::as_str).collect();
-    let columns = match names.as_slice() {
-        ["photo", "point", "x_px", "y_px"] => Columns::default(),
-        ["photo", "point", "x_px", "y_px", "sigma_px"] => Columns {
-            sigma: true,
-            source: false,
-        },
-        ["photo", "point", "x_px", "y_px", "source"] => Columns {
-            sigma: false,
-            source: true,
-        },
-        ["photo", "point", "x_px", "y_px", "sigma_px", "source"] => Columns {
-            sigma: true,
-            source: true,
-        },
-        _ => {
-            return Err(err(
-                hl,
-                format!(
-                    "header {:?}: expected photo,point,x_px,y_px[,sigma_px][,source]",
-                    header.join(",")
-                ),
-            ));
-        }
-    };
-    let mut rows = Vec::new();
-    for (ln, f) in records {
-        rows.push(row(&f, columns, |m| err(ln, m))?);
     }
-    Ok(rows)
-}
-
-/// Which optional columns a file has.
-#[derive(Debug, Clone, Copy, Default)]
-struct Columns {
-    sigma: bool,
-    source: bool,
-}
-
-/// One data row, checked: two names, two finite coordinates, an optional σ > 0, an optional source.
-fn row(f: &[String], columns: Columns, fail: impl Fn(String) -> CsvError) -> Result<Row, CsvError> {
-    let with_sigma = columns.sigma;
-    let n = 4 + usize::from(columns.sigma) + usize::from(columns.source);
-    if f.len() != n {
-        return Err(fail(format!("{} fields; expected {n}", f.len())));
-    }
-    for (k, what) in [(0, "photo"), (1, "point")] {
-        if !valid_name(&f[k]) {
-            let shown: String = f[k].chars().take(40).collect();
-            return Err(fail(format!("{what} {shown:?}: {NAME_RULE}")));
-        }
-    }
-    let num = |k: usize, what: &str| -> Result<f64, CsvError> {
-        f[k].parse::<f64>()
-            .ok()
-            .filter(|v| v.abs() <= PIXEL_LIMIT)
-            .ok_or_else(|| {
-                fail(format!(
-                    "{what} {:?}: expected a number within ±1e6 px",
-                    f[k]
-                ))
-            })
-    };
-    let sigma_px = if with_sigma && !f[4].is_empty() {
-        let s = num(4, "sigma_px")?;
-        if !SIGMA_PX.contains(&s) {
-            return Err(fail(format!("sigma_px {s}: expected 1e-6 … 1000 px")));
-        }
-        Some(s)
-    } else {
-        None
-    };
-    let source = match columns.source.then(|| f[n - 1].as_str()) {
-        None | Some("") => None,
-        Some(s) if valid_name(s) => Some(s.to_string()),
-        Some(s) => {
-            let shown: String = s.chars().take(40).collect();
-            return Err(fail(format!("source {shown:?}: {NAME_RULE}")));
-        }
-    };
-    Ok(Row {
-        photo: f[0].clone(),
-        point: f[1].clone(),
-        x_px: num(2, "x_px")?,
-        y_px: num(3, "y_px")?,
-        sigma_px,
-        source,
-    })
+    Ok(out)
 }
 
 /// Formats rows (through the project's CSV writer, which quotes a name that starts with `#`).
