@@ -9,9 +9,7 @@ use nalgebra::Vector3;
 use crate::bundle::camera::Interior;
 use crate::project::geometry::Orientation;
 use crate::project::measurements_csv::{self, Row};
-use crate::project::navigation::{
-    InputError, field, number, read_exposures, read_points, read_roles, table,
-};
+use crate::project::navigation::{InputError, field, number, read_control, read_exposures, table};
 use crate::project::read::{Project, ProjectError, image_files};
 
 #[derive(Debug, thiserror::Error)]
@@ -154,15 +152,8 @@ impl Inputs {
         }
         let mut known = Vec::new();
         if let Some(control) = &project.control {
-            let roles = read_roles(control)?;
-            for (name, x) in read_points(control, &frame)? {
-                if let Some((_, role)) = roles.iter().find(|(n, _)| *n == name) {
-                    known.push(KnownPoint {
-                        name,
-                        x,
-                        role: role.clone(),
-                    });
-                }
+            for (name, x, role) in read_control(control, &frame)? {
+                known.push(KnownPoint { name, x, role });
             }
         }
         let measurements_path = project.measurements.clone();

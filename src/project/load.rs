@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::camera_file::{CameraFile, CameraFileError};
-use super::csv::{self, Table, number};
+use super::csv::{self, Table};
 pub use super::error::LoadError;
 use super::error::invalid;
 use super::exposures::{RawExposure, read_exposures};
@@ -581,103 +581,40 @@ struct PointSet {
 
 /// control.csv: control and check points (§3.4, §7.5).
 fn read_control(cpath: &Path, t: &Table, pf: &ProjectFile) -> Result<PointSet, LoadError> {
-    let mut points: Vec<Point> = Vec::new();
-    let mut point_index: HashMap<String, usize> = HashMap::new();
-    let mut known = Vec::new();
-    t.check_columns(
-        &["point", "role", "x", "y", "z", "sx", "sy", "sz"],
-        &["point", "role", "x", "y", "z"],
-    )
-    .map_err(|m| invalid(cpath, m))?;
-    for row in &t.rows {
-        let line = row.0;
-        let num = |n: &str| number(row, t.col(n), n).map_err(|m| invalid(cpath, m));
-        let id = row.1[t.col("point").unwrap_or(0)].clone();
-        if id.is_empty() {
-            return Err(invalid(
-                cpath,
-                format!("line {line}: field point: expected a point id, found a blank"),
-            ));
-        }
-        let req = |n: &str| -> Result<f64, LoadError> {
-            num(n)?.ok_or_else(|| {
-                invalid(
-                    cpath,
-                    format!("line {line}: field {n}: expected a coordinate, found a blank"),
-                )
-            })
+    let rows = super::control::rows_of(t).map_err(|m| invalid(cpath, m))?;
+    let mut set = PointSet::default();
+    for r in rows {
+        let role = match r.role {
+            super::control::ControlRole::Control => Role::Control,
+            super::control::ControlRole::Check => Role::Check,
         };
-        let xyz = Vector3::new(req("x")?, req("y")?, req("z")?);
-        // ECEF coordinates reach 6.4e6 m; anything beyond 1e8 m is a typo or a unit error.
-        if let Some((n, v)) = ["x", "y", "z"]
-            .into_iter()
-            .zip(xyz.iter())
-            .find(|(_, v)| v.abs() > COORDINATE_LIMIT_M)
-        {
-            return Err(invalid(
-                cpath,
-                format!("line {line}: field {n}: {v:e} is outside ±1e8 m"),
-            ));
-        }
-        let role = match row.1[t.col("role").unwrap_or(1)].as_str() {
-            "control" => Role::Control,
-            "check" => Role::Check,
-            other => {
-                return Err(invalid(
-                    cpath,
-                    format!("line {line}: field role: expected control or check, found {other:?}"),
-                ));
-            }
-        };
-        let s = [num("sx")?, num("sy")?, num("sz")?];
         let (mut prior, mut fixed) = (None, false);
         if role == Role::Control && pf.observations.control.use_ {
-            match s {
-                [Some(a), Some(b), Some(c)] if a == 0.0 && b == 0.0 && c == 0.0 => fixed = true,
-                [Some(a), Some(b), Some(c)] if a > 0.0 && b > 0.0 && c > 0.0 => {
+            match r.sigma_m {
+                Some(s) if s == [0.0; 3] => fixed = true,
+                Some([a, b, c]) => {
                     prior = Some((
-                        xyz,
+                        r.xyz,
                         Matrix3::from_diagonal(&Vector3::new(a * a, b * b, c * c)),
                     ))
                 }
-                [None, None, None] => {}
-                _ => {
-                    return Err(invalid(
-                        cpath,
-                        format!(
-                            "line {line}: sx, sy, sz: expected all blank (approximation), all 0 (fixed) or all > 0"
-                        ),
-                    ));
-                }
+                None => {}
             }
         }
-        if point_index.insert(id.clone(), points.len()).is_some() {
-            return Err(invalid(
-                cpath,
-                format!("line {line}: point {id} appears twice"),
-            ));
-        }
-        let is_known = role == Role::Control;
-        points.push(Point {
-            id,
+        set.index.insert(r.point.clone(), set.points.len());
+        set.points.push(Point {
+            id: r.point,
             role,
-            position: xyz,
+            position: r.xyz,
             prior,
             fixed,
-            known: (role == Role::Check).then_some(xyz),
+            known: (role == Role::Check).then_some(r.xyz),
             active: true,
         });
-        known.push(is_known);
+        set.known.push(role == Role::Control);
     }
-    Ok(PointSet {
-        points,
-        index: point_index,
-        known,
-    })
+    Ok(set)
 }
-
-/// The largest |coordinate| of control.csv, m (ECEF is 6.4e6 m from the centre).
-const COORDINATE_LIMIT_M: f64 = 1e8;
 
 /// measurements.csv: image points (§3.1); points not yet named become tie points.
 fn read_measurements(

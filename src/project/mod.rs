@@ -8,6 +8,7 @@
 pub(crate) mod boresight_result;
 pub mod camera_file;
 pub mod colmap;
+pub(crate) mod control;
 pub(crate) mod csv;
 pub(crate) mod error;
 pub(crate) mod exposures;

@@ -248,18 +248,35 @@ pub(crate) fn read_points(
     Ok(out)
 }
 
+/// The points of a `control.csv` (name, ECEF, role `control` or `check`), through the one control
+/// reader (`control.rs`), in the mapping frame `frame`.
+pub(crate) fn read_control(
+    path: &Path,
+    frame: &MappingFrame,
+) -> Result<Vec<(String, Vector3<f64>, String)>, InputError> {
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |e: super::csv::CsvError| InputError::Invalid {
+        path: path.to_path_buf(),
+        line: e.line,
+        message: e.message,
+    };
+    let table = super::csv::parse(&text).map_err(bad)?;
+    Ok(super::control::rows_of(&table)
+        .map_err(bad)?
+        .into_iter()
+        .map(|r| (r.point, frame.to_ecef(&r.xyz), r.role.word().to_string()))
+        .collect())
+}
+
 /// Point roles (`control`, `check`) of a `control.csv`.
 pub(crate) fn read_roles(path: &Path) -> Result<Vec<(String, String)>, InputError> {
-    let (header, rows) = table(path, &["point", "role"])?;
-    Ok(rows
-        .iter()
-        .filter_map(|(_, r)| {
-            Some((
-                field(&header, r, "point")?.to_string(),
-                field(&header, r, "role")?.to_string(),
-            ))
-        })
-        .filter(|(_, role)| role == "control" || role == "check")
+    // The frame does not matter for the roles.
+    Ok(read_control(path, &MappingFrame::Local)?
+        .into_iter()
+        .map(|(name, _, role)| (name, role))
         .collect())
 }
 

@@ -204,6 +204,11 @@ impl AppState {
             .or_else(|| from_adjustment("points.csv"))
             .or_else(|| project.control.clone().filter(|p| p.is_file()));
         let object_points = match &points_path {
+            // The project's control file, through the control reader; any other is a points.csv.
+            Some(p) if Some(p) == project.control.as_ref() => navigation::read_control(p, &frame)?
+                .into_iter()
+                .map(|(name, x, _)| (name, x))
+                .collect(),
             Some(p) => navigation::read_points(p, &frame)?,
             None => Vec::new(),
         };
