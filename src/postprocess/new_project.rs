@@ -494,31 +494,27 @@ struct Template {
 }
 
 impl Template {
+    /// Reads the earlier project through the one project-file schema, so that an unknown key or a
+    /// value outside its domain is refused here, naming the template, rather than copied into the
+    /// new project for `adjust` to refuse later. The TOML table is kept to rewrite.
     fn read(path: &Path) -> Result<Template> {
         let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
+        let schema = crate::project::schema::ProjectFile::parse(&text)
+            .map_err(|e| PostError::in_file(path, format!("(--like) {e}")))?;
         let doc: toml::Table = text
             .parse()
             .map_err(|e| PostError::in_file(path, format!("{e}")))?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        let input = |key: &str| -> Option<PathBuf> {
-            doc.get("inputs")?.get(key)?.as_str().map(|p| dir.join(p))
-        };
-        let camera = doc
-            .get("inputs")
-            .and_then(|i| i.get("cameras"))
-            .and_then(|c| c.as_array())
-            .and_then(|a| a.first())
-            .and_then(|c| c.as_str())
-            .map(|c| dir.join(c));
+        let input = |p: &Option<String>| p.as_deref().map(|p| dir.join(p));
         let exposure_offset = doc
             .get("postprocess")
             .and_then(|p| p.get("exposure_offset"))
             .map(|v| v.to_string());
         Ok(Template {
             path: path.to_path_buf(),
-            measurements: input("measurements"),
-            control: input("control"),
-            camera,
+            measurements: input(&schema.inputs.measurements),
+            control: input(&schema.inputs.control),
+            camera: schema.inputs.cameras.first().map(|c| dir.join(c)),
             exposure_offset,
             doc,
         })

@@ -100,7 +100,7 @@ fn invalid(path: &Path, key: &str, message: impl std::fmt::Display) -> PostError
 /// The camera file's id, lever arm and boresight, through the one camera-file reader.
 fn read_camera(path: &Path) -> Result<CameraInfo> {
     use crate::project::camera_file::{CameraFile, CameraFileError};
-    let f = CameraFile::read(path).map_err(|e| match e {
+    let f = CameraFile::read_mounting(path).map_err(|e| match e {
         CameraFileError::Read { error, .. } => PostError::read(path, error),
         CameraFileError::Invalid { message, .. } => PostError::in_file(path, message),
     })?;
@@ -119,7 +119,7 @@ impl Project {
 
     pub fn parse(text: &str, path: &Path) -> Result<Project> {
         // toml's message carries "at line L, column C" and the expected keys.
-        let doc = ProjectFile::parse(text).map_err(|e| PostError::in_file(path, e))?;
+        let doc = ProjectFile::parse(text).map_err(|e| PostError::in_file(path, e.to_string()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let resolve = |p: &str| dir.join(p);
         let pp = doc

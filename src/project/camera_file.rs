@@ -232,6 +232,21 @@ impl CameraFile {
         CameraFile::parse(&text, path)
     }
 
+    /// Read a camera file for its mounting only (post-processing needs the id, the lever arm and the
+    /// boresight): the same schema as [`read`](Self::read), with the domains of the lever arm and the
+    /// boresight checked and the interior orientation left for the adjustment to check. So the
+    /// template `packmap project new` writes before a calibration (c = 0) post-processes.
+    pub(crate) fn read_mounting(path: &Path) -> Result<CameraFile, CameraFileError> {
+        let text = std::fs::read_to_string(path).map_err(|error| CameraFileError::Read {
+            path: path.display().to_string(),
+            error,
+        })?;
+        let file: CameraFile =
+            toml::from_str(&text).map_err(|e| invalid(path, format!("not a camera file: {e}")))?;
+        file.validate_mounting(path)?;
+        Ok(file)
+    }
+
     fn validate(&self, path: &Path) -> Result<(), CameraFileError> {
         let c = &self.camera;
         for (key, v) in [("width_px", c.width_px), ("height_px", c.height_px)] {
@@ -289,6 +304,11 @@ impl CameraFile {
                 ),
             ));
         }
+        self.validate_mounting(path)
+    }
+
+    /// The domains of the camera's mounting on the backpack: the lever arm and the boresight.
+    fn validate_mounting(&self, path: &Path) -> Result<(), CameraFileError> {
         if let Some(l) = &self.lever_arm {
             finite3(path, "[lever_arm] xyz_m", &l.xyz_m, false)?;
             if let Some(s) = &l.sigma_m {

@@ -98,7 +98,7 @@ impl Project {
     /// Read and validate the project file (the one schema, `schema.rs`) and its camera files.
     pub(crate) fn load(file: &Path) -> Result<Project, ProjectError> {
         let text = read(file)?;
-        let schema = ProjectFile::parse(&text).map_err(|e| invalid(file, e))?;
+        let schema = ProjectFile::parse(&text).map_err(|e| invalid(file, e.to_string()))?;
         let dir = file
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);

@@ -379,6 +379,16 @@ pub(crate) const IMAGE_SIGMA_PX: std::ops::RangeInclusive<f64> = 1e-6..=1e3;
 /// The largest |image coordinate|, px (the largest sensors are 2e4 px wide).
 pub(crate) const PIXEL_LIMIT: f64 = 1e6;
 
+/// A project file that cannot be used: its TOML (with `toml`'s line and column, an unknown key or a
+/// wrong type) or a value outside its domain.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub(crate) enum ProjectFileError {
+    #[error("{0}")]
+    Syntax(String),
+    #[error(transparent)]
+    Domain(#[from] DomainError),
+}
+
 /// A value of the project file outside its domain: the key and what is allowed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{key} = {value}: {rule}")]
@@ -404,13 +414,12 @@ fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), 
 impl ProjectFile {
     /// Parse and validate a project file's text: the one reader of project.toml. `toml` reports an
     /// unknown key or a wrong type with its line and column; the domains are checked after.
-    pub(crate) fn parse(text: &str) -> Result<ProjectFile, String> {
-        let pf: ProjectFile =
-            toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
-        pf.validate().map_err(|e| e.to_string())?;
+    pub(crate) fn parse(text: &str) -> Result<ProjectFile, ProjectFileError> {
+        let pf: ProjectFile = toml::from_str(text)
+            .map_err(|e| ProjectFileError::Syntax(e.to_string().trim_end().to_string()))?;
+        pf.validate()?;
         Ok(pf)
     }
-
     /// `[project] name`, or the project file's stem when the name is blank.
     pub(crate) fn name(&self, path: &std::path::Path) -> String {
         if !self.project.name.is_empty() {
