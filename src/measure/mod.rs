@@ -51,8 +51,8 @@ pub enum MeasureError {
         expected_width: u32,
         expected_height: u32,
     },
-    #[error("{0}")]
-    Verify(String),
+    #[error(transparent)]
+    Verify(#[from] verify::VerifyError),
 }
 
 /// Settings of a run.

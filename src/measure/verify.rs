@@ -17,6 +17,19 @@ pub struct Rejected {
     pub w: Option<f64>,
 }
 
+/// Why the verification could not adjust the candidates.
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    /// The project, with the candidate rows, cannot be loaded (the error names the file).
+    #[error(transparent)]
+    Load(#[from] crate::project::load::LoadError),
+    #[error("{}: the adjustment failed: {message}", project.display())]
+    Adjustment {
+        project: std::path::PathBuf,
+        message: String,
+    },
+}
+
 /// What the verification found.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Verification {
@@ -37,18 +50,21 @@ pub(crate) fn verify(
     rows: &mut Vec<Row>,
     default_sigma_px: f64,
     name: &Path,
-) -> Result<Verification, String> {
+) -> Result<Verification, VerifyError> {
     let mut rejected = Vec::new();
     let mut sigma0 = f64::NAN;
     let mut adjustments = 0;
     for _ in 0..ROUNDS {
         let text = measurements_csv::format(rows, default_sigma_px);
         let from = crate::project::load::Measurements::Text { text: &text, name };
-        let loaded = crate::project::load::load_with_measurements(project, exposures, from)
-            .map_err(|e| e.to_string())?;
+        let loaded = crate::project::load::load_with_measurements(project, exposures, from)?;
         let mut net = loaded.net.clone();
-        let adj = crate::bundle::adjust::adjust(&mut net, &loaded.options)
-            .map_err(|e| format!("{}: the adjustment failed: {e}", project.display()))?;
+        let adj = crate::bundle::adjust::adjust(&mut net, &loaded.options).map_err(|e| {
+            VerifyError::Adjustment {
+                project: project.to_path_buf(),
+                message: e.to_string(),
+            }
+        })?;
         adjustments += 1;
         sigma0 = adj.solution.sigma0;
         let mut round = Vec::new();
