@@ -1,63 +1,17 @@
-//! Reading a project (bundle.md §8) into a [`Network`] with initial values (§6): the file-format edge of
-//! the bundle engine. Every error names the file and the line, field or key at fault.
+//! Reading a project (bundle.md §8): the project file, its camera files and its CSV files, each read
+//! once into memory ([`ProjectTables`]); `network.rs` builds the engine's network of them. Every error
+//! names the file and the line, field or key at fault.
 
-use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
-
-use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::camera_file::{CameraFile, CameraFileError};
 use super::csv::{self, Table};
 pub use super::error::LoadError;
 use super::error::invalid;
-use super::exposures::{RawExposure, read_exposures};
-use super::schema::{GpsSection, ProjectFile};
-use super::terrestrial;
-use crate::bundle::adjust::{Datum, Options};
-use crate::bundle::camera::{IO_NAMES, Interior};
-use crate::bundle::cascade::{CascadeLimits, Removal};
-use crate::bundle::datum::InnerRows;
-use crate::bundle::frames::MappingFrame;
-use crate::bundle::initial::{Source, dlt, homography, intersection, navigation, resection};
-use crate::bundle::problem::{
-    AttitudeModel, AttitudeObservation, Camera, GnssOffset, GpsObservation, ImageObservation,
-    Network, Photo, Point, Role,
-};
-use crate::bundle::rotation;
-use crate::bundle::solver::lm::Method;
-use crate::bundle::solver::normals::LinearSolver;
-use crate::geodesy::ecef_to_geodetic_rad;
-
-/// A loaded project ready to adjust.
-#[derive(Debug, Clone)]
-pub struct Loaded {
-    pub(crate) name: String,
-    pub net: Network,
-    pub options: Options,
-    pub min_intersection_angle_deg: f64,
-    pub(crate) frame_name: String,
-    pub(crate) warnings: Vec<String>,
-    pub sources: Vec<Source>,
-    /// Items that could not be initialised (§6), reported like the cascade.
-    pub removals: Vec<Removal>,
-    /// `[quality] allow_drop`: dropped photos and points are accepted.
-    pub(crate) allow_drop: bool,
-    /// Input files with their FNV-1a 64 checksums (the report's "inputs with checksums").
-    pub(crate) inputs: Vec<(String, String)>,
-    /// GPS time of week [s] per photo, from exposures.csv's `gps_tow_s` (the report's time axis).
-    pub(crate) exposure_times: HashMap<String, f64>,
-    /// The exposures file that was read.
-    pub(crate) exposures_path: PathBuf,
-    /// The measurements file that was read (`packmap import colmap` copies its rows).
-    pub(crate) measurements_path: PathBuf,
-    /// `[project] origin` (lat, lon [rad], h [m]) when given: the local level an ECEF project is
-    /// exported to COLMAP in.
-    pub(crate) origin: Option<(f64, f64, f64)>,
-    /// Per camera (the order of `net.cameras`), the image size [px] its camera file gives.
-    pub(crate) camera_frames: Vec<Option<FramePx>>,
-    /// `[project] output_crs` (validated): the outputs add grid coordinates in it.
-    pub(crate) output_crs: Option<String>,
-}
+pub use super::network::Loaded;
+pub(crate) use super::network::{FramePx, ProjectTables, build, camera_of};
+use super::schema::ProjectFile;
+use crate::bundle::problem::Camera;
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
     let text = std::fs::read_to_string(path).map_err(|error| LoadError::Io {
@@ -77,15 +31,11 @@ fn table(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<Table, LoadE
     csv::parse(&read(path, inputs)?).map_err(|m| invalid(path, m))
 }
 
-fn io_index(name: &str) -> Option<usize> {
-    IO_NAMES.iter().position(|n| *n == name)
-}
-
 /// A camera file: the camera, and its image size when the file gives one.
 fn load_camera(
     path: &Path,
     inputs: &mut Vec<(String, String)>,
-) -> Result<(Camera, Option<(u32, u32)>), LoadError> {
+) -> Result<(Camera, Option<FramePx>), LoadError> {
     let text = read(path, inputs)?;
     let f = CameraFile::parse(&text, path).map_err(|e| match e {
         CameraFileError::Invalid { message, .. } => invalid(path, message),
@@ -94,63 +44,7 @@ fn load_camera(
             error,
         },
     })?;
-    let mut cam = Camera::fixed(
-        &f.camera.id,
-        Interior {
-            values: f.interior.values(),
-        },
-    );
-    cam.interior_sigma = f.interior.sigma.to_array();
-    cam.estimate_interior = f.estimate_flags();
-    if let Some(l) = &f.lever_arm {
-        cam.lever_arm = Vector3::from(l.xyz_m);
-        cam.estimate_lever_arm = l.estimate;
-        cam.lever_arm_prior = l.sigma_m.map(|s| (cam.lever_arm, Vector3::from(s)));
-    }
-    if let Some(b) = &f.boresight {
-        let [o, p, k] = b.omega_phi_kappa_deg.map(f64::to_radians);
-        cam.boresight = rotation::from_opk(o, p, k);
-        cam.estimate_boresight = b.estimate;
-        cam.boresight_prior = b
-            .sigma_deg
-            .map(|s| (cam.boresight, Vector3::from(s.map(f64::to_radians))));
-    }
-    Ok((cam, f.camera.width_px.zip(f.camera.height_px)))
-}
-
-/// `exposures.csv` as post-processing writes it (postprocess.md §5.1).
-const EXPOSURE_COLUMNS: &[&str] = &super::exposures_columns::COLUMNS;
-
-/// The session's GNSS offset of `gps.offset_sigma_m` (bundle.md §3.2), its prior covariance rotated
-/// from the local level at the mean antenna position into the mapping frame.
-fn gnss_offset(
-    pp: &Path,
-    g: &GpsSection,
-    frame: &MappingFrame,
-    antennas: &[Vector3<f64>],
-) -> Result<Option<GnssOffset>, LoadError> {
-    let Some(sigma) = g.offset_sigma_m else {
-        return Ok(None);
-    };
-    if let Some(bad) = sigma.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
-        return Err(invalid(
-            pp,
-            format!(
-                "[observations] gps.offset_sigma_m = {sigma:?}: {bad} is not allowed; expected three finite σ > 0 (E, N, U) [m]"
-            ),
-        ));
-    }
-    if antennas.is_empty() {
-        return Ok(None);
-    }
-    let mean = frame.from_ecef(&(antennas.iter().sum::<Vector3<f64>>() / antennas.len() as f64));
-    let m = frame.local_level_to_mapping(&mean);
-    let c_enu = Matrix3::from_diagonal(&Vector3::from(sigma).map(|s| s * s));
-    Ok(Some(GnssOffset {
-        id: "session".to_string(),
-        value: Vector3::zeros(),
-        prior_covariance: m * c_enu * m.transpose(),
-    }))
+    Ok(camera_of(&f))
 }
 
 /// Load a project as `packmap adjust` does.
@@ -195,6 +89,16 @@ pub(crate) fn load_with_measurements(
     exposures: Option<&Path>,
     from: Measurements<'_>,
 ) -> Result<Loaded, LoadError> {
+    build(read_tables(project_path, exposures, from)?)
+}
+
+/// Reads the project file, its camera files and its CSV files into memory, each once, with their
+/// checksums; [`build`] makes the network of them.
+fn read_tables(
+    project_path: &Path,
+    exposures: Option<&Path>,
+    from: Measurements<'_>,
+) -> Result<ProjectTables, LoadError> {
     let mut inputs = Vec::new();
     let text = read(project_path, &mut inputs)?;
     let pf = ProjectFile::parse(&text).map_err(|e| invalid(project_path, e))?;
@@ -206,133 +110,34 @@ pub(crate) fn load_with_measurements(
         .unwrap_or(Path::new("."))
         .to_path_buf();
     let at = |p: &str| dir.join(p);
-    let mut warnings = Vec::new();
     let pp = project_path;
-    if pf.rigs.is_some() {
-        return Err(invalid(
-            pp,
-            "[rigs]: relative orientations (bundle.md §3.5) are not implemented in this version; the single-camera backpack does not need them — remove [rigs] and adjust each camera's photos on their own observations",
-        ));
-    }
-    let options = options_from(&pf, pp)?;
     let (cameras, camera_frames) = load_cameras(&pf, pp, &dir, &mut inputs)?;
-    // Exposures.
     let ep = exposures.map_or_else(|| at(named.exposures), Path::to_path_buf);
     if exposures.is_none() && !ep.exists() {
         return Err(no_exposures_file(pp, &ep));
     }
     let ex = table(&ep, &mut inputs)?;
-    ex.check_columns(EXPOSURE_COLUMNS, &["photo"])
-        .map_err(|m| invalid(&ep, m))?;
-    let raws = read_exposures(&ep, &ex, &pf, &camera_ids(&cameras))?;
-    let exposure_times: HashMap<String, f64> = raws
-        .iter()
-        .filter_map(|r| Some((r.id.clone(), r.gps_tow_s?)))
-        .collect();
-    let frame = mapping_frame(&pf, pp, &raws)?;
-    let antennas: Vec<Vector3<f64>> = raws
-        .iter()
-        .filter(|r| r.c_enu.is_some())
-        .filter_map(|r| r.ecef)
-        .collect();
-    let gnss_offsets = gnss_offset(pp, &pf.observations.gps, &frame, &antennas)?;
-    let mut sources = Vec::new();
-    let mut removals = Vec::new();
-    let (photos, mut oriented) = photos_from(
-        &raws,
-        &cameras,
-        &frame,
-        &pf,
-        pp,
-        gnss_offsets.is_some(),
-        &mut sources,
-    )?;
-    let photo_index: HashMap<String, usize> = photos
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (p.id.clone(), i))
-        .collect();
-    let mut set = match &pf.inputs.control {
-        Some(cp) => {
-            let cpath = at(cp);
-            let t = table(&cpath, &mut inputs)?;
-            read_control(&cpath, &t, &pf)?
-        }
-        None => PointSet::default(),
+    let mut optional = |name: &Option<String>| -> Result<Option<(PathBuf, Table)>, LoadError> {
+        name.as_ref()
+            .map(|f| {
+                let path = at(f);
+                table(&path, &mut inputs).map(|t| (path, t))
+            })
+            .transpose()
     };
-    let (mp, mt) = measurements_table(from, &at(named.measurements), &mut inputs)?;
-    let image = read_measurements(&mp, &mt, &ep, &pf, &photo_index, &mut set, &mut warnings)?;
-    let PointSet {
-        points,
-        index: point_index,
-        mut known,
-    } = set;
-    // Terrestrial observations (§3.6), between the points and photos named so far.
-    let terrestrial = match &pf.inputs.terrestrial {
-        Some(t) => {
-            let tp = at(t);
-            let tt = table(&tp, &mut inputs)?;
-            let file = tp.file_name().map_or_else(
-                || tp.display().to_string(),
-                |n| n.to_string_lossy().into_owned(),
-            );
-            terrestrial::read(
-                &tt,
-                &file,
-                &photo_index,
-                &point_index,
-                pf.quality.drop_unknown_references,
-                &mut warnings,
-            )
-            .map_err(|m| invalid(&tp, m))?
-        }
-        None => Vec::new(),
-    };
-    let mut net = Network {
-        frame,
+    let control = optional(&pf.inputs.control)?;
+    let terrestrial = optional(&pf.inputs.terrestrial)?;
+    let measurements = measurements_table(from, &at(named.measurements), &mut inputs)?;
+    Ok(ProjectTables {
+        path: pp.to_path_buf(),
+        file: pf,
         cameras,
-        photos,
-        points,
-        image,
-        terrestrial,
-        gnss_offsets: gnss_offsets.into_iter().collect(),
-    };
-    initialise(
-        &mut net,
-        &mut oriented,
-        &mut known,
-        pf.quality.min_intersection_angle_deg,
-        &mut sources,
-        &mut removals,
-    );
-    // Each observation is reduced in the local level at its station's approximation, kept constant.
-    for k in 0..net.terrestrial.len() {
-        let x = crate::bundle::observations::terrestrial::station_position(
-            &net,
-            net.terrestrial[k].station,
-        );
-        net.terrestrial[k].local_level_to_mapping = net.frame.local_level_to_mapping(&x);
-    }
-    Ok(Loaded {
-        name: pf.name(project_path),
-        net,
-        options,
-        min_intersection_angle_deg: pf.quality.min_intersection_angle_deg,
-        frame_name: pf.project.frame.clone(),
-        warnings,
-        sources,
-        removals,
-        allow_drop: pf.quality.allow_drop,
-        inputs,
-        exposure_times,
-        exposures_path: ep,
-        measurements_path: mp,
-        origin: pf
-            .project
-            .origin
-            .map(|o| (o.lat_deg.to_radians(), o.lon_deg.to_radians(), o.h_m)),
         camera_frames,
-        output_crs: pf.project.output_crs.clone(),
+        exposures: (ep, ex),
+        control,
+        measurements,
+        terrestrial,
+        inputs,
     })
 }
 
@@ -352,11 +157,6 @@ fn measurements_table(
     })
 }
 
-/// The cameras' ids, in the order exposures.csv's `camera` column indexes them.
-fn camera_ids(cameras: &[Camera]) -> Vec<String> {
-    cameras.iter().map(|c| c.id.clone()).collect()
-}
-
 /// The project's `[inputs] exposures` does not exist: say which command writes it, which a bare
 /// "No such file" does not.
 fn no_exposures_file(pp: &Path, ep: &Path) -> LoadError {
@@ -368,10 +168,6 @@ fn no_exposures_file(pp: &Path, ep: &Path) -> LoadError {
         ),
     )
 }
-
-/// The project's `[cameras.<id>]` overrides of what the camera files estimate.
-/// An image size, width and height [px].
-pub(crate) type FramePx = (u32, u32);
 
 /// The project's cameras with its overrides, and each one's image size [px] where its file gives it.
 fn load_cameras(
@@ -393,584 +189,5 @@ fn load_cameras(
             "[inputs] cameras: expected at least one camera file",
         ));
     }
-    apply_overrides(pf, pp, &mut cameras)?;
     Ok((cameras, frames))
-}
-
-fn apply_overrides(pf: &ProjectFile, pp: &Path, cameras: &mut [Camera]) -> Result<(), LoadError> {
-    for (id, ov) in &pf.cameras {
-        let cam = cameras.iter_mut().find(|c| &c.id == id).ok_or_else(|| {
-            invalid(
-                pp,
-                format!("[cameras.{id}]: no camera file defines id {id:?}"),
-            )
-        })?;
-        if let Some(list) = ov.estimate.as_ref().and_then(|e| e.interior.as_ref()) {
-            cam.estimate_interior = [false; 10];
-            for k in list {
-                let n = io_index(k).ok_or_else(|| {
-                    invalid(
-                        pp,
-                        format!("[cameras.{id}] estimate.interior: unknown parameter {k:?}"),
-                    )
-                })?;
-                cam.estimate_interior[n] = true;
-            }
-        }
-        if let Some(e) = ov.lever_arm.as_ref().and_then(|l| l.estimate) {
-            cam.estimate_lever_arm = e;
-        }
-        if let Some(b) = &ov.boresight {
-            if let Some(e) = b.estimate {
-                cam.estimate_boresight = e;
-            }
-            // A project's own prior about the camera file's boresight (validated with the schema).
-            if let Some(s) = b.sigma_deg {
-                cam.boresight_prior = Some((cam.boresight, Vector3::from(s.map(f64::to_radians))));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The mapping frame: origin from the project or the mean antenna position (§1).
-fn mapping_frame(
-    pf: &ProjectFile,
-    pp: &Path,
-    raws: &[RawExposure],
-) -> Result<MappingFrame, LoadError> {
-    Ok(match pf.project.frame.as_str() {
-        "ecef" => MappingFrame::Ecef,
-        "local" => {
-            if pf.project.origin.is_some() {
-                return Err(invalid(
-                    pp,
-                    "[project] origin: given with frame = \"local\", which has no geodetic origin; remove it, or use frame = \"local_level\"",
-                ));
-            }
-            if let Some(crs) = &pf.project.output_crs {
-                return Err(invalid(
-                    pp,
-                    format!(
-                        "[project] output_crs = {crs:?}: a frame = \"local\" project has no geodetic position to convert"
-                    ),
-                ));
-            }
-            MappingFrame::Local
-        }
-        "local_level" => {
-            let (lat, lon, h) = match pf.project.origin {
-                Some(o) => (o.lat_deg.to_radians(), o.lon_deg.to_radians(), o.h_m),
-                None => {
-                    let with: Vec<Vector3<f64>> = raws.iter().filter_map(|r| r.ecef).collect();
-                    if with.is_empty() {
-                        return Err(invalid(
-                            pp,
-                            "[project] origin: not given, and no exposure has a position to take the mean of",
-                        ));
-                    }
-                    ecef_to_geodetic_rad(&(with.iter().sum::<Vector3<f64>>() / with.len() as f64))
-                }
-            };
-            MappingFrame::LocalLevel { lat, lon, h }
-        }
-        other => {
-            return Err(invalid(
-                pp,
-                format!(
-                    "[project] frame = {other:?}: expected \"local_level\", \"ecef\" or \"local\""
-                ),
-            ));
-        }
-    })
-}
-
-/// The photos with their GPS and attitude observations and approximations; whether each is oriented.
-fn photos_from(
-    raws: &[RawExposure],
-    cameras: &[Camera],
-    frame: &MappingFrame,
-    pf: &ProjectFile,
-    pp: &Path,
-    has_offset: bool,
-    sources: &mut Vec<Source>,
-) -> Result<(Vec<Photo>, Vec<bool>), LoadError> {
-    let mut photos = Vec::new();
-    let mut oriented = Vec::new();
-    let attitude_use = pf.observations.attitude.use_.as_str();
-    // The traditional ω φ κ observations have the boresight applied before the adjustment (3.22): it
-    // cannot be estimated from them.
-    if attitude_use == "omega_phi_kappa"
-        && let Some(cam) = cameras.iter().find(|c| c.estimate_boresight)
-    {
-        return Err(invalid(
-            pp,
-            format!(
-                "[observations] attitude.use = \"omega_phi_kappa\" with camera {}'s boresight.estimate = true: the boresight is applied to ω φ κ observations beforehand; estimate it with attitude.use = \"observations\"",
-                cam.id
-            ),
-        ));
-    }
-    for r in raws {
-        let cam = &cameras[r.camera];
-        let position = r.ecef.map(|x| frame.from_ecef(&x));
-        let r_ll_m = position.map(|p| frame.local_level_to_mapping(&p));
-        let gps = match (position, r.c_enu, r_ll_m) {
-            (Some(p), Some(c), Some(m)) => Some(GpsObservation {
-                position: p,
-                covariance: m * c * m.transpose(),
-                active: [true; 3],
-                offset: has_offset.then_some(0),
-            }),
-            _ => None,
-        };
-        let model = match attitude_use {
-            "observations" => Some(AttitudeModel::RollPitchYaw),
-            "omega_phi_kappa" => Some(AttitudeModel::OmegaPhiKappa),
-            _ => None,
-        };
-        let attitude = match (model, r.rpy, r.s_rpy, r_ll_m) {
-            (Some(model), Some(rpy), Some(s), Some(m)) => Some(AttitudeObservation {
-                roll_pitch_yaw: rpy,
-                covariance: s,
-                local_level_to_mapping: m,
-                active: [true; 3],
-                model,
-            }),
-            _ => None,
-        };
-        // The compass gives the approximation even when its angles are not observed (thesis 6.3.3).
-        let rot = match (r.rpy, r_ll_m, r.opk) {
-            (Some(rpy), Some(m), _) => {
-                sources.push(Source {
-                    what: format!("photo {}", r.id),
-                    source: "navigation data (GPS position, compass attitude)".into(),
-                });
-                Some(navigation::camera_rotation(&rpy, &cam.boresight, &m))
-            }
-            (_, _, Some(o)) => {
-                sources.push(Source {
-                    what: format!("photo {}", r.id),
-                    source: "ω φ κ of exposures.csv".into(),
-                });
-                Some(rotation::from_opk(o.x, o.y, o.z))
-            }
-            _ => None,
-        };
-        oriented.push(position.is_some() && rot.is_some());
-        photos.push(Photo {
-            id: r.id.clone(),
-            camera: r.camera,
-            position: position.unwrap_or_else(Vector3::zeros),
-            rotation: rot.unwrap_or_else(Matrix3::identity),
-            gps,
-            attitude,
-            active: true,
-        });
-    }
-    Ok((photos, oriented))
-}
-
-/// The points named so far, their index by name, and which are known (control) for initialisation.
-#[derive(Default)]
-struct PointSet {
-    points: Vec<Point>,
-    index: HashMap<String, usize>,
-    known: Vec<bool>,
-}
-
-/// control.csv: control and check points (§3.4, §7.5).
-fn read_control(cpath: &Path, t: &Table, pf: &ProjectFile) -> Result<PointSet, LoadError> {
-    let rows = super::control::rows_of(t).map_err(|m| invalid(cpath, m))?;
-    let mut set = PointSet::default();
-    for r in rows {
-        let role = match r.role {
-            super::control::ControlRole::Control => Role::Control,
-            super::control::ControlRole::Check => Role::Check,
-        };
-        let (mut prior, mut fixed) = (None, false);
-        if role == Role::Control && pf.observations.control.use_ {
-            match r.sigma_m {
-                Some(s) if s == [0.0; 3] => fixed = true,
-                Some([a, b, c]) => {
-                    prior = Some((
-                        r.xyz,
-                        Matrix3::from_diagonal(&Vector3::new(a * a, b * b, c * c)),
-                    ))
-                }
-                None => {}
-            }
-        }
-        set.index.insert(r.point.clone(), set.points.len());
-        set.points.push(Point {
-            id: r.point,
-            role,
-            position: r.xyz,
-            prior,
-            fixed,
-            known: (role == Role::Check).then_some(r.xyz),
-            active: true,
-        });
-        set.known.push(role == Role::Control);
-    }
-    Ok(set)
-}
-
-/// measurements.csv: image points (§3.1); points not yet named become tie points.
-fn read_measurements(
-    mp: &Path,
-    mt: &Table,
-    ep: &Path,
-    pf: &ProjectFile,
-    photo_index: &HashMap<String, usize>,
-    set: &mut PointSet,
-    warnings: &mut Vec<String>,
-) -> Result<Vec<ImageObservation>, LoadError> {
-    let rows = super::measurements_csv::rows_of(mt).map_err(|m| invalid(mp, m))?;
-    let mut image = Vec::new();
-    let mut pairs: BTreeMap<(usize, usize), (usize, Vector2<f64>)> = BTreeMap::new();
-    for (line, row) in rows {
-        let pid = &row.photo;
-        let Some(&photo) = photo_index.get(pid) else {
-            let msg = format!(
-                "line {line}: field photo: unknown photo {pid:?} (not in {})",
-                ep.display()
-            );
-            if pf.quality.drop_unknown_references {
-                warnings.push(format!("{}: {msg}; dropped", mp.display()));
-                continue;
-            }
-            return Err(invalid(mp, msg));
-        };
-        let qid = row.point.clone();
-        let point = *set.index.entry(qid.clone()).or_insert_with(|| {
-            set.points.push(Point {
-                id: qid.clone(),
-                role: Role::Tie,
-                position: Vector3::zeros(),
-                prior: None,
-                fixed: false,
-                known: None,
-                active: true,
-            });
-            set.known.push(false);
-            set.points.len() - 1
-        });
-        let uv = Vector2::new(row.x_px, row.y_px);
-        let sigma = row.sigma_px.unwrap_or(pf.observations.image.sigma_px);
-        if let Some((l0, uv0)) = pairs.get(&(photo, point)) {
-            if *uv0 == uv {
-                warnings.push(format!(
-                    "{}: line {line} duplicates line {l0}; dropped",
-                    mp.display()
-                ));
-                continue;
-            }
-            return Err(invalid(
-                mp,
-                format!(
-                    "line {line}: point {qid} in photo {pid} measured twice with different coordinates (line {l0})"
-                ),
-            ));
-        }
-        pairs.insert((photo, point), (line, uv));
-        let source = row.source;
-        image.push(ImageObservation {
-            photo,
-            point,
-            uv,
-            sigma,
-            active: true,
-            source,
-        });
-    }
-    Ok(image)
-}
-
-fn options_from(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
-    let method = match pf.solver.method.as_str() {
-        "levenberg_marquardt" => Method::LevenbergMarquardt,
-        "gauss_newton" => Method::GaussNewton,
-        o => {
-            return Err(invalid(
-                pp,
-                format!(
-                    "[solver] method = {o:?}: expected \"levenberg_marquardt\" or \"gauss_newton\""
-                ),
-            ));
-        }
-    };
-    // §5.3: dense Cholesky of S up to 3000 reduced unknowns, sparse (faer) above, unless forced.
-    let linear_solver = match pf.solver.linear_solver.as_str() {
-        "auto" => LinearSolver::Auto,
-        "dense" => LinearSolver::Dense,
-        "sparse" => LinearSolver::Sparse,
-        o => {
-            return Err(invalid(
-                pp,
-                format!(
-                    "[solver] linear_solver = {o:?}: expected \"auto\", \"dense\" or \"sparse\""
-                ),
-            ));
-        }
-    };
-    let datum = match pf.datum.kind.as_str() {
-        "auto" => Datum::Auto,
-        "inner" => {
-            if pf.datum.inner.components != "auto" {
-                return Err(invalid(
-                    pp,
-                    format!(
-                        "[datum] inner.components = {:?}: only \"auto\" is supported",
-                        pf.datum.inner.components
-                    ),
-                ));
-            }
-            Datum::Inner(match pf.datum.inner.rows.as_str() {
-                "points" => InnerRows::Points,
-                "points_and_positions" => InnerRows::PointsAndPositions,
-                "all" => InnerRows::All,
-                o => {
-                    return Err(invalid(
-                        pp,
-                        format!(
-                            "[datum] inner.rows = {o:?}: expected \"points\", \"points_and_positions\" or \"all\""
-                        ),
-                    ));
-                }
-            })
-        }
-        o => {
-            return Err(invalid(
-                pp,
-                format!("[datum] kind = {o:?}: expected \"auto\" or \"inner\""),
-            ));
-        }
-    };
-    if !matches!(
-        pf.observations.attitude.use_.as_str(),
-        "observations" | "initial_values" | "off" | "omega_phi_kappa"
-    ) {
-        return Err(invalid(
-            pp,
-            format!(
-                "[observations] attitude.use = {:?}: expected \"observations\", \"initial_values\", \"off\" or \"omega_phi_kappa\"",
-                pf.observations.attitude.use_
-            ),
-        ));
-    }
-    let q = &pf.quality;
-    Ok(Options {
-        method,
-        max_iterations: pf.solver.max_iterations,
-        datum,
-        snooping: q.snooping,
-        alpha0: q.alpha0,
-        max_rejections: q.max_rejections,
-        limits: CascadeLimits {
-            min_rays: q.min_rays,
-            min_points_per_photo: q.min_points_per_photo,
-        },
-        global_test_alpha: q.global_test_alpha,
-        scale_covariance: q.scale_covariance,
-        linear_solver,
-        ..Options::default()
-    })
-}
-
-/// Why a photo got no initial orientation from the DLT; the message names what was missing.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub(crate) struct InitFailure(String);
-
-/// §6 step 2 for photo i: the DLT from the active observations of points with approximations
-/// (`known[j]`), in distortion-corrected coordinates of the camera file's IO (the DLT is a pinhole model,
-/// and the correction is cheap). Returns the antenna position `p = C + R_c^M a` (§3), `R_M^c` and the DLT,
-/// or what was missing.
-fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, InitFailure> {
-    let cam = &net.cameras[net.photos[i].camera];
-    let io = &cam.interior;
-    let (obs, names, control) = super::planar_start::correspondences(net, i, known);
-    let other = obs.len() - control;
-    let what = if other == 0 {
-        format!("{control} control points")
-    } else {
-        format!(
-            "{} known points ({control} control, {other} intersected)",
-            control + other
-        )
-    };
-    if obs.len() < dlt::MIN_POINTS {
-        return Err(InitFailure(format!(
-            "{what} (DLT needs {}, non-coplanar); no attitude for space resection (it needs 3 initialised points and an attitude)",
-            dlt::MIN_POINTS
-        )));
-    }
-    let (d, left_out) = match dlt::dlt_rejecting_blunders(&obs) {
-        Ok(fit) => fit,
-        // A planar target field (a calibration wall): the plane's homography gives the pose the
-        // DLT cannot, with the camera file's c, x_o, y_o.
-        Err(dlt::DltFailure::Coplanar { .. }) => {
-            let v = &io.values;
-            let p = homography::planar_pose(&obs, v[0], (v[1], v[2]))
-                .map_err(|e| InitFailure(format!("{what} on a plane: {e}")))?;
-            return Ok(DltStart {
-                position: p.centre + p.rotation.transpose() * cam.lever_arm,
-                rotation: p.rotation,
-                how: format!(
-                    "planar homography ({} points, c {:.1} px from the camera file, rms {:.1} px)",
-                    p.points, v[0], p.rms_px
-                ),
-            });
-        }
-        Err(e) => return Err(InitFailure(format!("{what}: {e}"))),
-    };
-    let position = d.centre + d.rotation.transpose() * cam.lever_arm;
-    // The DLT's c, x_o, y_o approximate the IO of an uncalibrated camera (§6); camera files
-    // always give the IO, so they are only reported.
-    let how = format!(
-        "DLT ({} points, c ≈ {:.1} px, x_o ≈ {:.1}, y_o ≈ {:.1}, rms {:.1} px{})",
-        d.points,
-        d.c,
-        d.xo,
-        d.yo,
-        d.rms_px,
-        if left_out.is_empty() {
-            String::new()
-        } else {
-            let names: Vec<&str> = left_out.iter().map(|&k| names[k].as_str()).collect();
-            format!("; left out as blunders: {}", names.join(", "))
-        }
-    );
-    Ok(DltStart {
-        position,
-        rotation: d.rotation,
-        how,
-    })
-}
-
-/// A photo's approximation from the DLT or a planar homography: antenna position, `R_M^c`, and
-/// how it was found (the fit, the points left out as blunders).
-struct DltStart {
-    position: Vector3<f64>,
-    rotation: Matrix3<f64>,
-    how: String,
-}
-
-/// §6: navigation data, then the DLT, resection and intersection, repeated until nothing changes; whatever
-/// stays uninitialised is dropped with the reason. Points intersected from DLT-oriented photos count as
-/// known in the next round, so they can orient further photos.
-fn initialise(
-    net: &mut Network,
-    oriented: &mut [bool],
-    known: &mut [bool],
-    min_angle: f64,
-    sources: &mut Vec<Source>,
-    removals: &mut Vec<Removal>,
-) {
-    let mut point_failure: HashMap<usize, String> = HashMap::new();
-    let mut photo_failure: HashMap<usize, String> = HashMap::new();
-    super::planar_start::principal_distance_from_planes(net, oriented, known, sources);
-    loop {
-        let mut changed = false;
-        for j in 0..net.points.len() {
-            if known[j] {
-                continue;
-            }
-            match intersection::intersect(net, j, oriented, min_angle) {
-                Ok((x, angle)) => {
-                    net.points[j].position = x;
-                    known[j] = true;
-                    changed = true;
-                    sources.push(Source {
-                        what: format!("point {}", net.points[j].id),
-                        source: format!("linear intersection (max angle {angle:.1}°)"),
-                    });
-                }
-                Err(e) => {
-                    point_failure.insert(j, e.to_string());
-                }
-            }
-        }
-        for i in 0..net.photos.len() {
-            if oriented[i] {
-                continue;
-            }
-            // Resection needs an approximate attitude: from ω φ κ in the file (kept in the rotation), or
-            // else from the DLT, which needs none (§6 step 2).
-            let has_rotation = net.photos[i].rotation != Matrix3::identity();
-            let mut from_dlt = None;
-            let start = (net.photos[i].position, net.photos[i].rotation);
-            if !has_rotation {
-                let missing = if net.photos[i].gps.is_some() {
-                    "no compass record or ω φ κ (GPS position only)"
-                } else {
-                    "no GPS/compass record or ω φ κ"
-                };
-                match dlt_orientation(net, i, known) {
-                    Ok(start) => {
-                        net.photos[i].position = start.position;
-                        net.photos[i].rotation = start.rotation;
-                        from_dlt = Some(start.how);
-                    }
-                    Err(e) => {
-                        photo_failure.insert(i, format!("no initial orientation — {missing}; {e}"));
-                        continue;
-                    }
-                }
-            }
-            match resection::resect(net, i, known) {
-                Ok((p, r)) => {
-                    net.photos[i].position = p;
-                    net.photos[i].rotation = r;
-                    oriented[i] = true;
-                    changed = true;
-                    sources.push(Source {
-                        what: format!("photo {}", net.photos[i].id),
-                        source: match &from_dlt {
-                            Some(how) => format!("{how} refined by space resection"),
-                            None => "space resection".into(),
-                        },
-                    });
-                }
-                Err(e) => {
-                    let reason = match &from_dlt {
-                        Some(how) => format!(
-                            "no initial orientation — {how}, then space resection failed: {e}"
-                        ),
-                        None => format!("no initial orientation — {e}"),
-                    };
-                    // Back to no attitude, so that the next round tries the DLT again with more points.
-                    (net.photos[i].position, net.photos[i].rotation) = start;
-                    photo_failure.insert(i, reason);
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    for i in 0..net.photos.len() {
-        if !oriented[i] {
-            net.photos[i].active = false;
-            removals.push(Removal {
-                what: format!("photo {}", net.photos[i].id),
-                reason: photo_failure
-                    .remove(&i)
-                    .unwrap_or_else(|| "not initialised".into()),
-            });
-        }
-    }
-    for j in 0..net.points.len() {
-        if !known[j] {
-            net.points[j].active = false;
-            removals.push(Removal {
-                what: format!("point {}", net.points[j].id),
-                reason: format!(
-                    "not initialised: {}",
-                    point_failure.remove(&j).unwrap_or_default()
-                ),
-            });
-        }
-    }
 }

@@ -18,6 +18,7 @@ pub(crate) mod grid;
 pub mod load;
 pub mod measurements_csv;
 pub(crate) mod navigation;
+pub(crate) mod network;
 pub(crate) mod output;
 pub(crate) mod photo_table;
 pub(crate) mod planar_start;
