@@ -129,7 +129,17 @@ pub(crate) fn read_exposures(
             }
             (true, None, xyz) => xyz,
             // Elsewhere x_m, y_m, z_m are post-processing's informative copy of lat/lon/h in the
-            // mapping frame (postprocess.md §5.1): lat/lon/h is what is read.
+            // mapping frame (postprocess.md §5.1): lat/lon/h is what is read, and a row with the copy
+            // alone would lose its position without a word.
+            (false, None, Some(_)) => {
+                return Err(invalid(
+                    ep,
+                    format!(
+                        "line {line}: x_m, y_m, z_m without lat_deg, lon_deg, h_m: in a [project] frame = {:?} project the position is read from lat_deg, lon_deg, h_m (x, y, z are read only with frame = \"local\")",
+                        pf.project.frame
+                    ),
+                ));
+            }
             (false, ecef, _) => ecef,
         };
         let c_enu = antenna_covariance(ep, line, &num, &pf.observations.gps)?;
@@ -150,7 +160,8 @@ pub(crate) fn read_exposures(
         }
         let opk = match (num("omega_deg")?, num("phi_deg")?, num("kappa_deg")?) {
             (Some(o), Some(p), Some(k)) => Some(Vector3::new(o, p, k).map(f64::to_radians)),
-            _ => None,
+            (None, None, None) => None,
+            _ => return Err(incomplete(ep, line, "omega_deg, phi_deg and kappa_deg")),
         };
         raws.push(RawExposure {
             id,
@@ -277,8 +288,18 @@ fn compass_angles(
                     (-a_true).to_radians(),
                 ))
             }
-            _ => None,
+            (None, None, None) => None,
+            // Part of an attitude is no attitude: refused rather than read as none.
+            _ => return Err(incomplete(ep, line, "roll_deg, pitch_deg and azimuth_deg")),
         },
+    )
+}
+
+/// A row that gives some of the columns `what` and not the others.
+fn incomplete(ep: &Path, line: usize, what: &str) -> LoadError {
+    invalid(
+        ep,
+        format!("line {line}: {what} must be given together (a row gives all of them or none)"),
     )
 }
 
@@ -351,4 +372,65 @@ fn compass_covariance(
 /// σ ← max(scale·σ, floor) (§3.2).
 fn scaled(s: f64, scale: f64, floor: f64) -> f64 {
     (scale * s).max(floor)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(frame: &str, csv: &str) -> Result<Vec<RawExposure>, LoadError> {
+        let pf = ProjectFile::parse(&format!("[project]\nframe = \"{frame}\"\n")).expect("schema");
+        let table = super::super::csv::parse(csv).expect("csv");
+        read_exposures(Path::new("e.csv"), &table, &pf, &["cam".into()])
+    }
+
+    #[test]
+    fn every_position_and_attitude_form_is_read() {
+        let rows = read(
+            "local_level",
+            "photo,lat_deg,lon_deg,h_m,roll_deg,pitch_deg,azimuth_deg\nA,51,-114,1100,1,2,30\nB,,,,,,\n",
+        )
+        .expect("geodetic, compass");
+        assert!(rows[0].ecef.is_some());
+        let rpy = rows[0].rpy.expect("attitude");
+        assert!((rpy.z + 30f64.to_radians()).abs() < 1e-15, "yaw = -azimuth");
+        assert!(rows[1].ecef.is_none() && rows[1].rpy.is_none());
+        let rows = read(
+            "local",
+            "photo,x_m,y_m,z_m,omega_deg,phi_deg,kappa_deg\nA,1,2,3,10,20,30\n",
+        )
+        .expect("local, omega phi kappa");
+        assert_eq!(rows[0].ecef, Some(Vector3::new(1.0, 2.0, 3.0)));
+        assert!((rows[0].opk.expect("opk").x - 10f64.to_radians()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn part_of_an_attitude_is_refused_naming_the_line() {
+        for (frame, csv, what) in [
+            (
+                "local_level",
+                "photo,lat_deg,lon_deg,h_m,pitch_deg,azimuth_deg\nA,51,-114,1100,2,30\n",
+                "roll_deg, pitch_deg and azimuth_deg must be given together",
+            ),
+            (
+                "local_level",
+                "photo,x_m,y_m,z_m\nA,1,2,3\n",
+                "x_m, y_m, z_m without lat_deg, lon_deg, h_m",
+            ),
+            (
+                "local",
+                "photo,x_m,y_m,z_m,azimuth_deg\nA,1,2,3,30\n",
+                "roll_deg, pitch_deg and azimuth_deg must be given together",
+            ),
+            (
+                "local",
+                "photo,x_m,y_m,z_m,omega_deg,phi_deg,kappa_deg\nA,1,2,3,10,,30\n",
+                "omega_deg, phi_deg and kappa_deg must be given together",
+            ),
+        ] {
+            let e = read(frame, csv).err().expect(csv).to_string();
+            assert!(e.starts_with("e.csv: line 2: "), "{e}");
+            assert!(e.contains(what), "{e}");
+        }
+    }
 }
