@@ -3,7 +3,8 @@
 //! See `README.md` and the specifications the project follows (architecture, CLI contract, NovAtel
 //! protocol, attitude, recording, post-processing, bundle adjustment).
 
-pub mod bundle;
+/// The bundle adjustment engine, the crate `packmap-bundle` (`crate::bundle::…` paths stay).
+pub use packmap_bundle as bundle;
 pub mod calibrate;
 pub mod cli;
 pub mod config;

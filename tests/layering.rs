@@ -5,16 +5,17 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// architecture.md "Layout": the top-level modules of `src/` and their layers (1 is the drivers
-/// crate, which is a separate crate and imported as `packmap_drivers`).
+/// architecture.md "Layout": the top-level modules of `src/` and their layers. Layer 1 are the two
+/// crates of their own, below everything in `src/`: the drivers (`packmap_drivers`) and the engine
+/// (`packmap_bundle`, which `src/lib.rs` re-exports as `crate::bundle`, so it is imported by that name).
 const LAYERS: &[(&str, u32)] = &[
+    ("bundle", 1),
     ("record", 2),
     ("geodesy", 2),
     ("imaging", 2),
     ("config", 2),
     ("decode", 3),
     ("records_from_logs", 3),
-    ("bundle", 3),
     ("replay", 4),
     ("report", 4),
     ("project", 5),
@@ -365,9 +366,12 @@ fn function_lengths(code: &[char]) -> Vec<(usize, usize, String)> {
 
 #[test]
 fn no_function_in_src_is_over_150_lines() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let src = root.join("src");
     let mut files = Vec::new();
+    // The engine's crate is held to the same rule as `src/`, where it was.
     rust_files(&src, &mut files);
+    rust_files(&root.join("bundle/src"), &mut files);
     files.sort();
     let mut long = Vec::new();
     let mut seen = 0;
@@ -401,4 +405,31 @@ fn function_lengths_count_from_fn_to_the_closing_brace() {
         found,
         vec![(1, 3, "a".to_string()), (5, 1, "b".to_string())]
     );
+}
+
+/// The engine is a crate of its own (`bundle/`): it replaces `src/bundle/`, and it depends on
+/// nalgebra, faer, serde and thiserror only, so it builds without libudev, PROJ, SQLite or axum.
+#[test]
+fn the_engine_is_a_crate_of_its_own() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    assert!(
+        !root.join("src/bundle").exists(),
+        "src/bundle/ is back; the engine lives in bundle/ (the crate packmap-bundle)"
+    );
+    let manifest =
+        std::fs::read_to_string(root.join("bundle/Cargo.toml")).expect("bundle/Cargo.toml");
+    let mut section = String::new();
+    let mut dependencies = Vec::new();
+    for line in manifest.lines().map(str::trim) {
+        if line.starts_with('[') {
+            section = line.to_string();
+        } else if section == "[dependencies]"
+            && let Some((name, _)) = line.split_once('=')
+            && !line.starts_with('#')
+        {
+            dependencies.push(name.trim().to_string());
+        }
+    }
+    dependencies.sort();
+    assert_eq!(dependencies, ["faer", "nalgebra", "serde", "thiserror"]);
 }

@@ -1,0 +1,18 @@
+//! Initial values (bundle.md §6, thesis 5.3.1): navigation data, the DLT, space resection, linear
+//! intersection, repeated by `project::load` until nothing changes. Photos without navigation data or
+//! ω φ κ are oriented by the DLT (≥ 6 non-coplanar known points; Abdel-Aziz and Karara 1971) and then
+//! refined by resection (≥ 3 known points and the DLT's attitude); photos of a planar target field,
+//! where the DLT is undetermined, by the plane's homography (≥ 4 points, `homography`).
+
+pub mod dlt;
+pub mod homography;
+pub mod intersection;
+pub mod navigation;
+pub mod resection;
+
+/// Where an approximation came from (reported, §6).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct Source {
+    pub what: String,
+    pub source: String,
+}
