@@ -433,3 +433,320 @@ fn the_engine_is_a_crate_of_its_own() {
     dependencies.sort();
     assert_eq!(dependencies, ["faer", "nalgebra", "serde", "thiserror"]);
 }
+
+/// A Rust file in the graph of one crate: its module path (`report/html.rs` → `report::html`,
+/// `report/mod.rs` → `report`, `lib.rs` → the empty path).
+fn module_path(src: &Path, file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix(src).expect("under src");
+    let mut path: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    if let Some(last) = path.last_mut() {
+        *last = last.trim_end_matches(".rs").to_string();
+    }
+    if path
+        .last()
+        .is_some_and(|l| l == "mod" || l == "lib" || l == "main")
+    {
+        path.pop();
+    }
+    path
+}
+
+/// The paths that start with `crate::`, `super::` or `self::` in `code`, as segments after that
+/// start (`super` segments kept); each entry of a `{…}` group is a path of its own. Returns
+/// `(start, segments)`.
+fn module_paths(code: &str) -> Vec<(&'static str, Vec<String>)> {
+    let chars: Vec<char> = code.chars().collect();
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let start = ["crate::", "super::", "self::"].into_iter().find(|s| {
+            chars[i..].iter().take(s.len()).copied().eq(s.chars())
+                && (i == 0 || !(is_ident(chars[i - 1]) || chars[i - 1] == ':'))
+        });
+        let Some(start) = start else {
+            i += 1;
+            continue;
+        };
+        let mut prefixes = vec![(i + start.len(), Vec::new())];
+        while let Some((mut k, mut segments)) = prefixes.pop() {
+            loop {
+                while k < chars.len() && chars[k].is_whitespace() {
+                    k += 1;
+                }
+                let ident: String = chars[k..].iter().take_while(|c| is_ident(**c)).collect();
+                if !ident.is_empty() {
+                    k += ident.chars().count();
+                    if ident != "self" {
+                        segments.push(ident);
+                    }
+                    if chars[k..].starts_with(&[':', ':']) {
+                        k += 2;
+                        continue;
+                    }
+                    break;
+                }
+                if chars.get(k) == Some(&'{') {
+                    // Each entry of the group continues this path.
+                    let mut depth = 0;
+                    let mut entry = k + 1;
+                    for (j, &c) in chars.iter().enumerate().skip(k) {
+                        match c {
+                            '{' => depth += 1,
+                            '}' | ',' if depth == 1 => {
+                                prefixes.push((entry, segments.clone()));
+                                entry = j + 1;
+                                if c == '}' {
+                                    break;
+                                }
+                            }
+                            '}' => depth -= 1,
+                            _ => {}
+                        }
+                    }
+                }
+                break;
+            }
+            if !segments.is_empty() {
+                out.push((start, segments));
+            }
+        }
+        i += start.len();
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The file-level import graph of one crate's `src`: an edge from each file to every other file of
+/// the same group whose module a `crate::`, `super::` or `self::` path outside `#[cfg(test)]` names
+/// (the longest prefix of the path that is a file). `group` maps a module path to the part of the
+/// crate the cycles are looked for in (the top-level module in `src/`, the whole crate elsewhere).
+fn file_graph(
+    src: &Path,
+    group: fn(&[String]) -> Option<String>,
+) -> BTreeMap<String, BTreeSet<String>> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    let modules: BTreeMap<Vec<String>, String> = files
+        .iter()
+        .map(|f| {
+            let rel = f
+                .strip_prefix(env!("CARGO_MANIFEST_DIR"))
+                .expect("in the repository");
+            (module_path(src, f), rel.display().to_string())
+        })
+        .collect();
+    let mut graph = BTreeMap::new();
+    for file in &files {
+        let at = module_path(src, file);
+        let name = &modules[&at];
+        let text = std::fs::read_to_string(file).expect("read");
+        let code = outside_tests(&blank_literals(&text));
+        let mut targets = BTreeSet::new();
+        for (start, segments) in module_paths(&code) {
+            let mut path = match start {
+                "crate::" => Vec::new(),
+                "super::" => at[..at.len().saturating_sub(1)].to_vec(),
+                _ => at.clone(),
+            };
+            for s in segments {
+                if s == "super" {
+                    path.pop();
+                } else {
+                    path.push(s);
+                }
+            }
+            let target = (0..=path.len())
+                .rev()
+                .find_map(|k| modules.get_key_value(&path[..k]));
+            if let Some((module, target)) = target
+                && target != name
+                && group(module).is_some()
+                && group(module) == group(&at)
+            {
+                targets.insert(target.clone());
+            }
+        }
+        graph.insert(name.clone(), targets);
+    }
+    graph
+}
+
+/// Every directed cycle's files, one cycle per strongly connected component of more than one file
+/// (Tarjan), each as the files in order with the first repeated at the end.
+fn file_cycles(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
+    struct Tarjan<'a> {
+        graph: &'a BTreeMap<String, BTreeSet<String>>,
+        index: BTreeMap<&'a str, usize>,
+        low: BTreeMap<&'a str, usize>,
+        stack: Vec<&'a str>,
+        components: Vec<Vec<&'a str>>,
+    }
+    impl<'a> Tarjan<'a> {
+        fn visit(&mut self, v: &'a str) {
+            let n = self.index.len();
+            self.index.insert(v, n);
+            self.low.insert(v, n);
+            self.stack.push(v);
+            for w in self.graph.get(v).into_iter().flatten() {
+                if !self.index.contains_key(w.as_str()) {
+                    self.visit(w);
+                    let lw = self.low[w.as_str()];
+                    let lv = self.low.get_mut(v).expect("visited");
+                    *lv = (*lv).min(lw);
+                } else if self.stack.contains(&w.as_str()) {
+                    let iw = self.index[w.as_str()];
+                    let lv = self.low.get_mut(v).expect("visited");
+                    *lv = (*lv).min(iw);
+                }
+            }
+            if self.low[v] == self.index[v] {
+                let at = self.stack.iter().rposition(|x| *x == v).expect("on stack");
+                let component = self.stack.split_off(at);
+                if component.len() > 1 {
+                    self.components.push(component);
+                }
+            }
+        }
+    }
+    let mut t = Tarjan {
+        graph,
+        index: BTreeMap::new(),
+        low: BTreeMap::new(),
+        stack: Vec::new(),
+        components: Vec::new(),
+    };
+    for v in graph.keys() {
+        if !t.index.contains_key(v.as_str()) {
+            t.visit(v);
+        }
+    }
+    // In each component, the shortest way from its first file back to itself.
+    t.components
+        .iter()
+        .map(|component| {
+            let inside: BTreeSet<&str> = component.iter().copied().collect();
+            let first = *inside.iter().next().expect("not empty");
+            let mut came_from: BTreeMap<&str, &str> = BTreeMap::new();
+            let mut queue = std::collections::VecDeque::from([first]);
+            'search: while let Some(v) = queue.pop_front() {
+                for w in graph.get(v).into_iter().flatten().map(String::as_str) {
+                    if w == first {
+                        came_from.insert(first, v);
+                        break 'search;
+                    }
+                    if inside.contains(w) && !came_from.contains_key(w) {
+                        came_from.insert(w, v);
+                        queue.push_back(w);
+                    }
+                }
+            }
+            let mut cycle = vec![first.to_string()];
+            let mut v = came_from[first];
+            while v != first {
+                cycle.push(v.to_string());
+                v = came_from[v];
+            }
+            cycle.push(first.to_string());
+            cycle.reverse();
+            cycle
+        })
+        .collect()
+}
+
+/// No two files inside one module import each other, directly or around a longer cycle: shared
+/// constants and types live in the lower file. In `src/` per top-level module; in the drivers' and
+/// the engine's crates across the crate.
+#[test]
+fn no_import_cycle_between_files_inside_a_module() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let top: fn(&[String]) -> Option<String> = |m| m.first().cloned();
+    let whole: fn(&[String]) -> Option<String> = |_| Some(String::new());
+    let mut cycles = Vec::new();
+    let mut edges = 0;
+    for (src, group) in [
+        (root.join("src"), top),
+        (root.join("drivers/src"), whole),
+        (root.join("bundle/src"), whole),
+    ] {
+        let graph = file_graph(&src, group);
+        edges += graph.values().map(BTreeSet::len).sum::<usize>();
+        cycles.extend(file_cycles(&graph));
+    }
+    // The scan reads real code.
+    assert!(edges > 100, "the scan found only {edges} file imports");
+    let lines: Vec<String> = cycles.iter().map(|c| c.join(" → ")).collect();
+    assert!(
+        cycles.is_empty(),
+        "import cycles between files (move what both need into the lower file):\n{}",
+        lines.join("\n")
+    );
+}
+
+#[test]
+fn the_file_graph_resolves_paths_and_the_cycle_finder_names_the_files() {
+    let text = r##"
+use super::svg::{Plot, extent};
+use super::{html::{self, PLOT_W}, ReportData};
+use crate::report::grid::Listing;
+use self::inner::Thing;
+fn f() { super::super::geodesy::f(); let _ = Self::new(); let _ = myself::x; }
+"##;
+    let found = module_paths(&outside_tests(&blank_literals(text)));
+    let show: Vec<String> = found
+        .iter()
+        .map(|(s, p)| format!("{s}{}", p.join("::")))
+        .collect();
+    assert_eq!(
+        show,
+        [
+            "crate::report::grid::Listing",
+            "self::inner::Thing",
+            "super::ReportData",
+            "super::html",
+            "super::html::PLOT_W",
+            "super::super::geodesy::f",
+            "super::svg",
+            "super::svg::Plot",
+            "super::svg::extent",
+        ]
+    );
+    let graph = |edges: &[(&str, &str)]| {
+        let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for (a, b) in edges {
+            g.entry(a.to_string()).or_default().insert(b.to_string());
+            g.entry(b.to_string()).or_default();
+        }
+        g
+    };
+    // a → b → c → a is one cycle; d → a and c → e are not part of it; f ↔ g is another.
+    let cycles = file_cycles(&graph(&[
+        ("a.rs", "b.rs"),
+        ("b.rs", "c.rs"),
+        ("c.rs", "a.rs"),
+        ("d.rs", "a.rs"),
+        ("c.rs", "e.rs"),
+        ("f.rs", "g.rs"),
+        ("g.rs", "f.rs"),
+    ]));
+    assert_eq!(
+        cycles,
+        [
+            vec!["a.rs", "b.rs", "c.rs", "a.rs"],
+            vec!["f.rs", "g.rs", "f.rs"]
+        ]
+    );
+    // A graph that only runs down has none.
+    assert!(
+        file_cycles(&graph(&[
+            ("a.rs", "b.rs"),
+            ("b.rs", "c.rs"),
+            ("a.rs", "c.rs")
+        ]))
+        .is_empty()
+    );
+}

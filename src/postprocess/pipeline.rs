@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-use super::attitude::AttitudeResult;
 use super::error::{PostError, Result};
 use super::exposure_time::{ExposureOffset, MarkEvent, mark_events};
 use super::exposures::{ExposureRow, write_exposures};
@@ -13,31 +12,12 @@ use super::images::{ExifInfo, Image, list_images, read_exif};
 use super::leap::{LeapSeconds, leap_seconds};
 use super::matching::{self, Pairing};
 use super::orientation::{TrueAttitude, approximate_camera, boresight_matrix};
-use super::photo_row::{InterpolationDetail, RowInputs, photo_row};
+use super::photo_row::{RowInputs, photo_row};
 use super::project::{MappingFrame, MatchMode, Project, TrajectorySource};
+pub use super::report::Run;
 use super::trajectory::{Trajectory, csv_map::parse_csv, pos::parse_pos, receiver};
-use crate::geodesy::declination::Declination;
 use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
 use crate::record::session::{ReadOptions, Session, expand_session_paths, read_session};
-
-/// Everything a run produced, for the report and the summary.
-#[derive(Debug)]
-pub struct Run {
-    pub(crate) project: Project,
-    pub session: Session,
-    pub(crate) leap: LeapSeconds,
-    pub trajectory: Option<Trajectory>,
-    pub(crate) rejected_epochs: usize,
-    pub marks: Vec<MarkEvent>,
-    pub(crate) images: Vec<Image>,
-    pub(crate) exif: Vec<Option<ExifInfo>>,
-    pub pairing: Pairing,
-    pub rows: Vec<ExposureRow>,
-    pub(crate) interpolation: Vec<InterpolationDetail>,
-    pub attitudes: Vec<Option<AttitudeResult>>,
-    pub(crate) declinations: Vec<Option<Declination>>,
-    pub(crate) warnings: Vec<String>,
-}
 
 fn load_trajectory(
     project: &Project,

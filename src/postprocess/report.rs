@@ -4,10 +4,37 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use super::matching::format_offset;
-use super::pipeline::Run;
-use super::project::{MatchMode, TrajectorySource};
+use super::attitude::AttitudeResult;
+use super::exposure_time::MarkEvent;
+use super::exposures::ExposureRow;
+use super::images::{ExifInfo, Image};
+use super::leap::LeapSeconds;
+use super::matching::{Pairing, format_offset};
+use super::photo_row::InterpolationDetail;
+use super::project::{MatchMode, Project, TrajectorySource};
+use super::trajectory::Trajectory;
+use crate::geodesy::declination::Declination;
 use crate::geodesy::gpstime::GpsTime;
+use crate::record::session::Session;
+
+/// Everything a run produced, for the report and the summary.
+#[derive(Debug)]
+pub struct Run {
+    pub(crate) project: Project,
+    pub session: Session,
+    pub(crate) leap: LeapSeconds,
+    pub trajectory: Option<Trajectory>,
+    pub(crate) rejected_epochs: usize,
+    pub marks: Vec<MarkEvent>,
+    pub(crate) images: Vec<Image>,
+    pub(crate) exif: Vec<Option<ExifInfo>>,
+    pub pairing: Pairing,
+    pub rows: Vec<ExposureRow>,
+    pub(crate) interpolation: Vec<InterpolationDetail>,
+    pub attitudes: Vec<Option<AttitudeResult>>,
+    pub(crate) declinations: Vec<Option<Declination>>,
+    pub(crate) warnings: Vec<String>,
+}
 
 fn t_opt(t: Option<GpsTime>) -> String {
     t.map_or("-".into(), |t| t.to_string())

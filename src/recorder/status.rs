@@ -13,7 +13,8 @@ use super::pipeline::Pipeline;
 use super::procstat;
 use super::session_handle::SessionHandle;
 use super::status_file::{
-    DiskStatus, DurabilityStatus, QueueStatus, ReceiverStatus, SerialStatus, StatusFile,
+    DiskStatus, DurabilityStatus, FIX_STALE_NS, QueueStatus, ReceiverStatus, SerialStatus,
+    StatusFile,
 };
 use super::writer::WriterShared;
 use crate::record::clock::{self, now_unix_ns};
@@ -21,8 +22,6 @@ use crate::record::clock::{self, now_unix_ns};
 /// Grace after set-up before "no fix" / "compass silent" are raised (novatel.md §4.4 step 16:
 /// TIMEB within 3 s, PASSCOM within 5 s).
 const WARN_GRACE: Duration = Duration::from_secs(10);
-/// A fix older than this is no fix (BESTPOS comes at 1 Hz or faster).
-pub(crate) const FIX_STALE_NS: u64 = 5_000_000_000;
 /// Receiver silence without systemd's watchdog (§3.3: WatchdogSec/2, else 10 s).
 const DEFAULT_SILENCE: Duration = Duration::from_secs(10);
 

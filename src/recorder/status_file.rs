@@ -12,6 +12,9 @@ use super::session::{SessionFile, pid_alive};
 
 pub(crate) const STATUS_FILE: &str = "status.json";
 
+/// A fix older than this is no fix (BESTPOS comes at 1 Hz or faster).
+pub(crate) const FIX_STALE_NS: u64 = 5_000_000_000;
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReceiverStatus {
     pub(crate) family: String,
@@ -214,7 +217,7 @@ fn fix_text(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
         f.longitude_deg,
         f.height_msl_m
     );
-    let stale = age.is_some_and(|a| a * 1e9 >= super::status::FIX_STALE_NS as f64);
+    let stale = age.is_some_and(|a| a * 1e9 >= FIX_STALE_NS as f64);
     match age {
         Some(a) if !live => format!("last {what}, {a:.0} s before the stop"),
         Some(a) if stale || !f.is_fix() => format!("none now: last {what}, {a:.0} s ago"),

@@ -3,8 +3,7 @@
 //! height, with a 95 % bar of its σ up, exaggerated as the plan view's ellipses are.
 
 use super::ReportData;
-use super::html::{K95_1D, PLOT_W, exaggeration_for, role_marker};
-use super::svg::{Plot, extent};
+use super::svg::{K95_1D, PLOT_W, Plot, exaggeration_for, extent, role_marker};
 
 /// Chainage [m] of the foot of (x, y) on the polyline `track`, and the offset from it [m].
 pub(crate) fn chainage(track: &[(f64, f64)], (x, y): (f64, f64)) -> (f64, f64) {

@@ -2,9 +2,8 @@
 
 use std::fmt::Write as _;
 
-use super::svg::{Plot, esc, extent};
+use super::svg::{PLOT_W, Plot, esc, exaggeration_for, extent, role_marker};
 use super::{PhotoResult, ReportData};
-use crate::bundle::problem::Role;
 
 const CSS: &str = "body{font-family:sans-serif;margin:1.5em;max-width:72em;color:#222}\
 h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}\
@@ -15,31 +14,8 @@ th{background:#f4f4f4}td.l,th.l{text-align:left}.small{display:inline-block;marg
 /// The page's closing tags; [`super::append_section`] inserts before them.
 pub(crate) const END: &str = "</body></html>\n";
 
-/// The width of the page's main plots [px]: the page's 75 em at 16 px less its margins, so the
-/// plots fill a 1400 px window (issue 18: they used half of it).
-pub(crate) const PLOT_W: f64 = 1120.0;
-
 /// √χ²₂(0.95): the 95 % confidence ellipse in two dimensions.
 const K95: f64 = 2.447_746_830_680_816;
-/// The 97.5 % normal quantile: a 95 % interval in one dimension.
-pub(crate) const K95_1D: f64 = 1.959_963_984_540_054;
-
-/// The exaggeration (1, 2 or 5 × 10ᵏ, at least 1) that draws an error of `largest` [m] about
-/// 25 px long on a plot of `px_per_m`: millimetre errors on a plot of tens of metres.
-pub(crate) fn exaggeration_for(largest: f64, px_per_m: f64) -> f64 {
-    if !(largest > 0.0 && px_per_m > 0.0) {
-        return 1.0;
-    }
-    let raw = 25.0 / (largest * px_per_m);
-    let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0]
-        .iter()
-        .map(|m| m * mag)
-        .rfind(|v| *v <= raw)
-        .unwrap_or(mag)
-        .max(1.0)
-}
-
 fn num(v: &serde_json::Value, digits: usize) -> String {
     v.as_f64()
         .map_or_else(|| esc(&v.to_string()), |x| format!("{x:.digits$}"))
@@ -56,14 +32,6 @@ fn ellipse(c: &nalgebra::Matrix2<f64>) -> (f64, f64, f64) {
         (mean - rad).max(0.0).sqrt(),
         angle,
     )
-}
-
-pub(crate) fn role_marker(p: &mut Plot, role: Role, x: f64, y: f64, title: &str) {
-    match role {
-        Role::Control => p.triangle(x, y, 6.0, "fill:#d62728;stroke:#000", title),
-        Role::Check => p.square(x, y, 4.5, "fill:#2ca02c;stroke:#000", title),
-        Role::Tie => p.circle(x, y, 3.5, "fill:#1f77b4;stroke:#000", title),
-    }
 }
 
 /// Plan view: points with 95 % error ellipses (exaggerated) and the perspective centres.

@@ -34,7 +34,7 @@ pub(crate) fn w_histogram(d: &ReportData) -> Option<String> {
     let top = bins.iter().copied().max().unwrap_or(0) as f64;
     let top = top.max(density(0.0)) * 1.1;
     let mut p = Plot::new(
-        super::html::PLOT_W,
+        super::svg::PLOT_W,
         300.0,
         (-LIMIT, LIMIT),
         (0.0, top),
@@ -94,7 +94,7 @@ pub(crate) fn distortion_plot(d: &ReportData) -> Option<String> {
         .fold((0.0f64, 0.0f64), |(a, b), y| (a.min(y), b.max(y)));
     let pad = (hi - lo).max(1e-3) * 0.1;
     let mut p = Plot::new(
-        super::html::PLOT_W,
+        super::svg::PLOT_W,
         300.0,
         (0.0, r_max),
         (lo - pad, hi + pad),

@@ -4,6 +4,36 @@
 
 use std::fmt::Write as _;
 
+use crate::bundle::problem::Role;
+
+/// The width of the page's main plots [px]: the page's 75 em at 16 px less its margins, so the
+/// plots fill a 1400 px window (issue 18: they used half of it).
+pub(crate) const PLOT_W: f64 = 1120.0;
+/// The 97.5 % normal quantile: a 95 % interval in one dimension.
+pub(crate) const K95_1D: f64 = 1.959_963_984_540_054;
+/// The exaggeration (1, 2 or 5 × 10ᵏ, at least 1) that draws an error of `largest` [m] about
+/// 25 px long on a plot of `px_per_m`: millimetre errors on a plot of tens of metres.
+pub(crate) fn exaggeration_for(largest: f64, px_per_m: f64) -> f64 {
+    if !(largest > 0.0 && px_per_m > 0.0) {
+        return 1.0;
+    }
+    let raw = 25.0 / (largest * px_per_m);
+    let mag = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0]
+        .iter()
+        .map(|m| m * mag)
+        .rfind(|v| *v <= raw)
+        .unwrap_or(mag)
+        .max(1.0)
+}
+pub(crate) fn role_marker(p: &mut Plot, role: Role, x: f64, y: f64, title: &str) {
+    match role {
+        Role::Control => p.triangle(x, y, 6.0, "fill:#d62728;stroke:#000", title),
+        Role::Check => p.square(x, y, 4.5, "fill:#2ca02c;stroke:#000", title),
+        Role::Tie => p.circle(x, y, 3.5, "fill:#1f77b4;stroke:#000", title),
+    }
+}
+
 /// Escape text for XML content and attribute values.
 pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")

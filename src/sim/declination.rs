@@ -2,8 +2,8 @@
 //! and the survey date (attitude.md §6), or a fixed value. The compass records carry magnetic
 //! azimuth = true − D.
 
+use super::clock::{GpsSeconds, week_seconds};
 use super::scenario::Scenario;
-use super::survey::{GpsSeconds, week_seconds};
 use crate::geodesy::declination::wmm;
 use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, civil_from_days};
 

@@ -2,6 +2,7 @@
 //! receiver byte stream, and a fake receiver on a pseudo-terminal (recording.md §5).
 
 pub mod camera;
+pub(crate) mod clock;
 pub(crate) mod declination;
 pub(crate) mod features;
 pub(crate) mod files;

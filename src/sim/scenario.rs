@@ -50,7 +50,7 @@ pub struct Scenario {
     /// Untargeted natural features tracked between the photos, written as a COLMAP model (issue 21).
     /// Optional; without it nothing else changes.
     #[serde(default)]
-    pub(crate) features: Option<super::features::Features>,
+    pub(crate) features: Option<Features>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -579,6 +579,72 @@ impl Scenario {
                     "{:?}: expected finite angles",
                     self.sensors.boresight_knock_deg
                 ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The scenario's optional `[features]` table.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Features {
+    /// How many points to scatter (those seen in fewer than two photos are not tracked).
+    pub(crate) count: usize,
+    /// The box they are scattered in, east, north, up in the site's local level [m].
+    pub(crate) enu_min_m: [f64; 3],
+    pub(crate) enu_max_m: [f64; 3],
+    /// Image noise of a tracked feature, per axis [px].
+    pub(crate) sigma_px: f64,
+    /// Gross errors for data snooping to find (bundle.md §7.4): the first this many tracked points
+    /// have `blunder_px` added to x in the first photo of their track. Default none.
+    #[serde(default)]
+    pub(crate) blunders: usize,
+    #[serde(default = "default_blunder_px")]
+    pub(crate) blunder_px: f64,
+}
+
+fn default_blunder_px() -> f64 {
+    10.0
+}
+
+impl Features {
+    /// The domains, as `(field, message)` of the first violation.
+    pub(crate) fn check(&self) -> Result<(), (String, String)> {
+        if !(1..=100_000).contains(&self.count) {
+            return Err((
+                "features.count".into(),
+                format!("{}: expected 1 … 100000", self.count),
+            ));
+        }
+        for k in 0..3 {
+            let (a, b) = (self.enu_min_m[k], self.enu_max_m[k]);
+            if !(a.is_finite() && b.is_finite() && a <= b && b - a <= 10_000.0) {
+                return Err((
+                    format!("features.enu_max_m[{k}]"),
+                    format!("{b}: expected finite, ≥ enu_min_m[{k}] = {a}, and within 10 km of it"),
+                ));
+            }
+        }
+        if self.blunders > self.count {
+            return Err((
+                "features.blunders".into(),
+                format!("{}: expected at most count = {}", self.blunders, self.count),
+            ));
+        }
+        if !(self.blunder_px.is_finite() && self.blunder_px.abs() <= 1000.0) {
+            return Err((
+                "features.blunder_px".into(),
+                format!(
+                    "{}: expected a finite offset within ±1000 px",
+                    self.blunder_px
+                ),
+            ));
+        }
+        if !(self.sigma_px.is_finite() && self.sigma_px > 0.0 && self.sigma_px <= 100.0) {
+            return Err((
+                "features.sigma_px".into(),
+                format!("{}: expected 0 < σ ≤ 100 px", self.sigma_px),
             ));
         }
         Ok(())

@@ -5,24 +5,12 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::camera;
+pub use super::clock::week_seconds;
+pub(crate) use super::clock::{GpsSeconds, gps_time};
 use super::rng::{self, Rng};
 use super::scenario::Scenario;
 use crate::bundle::rotation::{self, from_opk, from_roll_pitch_yaw};
 use crate::geodesy::{Geodetic, LocalLevel, ecef_to_enu_rotation, ecef_to_geodetic};
-
-/// The simulator's clock: seconds since the GPS epoch as f64 (~0.2 µs resolution at current epochs,
-/// finer than any simulated error). Recorded data use the exact `geodesy::gpstime::GpsTime`.
-pub(crate) type GpsSeconds = f64;
-
-pub(crate) fn gps_time(week: u32, seconds: f64) -> GpsSeconds {
-    f64::from(week) * 604_800.0 + seconds
-}
-
-/// (week, seconds of week) of a GPS time.
-pub fn week_seconds(t: GpsSeconds) -> (u32, f64) {
-    let week = (t / 604_800.0).floor();
-    (week as u32, t - week * 604_800.0)
-}
 
 /// The body attitude: roll, pitch, true azimuth (deg).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 use super::cholesky::Cholesky;
 use super::lm::damping_diagonal;
 use super::plan::Plan;
+pub use super::plan::Storage;
 use super::q22::{Q22, SparseInverse};
 use super::sparse::{Factor, FactorError, SparseSym, SymbolicCache};
 use crate::observations::Row;
@@ -27,23 +28,6 @@ pub enum LinearSolver {
     Auto,
     Dense,
     Sparse,
-}
-
-/// How N22 and S are stored and factorised: the path a solve took.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Storage {
-    Dense,
-    Sparse,
-}
-
-impl Storage {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Storage::Dense => "dense",
-            Storage::Sparse => "sparse",
-        }
-    }
 }
 
 impl LinearSolver {

@@ -8,9 +8,25 @@
 
 use std::sync::Arc;
 
-use super::normals::Storage;
 use super::sparse::Pattern;
 use crate::observations::Row;
+
+/// How N22 and S are stored and factorised: the path a solve took.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Storage {
+    Dense,
+    Sparse,
+}
+
+impl Storage {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Storage::Dense => "dense",
+            Storage::Sparse => "sparse",
+        }
+    }
+}
 
 /// The structure of one set of rows and where each of their products goes.
 #[derive(Debug)]

@@ -4,9 +4,7 @@
 //! an old session with a corrected table (§2, "Re-decoding"). Framing failures and decoding failures share
 //! one error type, because both end up as a fragment with a `status` reason in `/attitude/record`.
 
-use super::dmc::{DmcAngles, DmcReply};
-use super::dmc_table::TableRecord;
-use super::hmr3000::HmrSentence;
+pub use super::measurement::{Decoded, Measurement};
 
 /// How a decoder's frames are delimited in the byte stream (attitude.md §1.4 resynchronisation rules).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,52 +72,6 @@ impl RecordError {
     }
 }
 
-/// The decoded content of a frame, by device.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Measurement {
-    /// Leica DMC angle record (§2.1).
-    DmcAngles(DmcAngles),
-    /// A DMC reply to a command (status, compensation) (§2.1, "Other replies").
-    DmcReply(DmcReply),
-    /// A DMC record described by a configured field table (§2.1, raw-data mode).
-    DmcTable(TableRecord),
-    /// An HMR3000 sentence (§2.2).
-    Hmr(HmrSentence),
-}
-
-/// A successfully decoded frame.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Decoded {
-    pub measurement: Measurement,
-    /// False when the sensor itself flags the data invalid (HMR3000 status `C` or `V`).
-    pub valid: bool,
-    /// The sensor warns (HMR3000 status `M` or `O`).
-    pub warning: bool,
-    /// Decoded with a placeholder layout, not a documented format (§2.1 raw-data mode).
-    pub provisional: bool,
-    /// Device azimuth (magnetic, clockwise from north), degrees; `None` when absent or flagged.
-    pub azimuth_deg: Option<f64>,
-    /// Device pitch / elevation, degrees.
-    pub pitch_deg: Option<f64>,
-    /// Device roll / bank, degrees.
-    pub roll_deg: Option<f64>,
-}
-
-impl Decoded {
-    /// A decoded frame without angles (replies, raw tables).
-    pub fn without_angles(measurement: Measurement) -> Self {
-        Decoded {
-            measurement,
-            valid: true,
-            warning: false,
-            provisional: false,
-            azimuth_deg: None,
-            pitch_deg: None,
-            roll_deg: None,
-        }
-    }
-}
-
 /// A compass record decoder: a pure function from one complete frame to a record.
 pub trait RecordDecoder: Send + Sync {
     /// The `decoder` value of `/attitude/record` (`leica_dmc`, `hmr3000`, …).
@@ -128,23 +80,4 @@ pub trait RecordDecoder: Send + Sync {
     fn framing(&self) -> Framing;
     /// Decode one complete frame, terminator included. Must not panic on any input.
     fn decode(&self, frame: &[u8]) -> Result<Decoded, RecordError>;
-}
-
-/// Value of one hex digit, either case (§2.1: hex case unverified, so accept both).
-pub(crate) fn hex_digit(b: u8) -> Option<u32> {
-    (b as char).to_digit(16)
-}
-
-/// Parse `digits` as unsigned hex; `offset` is the position of `digits[0]` in the frame, for the error.
-pub(crate) fn parse_hex(digits: &[u8], offset: usize) -> Result<u32, RecordError> {
-    digits
-        .iter()
-        .enumerate()
-        .try_fold(0u32, |acc, (i, b)| match hex_digit(*b) {
-            Some(d) => Ok((acc << 4) | d),
-            None => Err(RecordError::BadHex {
-                position: offset + i,
-                found: *b as char,
-            }),
-        })
 }

@@ -5,8 +5,11 @@
 //! point acknowledgement `S`/6 and the compensation / store-recall reply `C`/5. Anything else is looked up
 //! in the configured layout table (raw-data mode), else it is an `unknown_length` fragment.
 
-use super::decoder::{Decoded, Framing, Measurement, RecordDecoder, RecordError, parse_hex};
+use super::decoder::{Framing, RecordDecoder, RecordError};
 use super::dmc_table::{self, LayoutError, RecordLayout};
+use super::hex::parse_hex;
+use super::measurement::{Decoded, Measurement};
+pub use super::measurement::{DmcAngles, DmcReply};
 
 /// Length of the angle record: `S` + 3×4 hex + 2 trailer characters + CR.
 pub const ANGLE_RECORD_LEN: usize = 16;
@@ -39,39 +42,6 @@ impl Default for DmcConfig {
             layouts: Vec::new(),
         }
     }
-}
-
-/// A decoded angle record.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DmcAngles {
-    /// Unsigned azimuth counts.
-    pub azimuth_counts: u16,
-    /// Two's complement elevation counts.
-    pub elevation_counts: i16,
-    /// Two's complement bank counts.
-    pub bank_counts: i16,
-    /// The two trailer characters as received.
-    pub trailer: [u8; 2],
-    /// Whether the trailer equals Σ bytes[0..13) mod 256 as two hex digits (counted by `packmap decode`, so
-    /// that the first real capture settles the trailer's meaning).
-    pub trailer_matches_sum8: bool,
-    /// Azimuth in [0°, 360°).
-    pub azimuth_deg: f64,
-    pub elevation_deg: f64,
-    pub bank_deg: f64,
-}
-
-/// A DMC reply to a command (§2.1 "Other replies").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DmcReply {
-    /// `S`/27: bytes 20–21 are a hex flag byte; bit 0x80 = main CPU OK.
-    Status { flags: u8, cpu_ok: bool },
-    /// `S`/6: bytes 1–2 = decimal count of compensation points taken; byte 4 = `E` means error.
-    CompensationPoint { count: u8, error: bool },
-    /// `C`/5 `CSnn`: figure of merit digits (the spec: "FOM/10"); `None` for `CSxx` (compensation failed).
-    CompensationResult { figure_of_merit: Option<u8> },
-    /// `C`/5 `CS--`: store / recall acknowledged.
-    StoreRecallOk,
 }
 
 /// Σ bytes mod 256 of the first 13 bytes, the sum8 trailer hypothesis.

@@ -5,55 +5,9 @@
 //! The built-in default ([`RecordLayout::placeholder_raw`]) is a placeholder, not a documented format, and
 //! records decoded with it are `provisional`.
 
-use super::decoder::{RecordError, parse_hex};
-
-/// Units a field may carry (a closed set, §2.1 "Load-time checks").
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Unit {
-    /// Standard gravity units.
-    G,
-    MetresPerSecondSquared,
-    MilliGal,
-    NanoTesla,
-    MicroTesla,
-    MilliGauss,
-    DegreesCelsius,
-    Degrees,
-    Counts,
-}
-
-impl Unit {
-    /// Parse a configuration unit name.
-    pub fn parse(name: &str) -> Option<Unit> {
-        Some(match name {
-            "g" => Unit::G,
-            "m/s2" | "m/s^2" => Unit::MetresPerSecondSquared,
-            "mGal" => Unit::MilliGal,
-            "nT" => Unit::NanoTesla,
-            "uT" | "µT" => Unit::MicroTesla,
-            "mG" => Unit::MilliGauss,
-            "degC" => Unit::DegreesCelsius,
-            "deg" => Unit::Degrees,
-            "counts" => Unit::Counts,
-            _ => return None,
-        })
-    }
-
-    /// The configuration name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Unit::G => "g",
-            Unit::MetresPerSecondSquared => "m/s2",
-            Unit::MilliGal => "mGal",
-            Unit::NanoTesla => "nT",
-            Unit::MicroTesla => "uT",
-            Unit::MilliGauss => "mG",
-            Unit::DegreesCelsius => "degC",
-            Unit::Degrees => "deg",
-            Unit::Counts => "counts",
-        }
-    }
-}
+use super::decoder::RecordError;
+use super::hex::parse_hex;
+pub use super::measurement::{FieldValue, TableRecord, Unit};
 
 /// One hex field of a layout.
 #[derive(Debug, Clone, PartialEq)]
@@ -259,32 +213,4 @@ pub fn validate_table(
         }
     }
     Ok(())
-}
-
-/// One decoded field.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FieldValue {
-    pub name: String,
-    /// The integer read from the hex digits (sign-extended if signed).
-    pub counts: i64,
-    /// `sign · counts · scale`, in `unit`.
-    pub value: f64,
-    pub unit: Unit,
-}
-
-/// A record decoded with a layout table.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TableRecord {
-    /// The layout's name.
-    pub layout: String,
-    pub values: Vec<FieldValue>,
-    /// The trailer characters as received.
-    pub trailer: Vec<u8>,
-}
-
-impl TableRecord {
-    /// The value of a field by name.
-    pub fn value(&self, name: &str) -> Option<f64> {
-        self.values.iter().find(|v| v.name == name).map(|v| v.value)
-    }
 }

@@ -5,7 +5,10 @@
 //! L/P alarm (field and heading nulled); C (analogue tuning) and V (magnetometer voltage alarm, gpsd
 //! `driver_nmea0183.c`) make the record invalid.
 
-use super::decoder::{Decoded, Framing, Measurement, RecordDecoder, RecordError, hex_digit};
+use super::decoder::{Framing, RecordDecoder, RecordError};
+use super::hex::hex_digit;
+use super::measurement::{Decoded, Measurement};
+pub use super::measurement::{HmrSentence, Transducer};
 
 /// Units of the angle fields (`units = "deg" | "mil"`, 6400 mil per revolution).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -50,53 +53,6 @@ pub fn classify_status(letter: u8) -> Option<StatusClass> {
         b'C' | b'V' => StatusClass::Invalid,
         _ => return None,
     })
-}
-
-/// One XDR transducer quadruple (type, value, unit, name).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Transducer {
-    pub kind: String,
-    pub value: Option<f64>,
-    pub unit: String,
-    pub name: String,
-}
-
-/// A decoded HMR3000 sentence.
-#[derive(Debug, Clone, PartialEq)]
-pub enum HmrSentence {
-    /// `$PTNTHPR`: heading, pitch, roll (degrees after unit conversion) with their status letters.
-    Hpr {
-        heading: Option<f64>,
-        heading_status: u8,
-        pitch: Option<f64>,
-        pitch_status: u8,
-        roll: Option<f64>,
-        roll_status: u8,
-    },
-    /// `$HCHDG`: magnetic heading, deviation and variation (E positive, W negative).
-    Hdg {
-        heading: Option<f64>,
-        deviation: Option<f64>,
-        variation: Option<f64>,
-    },
-    /// `$HCHDT`: true heading (the compass' own variation applied; a cross-check only).
-    Hdt { heading: Option<f64> },
-    /// `$HCXDR`: transducer measurements (PITCH, ROLL in degrees; MAGX/Y/Z/T in mG).
-    Xdr { transducers: Vec<Transducer> },
-    /// `$PTNTRCD`: raw counts, 10 integers.
-    Rcd { counts: Vec<i64> },
-    /// `$PTNTCCD`: TiltX, TiltY (= 32768·tan(pitch, roll)), MagX/Y/Z (hard-iron corrected), MagT, heading.
-    Ccd {
-        tilt_x: i64,
-        tilt_y: i64,
-        mag: [i64; 3],
-        mag_total: i64,
-        heading: Option<f64>,
-        pitch_deg: f64,
-        roll_deg: f64,
-    },
-    /// A `#…` reply to a command, kept as text (without `#`, checksum and terminator).
-    Reply { text: String },
 }
 
 /// The HMR3000 decoder.

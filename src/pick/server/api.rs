@@ -13,13 +13,11 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::state::{AppState, Photo};
+use super::state::{AppState, Photo, Shared};
 use crate::imaging::centring::{self, Centre};
 use crate::imaging::raster::Gray;
 use crate::pick::db::{DbError, Measurement, Method};
 use crate::pick::geometry;
-
-pub(crate) type Shared = Arc<AppState>;
 
 /// An error response.
 #[derive(Debug)]

@@ -84,12 +84,30 @@ pub struct AppState {
     pub(crate) export_path: PathBuf,
     pub(crate) database_path: PathBuf,
     /// Set by the page's Stop (`POST /api/stop`); the server ends when it is.
-    pub(crate) stop: super::stop::StopSignal,
+    pub(crate) stop: StopSignal,
     pub(crate) centring: centring::Options,
     pub(crate) sigma_floor_px: f64,
     pub(crate) levels: Mutex<LevelCache>,
     pub(crate) grays: Mutex<HashMap<i64, Arc<Gray>>>,
 }
+
+/// The request to stop, shared by the page's endpoint and the server's shutdown.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct StopSignal(Arc<tokio::sync::Notify>);
+
+impl StopSignal {
+    pub(crate) fn request(&self) {
+        // notify_one keeps the request if the server is not waiting yet.
+        self.0.notify_one();
+    }
+
+    pub(crate) async fn requested(&self) {
+        self.0.notified().await;
+    }
+}
+
+/// The state the handlers share.
+pub(crate) type Shared = Arc<AppState>;
 
 fn sha256_of(path: &Path) -> Result<String, LoadError> {
     let bytes = std::fs::read(path).map_err(|e| LoadError::Image {
@@ -238,7 +256,7 @@ impl AppState {
             adjusted,
             export_path,
             database_path: db_path,
-            stop: super::stop::StopSignal::default(),
+            stop: StopSignal::default(),
             centring: centring::Options::default(),
             sigma_floor_px: s.sigma_floor_px,
             levels: Mutex::new(HashMap::new()),

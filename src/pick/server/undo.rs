@@ -5,7 +5,8 @@ use axum::Json;
 use axum::extract::State;
 use serde_json::json;
 
-use super::api::{ApiError, Shared, db};
+use super::api::{ApiError, db};
+use super::state::Shared;
 use crate::pick::db::UndoStatus;
 
 /// `GET /api/undo`: the next undo and redo (`null` when a stack is empty) and the stacks' depths.
