@@ -19,9 +19,11 @@
 
 pub mod adjust;
 pub mod bal;
+pub mod boresight;
 pub mod camera;
 pub mod cascade;
 pub mod datum;
+pub mod exposure_precision;
 pub mod frames;
 pub mod geodesy;
 pub mod initial;

@@ -200,6 +200,29 @@ pub enum TerrestrialKind {
 }
 
 impl TerrestrialKind {
+    /// Every kind and its name in terrestrial.csv (§3.6, §8), which the report prints too.
+    pub const NAMES: [(&'static str, TerrestrialKind); 11] = [
+        ("slope_distance", TerrestrialKind::SlopeDistance),
+        ("hz_distance", TerrestrialKind::HzDistance),
+        ("height_diff", TerrestrialKind::HeightDiff),
+        ("azimuth", TerrestrialKind::Azimuth),
+        ("hz_angle", TerrestrialKind::HzAngle),
+        ("vertical_angle", TerrestrialKind::VerticalAngle),
+        ("zenith_angle", TerrestrialKind::ZenithAngle),
+        ("coord_diff_e", TerrestrialKind::CoordDiff(0)),
+        ("coord_diff_n", TerrestrialKind::CoordDiff(1)),
+        ("coord_diff_u", TerrestrialKind::CoordDiff(2)),
+        ("height", TerrestrialKind::Height),
+    ];
+
+    /// The kind as terrestrial.csv spells it.
+    pub fn name(self) -> &'static str {
+        Self::NAMES
+            .iter()
+            .find(|(_, k)| *k == self)
+            .map_or("unknown", |(name, _)| name)
+    }
+
     /// Whether the value is an angle (degrees in files, radians inside, residuals wrapped).
     pub fn is_angle(&self) -> bool {
         matches!(

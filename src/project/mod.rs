@@ -5,7 +5,6 @@
 // Index loops over photos and points that address several parallel arrays read clearer as indices.
 #![allow(clippy::needless_range_loop)]
 
-pub(crate) mod boresight_result;
 pub mod camera_file;
 pub mod colmap;
 pub(crate) mod csv;
@@ -13,10 +12,10 @@ pub mod exposures_columns;
 pub(crate) mod grid;
 pub mod load;
 pub(crate) mod output;
-pub(crate) mod photo_table;
-pub(crate) mod planar_start;
 pub(crate) mod residuals_csv;
 pub mod schema;
+// The planar start moved into the engine; load.rs names it `super::planar_start`.
+use crate::bundle::initial::planar as planar_start;
 pub(crate) mod terrestrial;
 
 use std::path::Path;
@@ -82,9 +81,10 @@ pub fn adjust_project(
     } else {
         1.0
     };
-    let boresights = boresight_result::boresight_results(&net, &adj.solution, scale);
+    let boresights = crate::bundle::boresight::boresight_results(&net, &adj.solution, scale);
     for b in &boresights {
-        adj.warnings.extend(boresight_result::report_lines(b).1);
+        adj.warnings
+            .extend(crate::report::text::boresight_lines(b).1);
     }
     let summary =
         output::write(out, &loaded, &net, &adj, &boresights, seconds).map_err(|source| {

@@ -21,27 +21,7 @@ pub(crate) const COLUMNS: [&str; 8] = [
     "ht_m",
 ];
 
-const KINDS: [(&str, TerrestrialKind); 11] = [
-    ("slope_distance", TerrestrialKind::SlopeDistance),
-    ("hz_distance", TerrestrialKind::HzDistance),
-    ("height_diff", TerrestrialKind::HeightDiff),
-    ("azimuth", TerrestrialKind::Azimuth),
-    ("hz_angle", TerrestrialKind::HzAngle),
-    ("vertical_angle", TerrestrialKind::VerticalAngle),
-    ("zenith_angle", TerrestrialKind::ZenithAngle),
-    ("coord_diff_e", TerrestrialKind::CoordDiff(0)),
-    ("coord_diff_n", TerrestrialKind::CoordDiff(1)),
-    ("coord_diff_u", TerrestrialKind::CoordDiff(2)),
-    ("height", TerrestrialKind::Height),
-];
-
-/// The kind as terrestrial.csv spells it.
-pub(crate) fn kind_name(kind: TerrestrialKind) -> &'static str {
-    KINDS
-        .iter()
-        .find(|(_, k)| *k == kind)
-        .map_or("unknown", |(name, _)| name)
-}
+const KINDS: [(&str, TerrestrialKind); 11] = TerrestrialKind::NAMES;
 
 /// Read the observations; `file` names the file in `origin` ("terrestrial.csv:4"). Unknown references
 /// are errors, or warnings with the row dropped when `drop_unknown` (`quality.drop_unknown_references`).

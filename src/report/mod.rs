@@ -11,7 +11,9 @@ pub(crate) mod points_table;
 pub(crate) mod precision;
 pub(crate) mod quality_plots;
 pub(crate) mod rays;
+pub(crate) mod results;
 pub mod svg;
+pub(crate) mod text;
 pub(crate) mod verdicts;
 
 use std::collections::HashMap;

@@ -8,6 +8,7 @@ pub mod dlt;
 pub mod homography;
 pub mod intersection;
 pub mod navigation;
+pub mod planar;
 pub mod resection;
 
 /// Where an approximation came from (reported, §6).

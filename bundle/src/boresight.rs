@@ -7,12 +7,12 @@
 
 use serde::Serialize;
 
-use crate::bundle::adjust::Solution;
-use crate::bundle::problem::Network;
-use crate::bundle::rotation;
+use crate::adjust::Solution;
+use crate::problem::Network;
+use crate::rotation;
 
 /// The body axes of the boresight's rotation vector (bundle.md §3.2: `R_b^c ← R_b^c exp([β]×)`).
-pub(crate) const AXES: [&str; 3] = [
+pub const AXES: [&str; 3] = [
     "x (right, the pitch axis)",
     "y (forward, the roll axis)",
     "z (up, the azimuth axis)",
@@ -23,35 +23,35 @@ pub(crate) const AXES: [&str; 3] = [
 const DETERMINED_SHARE: f64 = 0.5;
 
 #[derive(Debug, Clone, Serialize)]
-pub(crate) struct Correlation {
-    pub(crate) with: String,
-    pub(crate) rho: f64,
+pub struct Correlation {
+    pub with: String,
+    pub rho: f64,
 }
 
 /// One estimated boresight component.
 #[derive(Debug, Clone, Serialize)]
-pub(crate) struct Component {
-    pub(crate) axis: &'static str,
-    pub(crate) sigma_deg: f64,
-    pub(crate) prior_sigma_deg: Option<f64>,
+pub struct Component {
+    pub axis: &'static str,
+    pub sigma_deg: f64,
+    pub prior_sigma_deg: Option<f64>,
     /// 1 − σ²/σ_prior²: the share of the information that came from the data (1 without a prior).
-    pub(crate) data_share: f64,
-    pub(crate) determined: bool,
-    pub(crate) strongest_correlation: Option<Correlation>,
+    pub data_share: f64,
+    pub determined: bool,
+    pub strongest_correlation: Option<Correlation>,
 }
 
 /// The estimated boresight of one camera.
 #[derive(Debug, Clone, Serialize)]
-pub(crate) struct BoresightResult {
-    pub(crate) camera: String,
-    pub(crate) omega_phi_kappa_deg: [f64; 3],
+pub struct BoresightResult {
+    pub camera: String,
+    pub omega_phi_kappa_deg: [f64; 3],
     /// The estimate against the camera file's boresight, as a rotation vector about the body axes.
-    pub(crate) change_deg: [f64; 3],
-    pub(crate) components: Vec<Component>,
+    pub change_deg: [f64; 3],
+    pub components: Vec<Component>,
 }
 
 /// Every estimated boresight; `scale` is σ̂0² when the covariance is scaled, else 1.
-pub(crate) fn boresight_results(net: &Network, sol: &Solution, scale: f64) -> Vec<BoresightResult> {
+pub fn boresight_results(net: &Network, sol: &Solution, scale: f64) -> Vec<BoresightResult> {
     net.cameras
         .iter()
         .zip(&sol.layout.boresight)
@@ -109,48 +109,4 @@ fn component(
         determined: data_share >= DETERMINED_SHARE,
         strongest_correlation: strongest,
     }
-}
-
-/// The report's lines for one estimated boresight, and a warning per component the data do not
-/// determine.
-pub(crate) fn report_lines(b: &BoresightResult) -> (Vec<String>, Vec<String>) {
-    let mut lines = Vec::new();
-    let mut warnings = Vec::new();
-    let c = b.change_deg;
-    lines.push(format!(
-        "  boresight change against the camera file (about body x y z) [deg] {:+.3} {:+.3} {:+.3}",
-        c[0], c[1], c[2]
-    ));
-    for comp in &b.components {
-        let prior = comp
-            .prior_sigma_deg
-            .map_or("no prior".to_string(), |p| format!("prior {p:.3}°"));
-        let rho = comp
-            .strongest_correlation
-            .as_ref()
-            .map_or(String::new(), |r| {
-                format!("; ρ = {:+.2} with {}", r.rho, r.with)
-            });
-        lines.push(format!(
-            "    about {}: σ {:.3}° ({prior}; {:.0} % from the data){rho}",
-            comp.axis,
-            comp.sigma_deg,
-            100.0 * comp.data_share
-        ));
-        if !comp.determined {
-            warnings.push(format!(
-                "camera {}: the boresight about {} is not determined by this geometry: σ {:.3}° from \
-                 a prior of {}, {:.0} % of its information from the data{rho}. The estimate is the \
-                 prior; without control a nearly straight walk cannot separate this rotation from \
-                 the network's own orientation.",
-                b.camera,
-                comp.axis,
-                comp.sigma_deg,
-                comp.prior_sigma_deg
-                    .map_or("none".to_string(), |p| format!("{p:.3}°")),
-                100.0 * comp.data_share
-            ));
-        }
-    }
-    (lines, warnings)
 }

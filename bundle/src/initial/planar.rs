@@ -3,14 +3,14 @@
 //! before any photo is posed. A calibration project gives a nominal c (focal length over pixel
 //! size); poses made with a c a few per cent off start the adjustment farther from its minimum.
 
-use crate::bundle::camera::{C, XO, YO};
-use crate::bundle::initial::{Source, dlt, homography};
-use crate::bundle::problem::{Network, Role};
+use super::{Source, dlt, homography};
+use crate::camera::{C, XO, YO};
+use crate::problem::{Network, Role};
 use nalgebra::Matrix3;
 
 /// Photo `i`'s observations of known active points as distortion-corrected (pinhole) image
 /// coordinates with the points' approximations, the points' ids, and how many are control points.
-pub(super) fn correspondences(
+pub fn correspondences(
     net: &Network,
     i: usize,
     known: &[bool],
@@ -45,7 +45,7 @@ const REPLACE_C_ABOVE: f64 = 0.02;
 /// For each camera, c from the homographies of its unposed photos (no attitude) whose known points
 /// are coplanar (the DLT refuses them). Where at least two photos give it, it is reported, and it
 /// replaces the camera file's c when the camera estimates c and they differ by more than 2 %.
-pub(super) fn principal_distance_from_planes(
+pub fn principal_distance_from_planes(
     net: &mut Network,
     oriented: &[bool],
     known: &[bool],
