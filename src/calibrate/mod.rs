@@ -24,7 +24,8 @@ pub mod boresight;
 pub mod boresight_file;
 pub mod camera_compare;
 pub(crate) mod error;
-pub mod field_sim;
+/// The target-field simulator lives in `sim`; calibration's tests and demonstrations name it here.
+pub use crate::sim::field_sim;
 pub(crate) mod layout_file;
 pub mod photomodeler;
 pub mod raw_records;

@@ -5,6 +5,7 @@ pub mod camera;
 pub(crate) mod clock;
 pub(crate) mod declination;
 pub(crate) mod features;
+pub mod field_sim;
 pub(crate) mod files;
 pub mod output;
 pub(crate) mod passcom;
