@@ -65,6 +65,10 @@ pub fn to_roll_pitch_yaw(r: &Matrix3<f64>) -> Vector3<f64> {
     )
 }
 
+/// The nominal boresight `P_b^c` as (ω, φ, κ) degrees (bundle.md §1): camera "aligned" with the
+/// body, [`nominal_mount`]. The camera file's boresight without `[boresight]`.
+pub const NOMINAL_BORESIGHT_DEG: [f64; 3] = [-90.0, 0.0, 180.0];
+
 /// Nominal camera mount `P_b^c` (3.26) = `R_z(180°)R_x(−90°)`.
 pub fn nominal_mount() -> Matrix3<f64> {
     Matrix3::new(-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0)

@@ -172,7 +172,7 @@ mod tests {
             1100.0,
             [0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0],
-            [-90.0, 0.0, 180.0],
+            crate::bundle::rotation::NOMINAL_BORESIGHT_DEG,
         );
         let enu = ecef_to_enu_rad(51.08f64.to_radians(), (-114.13f64).to_radians());
         let north = o.centre + enu.transpose() * Vector3::new(0.0, 10.0, 0.0);

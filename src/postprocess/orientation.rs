@@ -124,7 +124,7 @@ mod tests {
             "{s:?}"
         );
         // The camera file's default boresight [−90, 0, 180] is P.
-        let b = boresight_matrix([-90.0, 0.0, 180.0]);
+        let b = boresight_matrix(crate::bundle::rotation::NOMINAL_BORESIGHT_DEG);
         for r in 0..3 {
             for k in 0..3 {
                 assert!((b[r][k] - P_BODY_TO_CAMERA[r][k]).abs() < 1e-12);

@@ -11,8 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bundle::camera::IO_NAMES;
 
-/// The nominal boresight P_b^c as (ω, φ, κ) degrees (bundle.md §1): camera "aligned" with the body.
-pub(crate) const NOMINAL_BORESIGHT_DEG: [f64; 3] = [-90.0, 0.0, 180.0];
+pub(crate) use crate::bundle::rotation::NOMINAL_BORESIGHT_DEG;
 
 /// A camera file that cannot be used; the message names the file and the key.
 #[derive(Debug, thiserror::Error)]
