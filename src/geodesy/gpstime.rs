@@ -91,18 +91,7 @@ impl GpsTime {
 
     /// ISO 8601 UTC, millisecond resolution, for reports.
     pub fn utc_iso(self, leap_s: i64) -> String {
-        let unix_ns = self.0 + (GPS_EPOCH_UNIX_S - leap_s) * NS;
-        let days = unix_ns.div_euclid(86_400 * NS);
-        let (y, m, d) = civil_from_days(days);
-        let in_day = unix_ns.rem_euclid(86_400 * NS);
-        let ms = in_day / 1_000_000;
-        format!(
-            "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{:03}Z",
-            ms / 3_600_000,
-            ms / 60_000 % 60,
-            ms / 1000 % 60,
-            ms % 1000
-        )
+        utc_iso_unix_ns(self.0 + (GPS_EPOCH_UNIX_S - leap_s) * NS)
     }
 }
 
@@ -197,6 +186,20 @@ pub(crate) fn days_from_civil(year: i32, month: u32, day: u32) -> i64 {
     let doy = (153 * (if m > 2 { m - 3 } else { m + 9 }) + 2) / 5 + i64::from(day) - 1;
     let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
     era * 146_097 + doe - 719_468
+}
+
+/// ISO 8601 (RFC 3339) UTC with milliseconds, `2025-12-25T18:30:00.123Z`, of a Unix time in ns
+/// (the millisecond truncated): the reports, session.json's `started_utc` and the picker's database.
+pub fn utc_iso_unix_ns(unix_ns: i64) -> String {
+    let (y, m, d) = civil_from_days(unix_ns.div_euclid(86_400 * NS));
+    let ms = unix_ns.rem_euclid(86_400 * NS) / 1_000_000;
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{:03}Z",
+        ms / 3_600_000,
+        ms / 60_000 % 60,
+        ms / 1000 % 60,
+        ms % 1000
+    )
 }
 
 /// The civil date (year, month, day) of a day count from 1970-01-01.

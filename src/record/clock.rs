@@ -3,7 +3,7 @@
 
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use crate::geodesy::gpstime::civil_from_days;
+use crate::geodesy::gpstime::{civil_from_days, utc_iso_unix_ns};
 
 /// Host receive time, Unix ns (`CLOCK_REALTIME`). A clock before 1970 reads as 0 rather than panic.
 pub(crate) fn now_unix_ns() -> u64 {
@@ -20,7 +20,6 @@ struct Parts {
     hour: u64,
     minute: u64,
     second: u64,
-    millis: u64,
 }
 
 fn parts(unix_ns: u64) -> Parts {
@@ -34,17 +33,12 @@ fn parts(unix_ns: u64) -> Parts {
         hour: rem / 3600,
         minute: rem % 3600 / 60,
         second: rem % 60,
-        millis: unix_ns % 1_000_000_000 / 1_000_000,
     }
 }
 
 /// `2025-12-25T18:30:00.123Z` (§2.6 `started_utc`).
 pub(crate) fn utc_text(unix_ns: u64) -> String {
-    let p = parts(unix_ns);
-    format!(
-        "{:04}-{:02}-{:02}T{:02}:{:02}:{:02}.{:03}Z",
-        p.year, p.month, p.day, p.hour, p.minute, p.second, p.millis
-    )
+    utc_iso_unix_ns(unix_ns as i64)
 }
 
 /// `20251225T183000Z`: the session directory name (§2.4).
