@@ -5,7 +5,6 @@
 // Index loops over photos and points that address several parallel arrays read clearer as indices.
 #![allow(clippy::needless_range_loop)]
 
-pub(crate) mod boresight_result;
 pub mod camera_file;
 pub mod colmap;
 pub(crate) mod control;
@@ -20,12 +19,12 @@ pub mod measurements_csv;
 pub(crate) mod navigation;
 pub(crate) mod network;
 pub(crate) mod output;
-pub(crate) mod photo_table;
-pub(crate) mod planar_start;
 pub(crate) mod read;
 pub(crate) mod residuals_csv;
 pub mod schema;
 pub(crate) mod schema_postprocess;
+// The planar start moved into the engine; network.rs names it `super::planar_start`.
+use crate::bundle::initial::planar as planar_start;
 pub(crate) mod terrestrial;
 
 use std::path::Path;
@@ -91,9 +90,10 @@ pub fn adjust_project(
     } else {
         1.0
     };
-    let boresights = boresight_result::boresight_results(&net, &adj.solution, scale);
+    let boresights = crate::bundle::boresight::boresight_results(&net, &adj.solution, scale);
     for b in &boresights {
-        adj.warnings.extend(boresight_result::report_lines(b).1);
+        adj.warnings
+            .extend(crate::report::text::boresight_lines(b).1);
     }
     let summary =
         output::write(out, &loaded, &net, &adj, &boresights, seconds).map_err(|source| {

@@ -2,8 +2,10 @@
 //! receiver byte stream, and a fake receiver on a pseudo-terminal (recording.md §5).
 
 pub mod camera;
+pub(crate) mod clock;
 pub(crate) mod declination;
 pub(crate) mod features;
+pub mod field_sim;
 pub(crate) mod files;
 pub mod output;
 pub(crate) mod passcom;
