@@ -4,6 +4,8 @@
 //! protocol, attitude, recording, post-processing, bundle adjustment, file formats). A comment's
 //! `bundle.md §5.6` means section 5.6 of `docs/bundle.md`.
 
+#![warn(unreachable_pub)]
+
 /// The bundle adjustment engine, the crate `packmap-bundle` (`crate::bundle::…` paths stay).
 pub use packmap_bundle as bundle;
 pub mod calibrate;

@@ -30,14 +30,14 @@ pub(crate) enum WarmupPolicy {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
+pub(crate) enum Method {
     Average,
     Interpolate,
 }
 
 /// Accelerometer bias (mGal) and scale (ppm) per axis (attitude.md §4): f = (f_raw − b)/(1 + s).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AccelCalibration {
+pub(crate) struct AccelCalibration {
     pub(crate) bias_mgal: [f64; 3],
     pub(crate) scale_ppm: [f64; 3],
 }
@@ -50,7 +50,7 @@ pub(crate) struct MagCalibration {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Settings {
+pub(crate) struct Settings {
     pub(crate) method: Method,
     pub(crate) window_s: f64,
     pub(crate) placement: Placement,

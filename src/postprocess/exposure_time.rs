@@ -6,7 +6,7 @@ use crate::record::CameraMark;
 /// Why a photo has no exposure time; the message names the mark or the setting to change.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
-pub struct ExposureTimeError(pub String);
+pub(crate) struct ExposureTimeError(pub String);
 
 /// NovAtel time status FINE (160): below it a mark gets flag `time_status` (§2 "Checks").
 pub(crate) const TIME_STATUS_FINE: u32 = 160;

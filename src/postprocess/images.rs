@@ -23,7 +23,7 @@ pub(crate) struct ExifInfo {
 
 /// One image in capture order.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Image {
+pub(crate) struct Image {
     pub(crate) photo: String,
     pub(crate) file: PathBuf,
     /// The list file and its line, when the images came from a list (for messages).

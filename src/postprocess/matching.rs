@@ -5,7 +5,7 @@
 /// Why photos and marks cannot be paired; the message names the photo, mark or index and the fix.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
-pub struct MatchError(pub String);
+pub(crate) struct MatchError(pub String);
 
 /// The result of a pairing.
 #[derive(Debug, Clone, PartialEq)]

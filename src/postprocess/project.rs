@@ -117,7 +117,7 @@ impl Project {
         Project::parse(&text, path)
     }
 
-    pub fn parse(text: &str, path: &Path) -> Result<Project> {
+    pub(crate) fn parse(text: &str, path: &Path) -> Result<Project> {
         // toml's message carries "at line L, column C" and the expected keys.
         let doc = ProjectFile::parse(text).map_err(|e| PostError::in_file(path, e.to_string()))?;
         let dir = path.parent().unwrap_or(Path::new("."));

@@ -116,7 +116,7 @@ pub(crate) fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, CsvError>
 }
 
 /// Parse a CSV text; errors are `line N: what`, N the line the record starts on.
-pub fn parse(text: &str) -> Result<Table, CsvError> {
+pub(crate) fn parse(text: &str) -> Result<Table, CsvError> {
     let records = records(text)?;
     let mut records = records.into_iter();
     let Some((header_line, header)) = records.next() else {

@@ -23,7 +23,7 @@ pub enum ProjectError {
 
 /// What the picker uses of a camera file (bundle.md §2.3), read by `project::camera_file`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CameraFile {
+pub(crate) struct CameraFile {
     pub(crate) id: String,
     pub(crate) width: u32,
     pub(crate) height: u32,

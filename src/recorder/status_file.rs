@@ -16,7 +16,7 @@ pub(crate) const STATUS_FILE: &str = "status.json";
 pub(crate) const FIX_STALE_NS: u64 = 5_000_000_000;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ReceiverStatus {
+pub(crate) struct ReceiverStatus {
     pub(crate) family: String,
     pub(crate) port: String,
     pub(crate) model: Option<String>,

@@ -64,7 +64,7 @@ pub(crate) struct Faults {
 }
 
 impl Faults {
-    pub fn parse(specs: &[String]) -> Result<Faults, ServeError> {
+    pub(crate) fn parse(specs: &[String]) -> Result<Faults, ServeError> {
         let mut f = Faults::default();
         for spec in specs {
             let bad = || ServeError::Fault(spec.clone());

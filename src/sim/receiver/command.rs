@@ -41,7 +41,7 @@ pub(crate) enum Request {
 
 /// A rejection, with the text the receiver puts after `<ERROR:`.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Rejection(pub(crate) String);
+pub(crate) struct Rejection(pub(crate) String);
 
 impl Rejection {
     fn field(n: usize) -> Rejection {
@@ -125,7 +125,7 @@ fn min_fields(command: &str) -> Option<usize> {
 }
 
 /// Parses one command line (terminator removed).
-pub fn parse(line: &str) -> Result<Request, Rejection> {
+pub(crate) fn parse(line: &str) -> Result<Request, Rejection> {
     let upper = line.trim().to_ascii_uppercase();
     let t = tokens(&upper);
     let Some(command) = t.first() else {
