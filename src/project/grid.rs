@@ -13,10 +13,23 @@ use crate::report::grid::{GridListing, GridRow, GridValues, SIGMA_NOTE};
 /// A transformation less accurate than this [m] is worth a warning: it exceeds a backpack survey's σ.
 const ACCURACY_WARNING_M: f64 = 0.05;
 
+/// Why a point has no grid values (it is listed without them, with a warning).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+enum GridPointError {
+    #[error(transparent)]
+    Crs(#[from] CrsError),
+    #[error("{crs}: a grid value is not a finite number")]
+    NotFinite { crs: String },
+}
+
 /// The grid values of one point from its position and local-level covariance; `Err` if PROJ fails
 /// there or a value is not a finite number (nothing non-finite is written).
-fn values(crs: &ProjectedCrs, g: Geodetic, cov_enu: &Matrix3<f64>) -> Result<GridValues, String> {
-    let p = crs.project(g).map_err(|e| e.to_string())?;
+fn values(
+    crs: &ProjectedCrs,
+    g: Geodetic,
+    cov_enu: &Matrix3<f64>,
+) -> Result<GridValues, GridPointError> {
+    let p = crs.project(g)?;
     let cov_en = cov_enu.fixed_view::<2, 2>(0, 0).into_owned();
     let c = grid_covariance(&cov_en, p.convergence_rad, p.scale);
     let (se, sn) = (c[(0, 0)].max(0.0).sqrt(), c[(1, 1)].max(0.0).sqrt());
@@ -39,10 +52,9 @@ fn values(crs: &ProjectedCrs, g: Geodetic, cov_enu: &Matrix3<f64>) -> Result<Gri
     if v.numbers().iter().all(|x| x.is_finite()) {
         Ok(v)
     } else {
-        Err(format!(
-            "{}: a grid value is not a finite number",
-            crs.code()
-        ))
+        Err(GridPointError::NotFinite {
+            crs: crs.code().to_string(),
+        })
     }
 }
 
