@@ -1,4 +1,4 @@
-//! Benchmark (not a test): the 520-photo strip of tests/bundle_sparse.rs (3119 reduced unknowns, so
+//! Benchmark (not a test): the 520-photo strip of tests/bundle/sparse.rs (3119 reduced unknowns, so
 //! `linear_solver = auto` takes the sparse path) adjusted without data snooping, as that test does
 //! (issue 14: target at least 2× faster than at 98fa538). The network is simulated first (not timed);
 //! each of `RUNS` adjustments starts from the same observed network. Prints one JSON line per run and

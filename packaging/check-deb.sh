@@ -101,7 +101,7 @@ echo "enabled: /etc/systemd/system/multi-user.target.wants/packmap.service"
 echo "== systemd-analyze verify (the installed unit)"
 verify=$(systemd-analyze verify --man=no /usr/lib/systemd/system/packmap.service 2>&1) \
   || { echo "$verify" >&2; exit 1; }
-# verify exits 0 on "…, ignoring" complaints (tests/systemd_units.rs): any output fails.
+# verify exits 0 on "…, ignoring" complaints (tests/cli/systemd_units.rs): any output fails.
 if [ -n "$verify" ]; then
   echo "$verify" >&2
   exit 1

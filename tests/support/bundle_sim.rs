@@ -351,7 +351,7 @@ pub fn source_of<'a>(loaded: &'a packmap::project::load::Loaded, what: &str) -> 
         .map_or("", |s| s.source.as_str())
 }
 
-/// The long strip of tests/bundle_sparse.rs and benches/adjust_strip.rs: a walk of `photos` exposures
+/// The long strip of tests/bundle/sparse.rs and benches/adjust_strip.rs: a walk of `photos` exposures
 /// 3 m apart along a facade 12 m away, with GPS and attitude; about 12 points per photo, each seen by
 /// ~3–4 photos. Its reduced system has 6 unknowns per photo. Returns the truth and the observed network.
 pub fn strip(photos: usize, seed: u64) -> (Network, Network) {

@@ -1,0 +1,13 @@
+//! The calibrations' test binary: `packmap calibrate accel|boresight|camera` against simulated
+//! truth, the camera file conversion and the planar-wall calibration, in the library and through the
+//! binary.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod accel;
+mod boresight;
+mod camera;
+mod cli;
+mod convert;
+mod planar;

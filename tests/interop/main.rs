@@ -1,0 +1,10 @@
+//! The interoperability test binary: packmap's outputs read, and its inputs written, by other
+//! programs: COLMAP, RTKLIB (`convbin`), PROJ (`cs2cs`) and the per-topic CSV export.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod colmap;
+mod export_csv;
+mod export_rtklib;
+mod output_crs;

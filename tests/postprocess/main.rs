@@ -1,0 +1,16 @@
+//! The post-processing test binary: sessions, RTKLIB `.pos` and CSV trajectories, marks,
+//! interpolation, `packmap postprocess` on simulated surveys, direct georeferencing and the field day
+//! end to end.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod cli;
+mod direct_georef_exact;
+mod field_day;
+mod interpolation;
+mod knocked_camera;
+mod marks;
+mod pos;
+mod session;
+mod simulated;

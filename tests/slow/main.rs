@@ -1,0 +1,14 @@
+//! The slow tests, minutes each in a debug build: rendered photos measured, centred and adjusted
+//! (`measure`, the planar-wall calibration, target centring, the picker over an adjustment and in a
+//! browser).
+//! In a debug build (`cargo test --workspace`) libtest lists them as ignored with that reason;
+//! `.ci/run` runs them in a step of its own, optimised: `cargo test --release --test slow`.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod calibration_rendered;
+mod measure_rendered;
+mod pick_adjusted;
+mod pick_browser;
+mod pick_centring;
