@@ -5,7 +5,6 @@ use crate::support;
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::process::Command;
 
 use crate::support::bundle_sim::{Config, observe, truth};
 use nalgebra::Vector3;
@@ -75,7 +74,7 @@ fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
 }
 
 fn adjust(project: &Path, out: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
+    support::cli::command()
         .args(["adjust", "--project"])
         .arg(project)
         .arg("-o")

@@ -6,7 +6,6 @@
 use crate::support;
 
 use std::path::PathBuf;
-use std::process::Command;
 
 fn data(name: &str) -> Option<PathBuf> {
     support::external::data_file(&format!("bal/{name}"))
@@ -17,7 +16,7 @@ fn run_json(path: &PathBuf) -> serde_json::Value {
 }
 
 fn run_json_with(path: &PathBuf, extra: &[&str]) -> serde_json::Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let out = support::cli::command()
         .arg("bal")
         .arg(path)
         .arg("--json")
@@ -119,7 +118,7 @@ fn dubrovnik_3_7_cost_and_convergence() {
 
 /// `packmap bal PATH` exits 1 with nothing on stdout (nothing solved); its stderr.
 fn refused(path: &std::path::Path) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let out = support::cli::command()
         .arg("bal")
         .arg(path)
         .output()
@@ -189,7 +188,7 @@ fn more_threads_than_cores_are_clamped_with_a_note() {
     let Some(path) = data("dubrovnik-3-7-pre.txt") else {
         return;
     };
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let out = support::cli::command()
         .arg("bal")
         .arg(&path)
         .args(["--json", "--threads", "100000"])
@@ -205,7 +204,7 @@ fn more_threads_than_cores_are_clamped_with_a_note() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     assert_eq!(v["threads"].as_u64(), Some(cores as u64), "{v}");
     assert_eq!(v["termination"], "converged");
-    let zero = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let zero = support::cli::command()
         .args(["bal", "no-such-problem.txt", "--threads", "0"])
         .output()
         .expect("run packmap");

@@ -1,27 +1,13 @@
 //! `packmap calibrate accel|boresight|camera` end to end through the binary: simulated inputs on disk,
 //! exit status, the report on stdout, the calibration files, and errors that name the input.
 
-use std::path::Path;
-use std::process::Command;
+use crate::support::cli;
 
 use packmap::bundle::adjust::Options;
 use packmap::bundle::camera::{self, IO_NAMES};
 use packmap::bundle::rotation;
 use packmap::calibrate::{accel_file, field_sim, target_field};
 use packmap::project::camera_file;
-
-fn packmap(args: &[&str], dir: &Path) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 #[test]
 fn accel_from_the_simulated_stream_and_back() {
@@ -30,8 +16,8 @@ fn accel_from_the_simulated_stream_and_back() {
         env!("CARGO_MANIFEST_DIR"),
         "/config/scenarios/six_position.toml"
     );
-    let (ok, stdout, stderr) = packmap(
-        &[
+    let (ok, stdout, stderr) = cli::parts(&cli::run_in(
+        [
             "calibrate",
             "accel",
             "--simulate",
@@ -42,12 +28,12 @@ fn accel_from_the_simulated_stream_and_back() {
             "a.toml",
         ],
         dir.path(),
-    );
+    ));
     assert!(ok, "{stderr}");
     assert!(stdout.contains("converged in"), "{stdout}");
     // The written stream calibrates to the same numbers as the simulation run.
-    let (ok, _, stderr) = packmap(
-        &[
+    let (ok, _, stderr) = cli::parts(&cli::run_in(
+        [
             "calibrate",
             "accel",
             "six.gps",
@@ -59,7 +45,7 @@ fn accel_from_the_simulated_stream_and_back() {
             "b.toml",
         ],
         dir.path(),
-    );
+    ));
     assert!(ok, "{stderr}");
     let a = accel_file::read(&dir.path().join("a.toml")).expect("a");
     let b = accel_file::read(&dir.path().join("b.toml")).expect("b");
@@ -75,16 +61,16 @@ fn accel_from_the_simulated_stream_and_back() {
         assert!((a.accelerometer.scale_ppm[i] - truth_s[i]).abs() < 0.02 * truth_s[i]);
     }
     // Without the site's gravity: a usage error that says what is missing.
-    let (ok, _, stderr) = packmap(
-        &["calibrate", "accel", "six.gps", "-o", "c.toml"],
+    let (ok, _, stderr) = cli::parts(&cli::run_in(
+        ["calibrate", "accel", "six.gps", "-o", "c.toml"],
         dir.path(),
-    );
+    ));
     assert!(
         !ok && stderr.contains("--gravity") && stderr.contains("--latitude"),
         "{stderr}"
     );
-    let (ok, _, stderr) = packmap(
-        &[
+    let (ok, _, stderr) = cli::parts(&cli::run_in(
+        [
             "calibrate",
             "accel",
             "missing.gps",
@@ -94,7 +80,7 @@ fn accel_from_the_simulated_stream_and_back() {
             "c.toml",
         ],
         dir.path(),
-    );
+    ));
     assert!(
         !ok && stderr.contains("missing.gps: cannot read"),
         "{stderr}"
@@ -133,8 +119,8 @@ fn boresight_from_an_exposures_table() {
         ));
     }
     std::fs::write(dir.path().join("field.csv"), &csv).expect("write");
-    let (ok, stdout, stderr) = packmap(
-        &[
+    let (ok, stdout, stderr) = cli::parts(&cli::run_in(
+        [
             "calibrate",
             "boresight",
             "field.csv",
@@ -142,7 +128,7 @@ fn boresight_from_an_exposures_table() {
             "boresight.toml",
         ],
         dir.path(),
-    );
+    ));
     assert!(ok, "{stderr}");
     assert!(stdout.contains("boresight from 12 exposures"), "{stdout}");
     let text = std::fs::read_to_string(dir.path().join("boresight.toml")).expect("file");
@@ -173,10 +159,10 @@ fn boresight_from_an_exposures_table() {
         csv.replacen("IMG_0002,", "IMG_0002,abc", 1),
     )
     .expect("write");
-    let (ok, _, stderr) = packmap(
-        &["calibrate", "boresight", "bad.csv", "-o", "x.toml"],
+    let (ok, _, stderr) = cli::parts(&cli::run_in(
+        ["calibrate", "boresight", "bad.csv", "-o", "x.toml"],
         dir.path(),
-    );
+    ));
     assert!(!ok && stderr.contains("bad.csv:3: omega_deg"), "{stderr}");
 }
 
@@ -219,7 +205,7 @@ fn camera_comparison_writes_the_mean_with_priors() {
     let mut args = vec!["calibrate", "camera"];
     args.extend(names.iter().map(String::as_str));
     args.extend(["-o", "mean.toml"]);
-    let (ok, stdout, stderr) = packmap(&args, dir.path());
+    let (ok, stdout, stderr) = cli::parts(&cli::run_in(&args, dir.path()));
     assert!(ok, "{stderr}");
     assert!(
         stdout.contains("winter") && stdout.contains("sample σ"),
@@ -237,10 +223,10 @@ fn camera_comparison_writes_the_mean_with_priors() {
         .expect("read")
         .replace("width_px = 1536", "width_px = 1600");
     std::fs::write(dir.path().join("other.toml"), other).expect("write");
-    let (ok, _, stderr) = packmap(
-        &["calibrate", "camera", "winter.toml", "other.toml"],
+    let (ok, _, stderr) = cli::parts(&cli::run_in(
+        ["calibrate", "camera", "winter.toml", "other.toml"],
         dir.path(),
-    );
+    ));
     assert!(
         !ok && stderr.contains("other.toml: image 1600×1024"),
         "{stderr}"
@@ -254,8 +240,8 @@ fn boresight_and_self_calibration_from_a_project() {
     let session = field_sim::simulate(&cfg);
     let project = field_sim::write_project(&session, &cfg, dir.path()).expect("project");
     let project = project.to_string_lossy().into_owned();
-    let (ok, stdout, stderr) = packmap(
-        &[
+    let (ok, stdout, stderr) = cli::parts(&cli::run_in(
+        [
             "calibrate",
             "boresight",
             "--project",
@@ -266,7 +252,7 @@ fn boresight_and_self_calibration_from_a_project() {
             "b.toml",
         ],
         dir.path(),
-    );
+    ));
     assert!(ok, "{stderr}");
     assert!(stdout.contains("boresight from 12 exposures"), "{stdout}");
     let v: toml::Value =
@@ -284,10 +270,10 @@ fn boresight_and_self_calibration_from_a_project() {
         .to_degrees();
     assert!(error < 0.05, "{error}°");
     // The written table gives the same result through the table path.
-    let (ok, _, stderr) = packmap(
-        &["calibrate", "boresight", "t.csv", "-o", "b2.toml"],
+    let (ok, _, stderr) = cli::parts(&cli::run_in(
+        ["calibrate", "boresight", "t.csv", "-o", "b2.toml"],
         dir.path(),
-    );
+    ));
     assert!(ok, "{stderr}");
     // Self-calibration on a field with rolled images, from a perturbed start.
     let cfg = field_sim::FieldConfig {
@@ -304,8 +290,8 @@ fn boresight_and_self_calibration_from_a_project() {
     std::fs::create_dir(&sub).expect("dir");
     let project = field_sim::write_project(&session, &cfg, &sub).expect("project");
     let project = project.to_string_lossy().into_owned();
-    let (ok, stdout, stderr) = packmap(
-        &[
+    let (ok, stdout, stderr) = cli::parts(&cli::run_in(
+        [
             "calibrate",
             "camera",
             "--project",
@@ -314,7 +300,7 @@ fn boresight_and_self_calibration_from_a_project() {
             "cal.toml",
         ],
         dir.path(),
-    );
+    ));
     assert!(ok, "{stderr}");
     assert!(
         stdout.contains("self-calibration of camera dc260"),

@@ -2,12 +2,12 @@
 //! convention and back through the command, both ways exact to a micro-pixel for square pixels; a
 //! file without the pixel size is refused naming the key, and the input is never overwritten.
 
-use std::process::Command;
+use crate::support;
 
 const DC260: &str = "[camera]\nid = \"dc260\"\nwidth_px = 1536\nheight_px = 1024\npixel_size_um = 4.85\n\n[interior]\nc = 1702.4\nxo = 765.2\nyo = 509.8\nk1 = 3.74e-8\nk2 = -2.53e-14\np1 = 2.0e-7\np2 = -1.5e-7\n";
 
 fn convert(input: &std::path::Path, output: &std::path::Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
+    support::cli::command()
         .args(["calibrate", "camera", "--convert"])
         .arg(input)
         .arg("-o")

@@ -226,7 +226,7 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
 
     // The same through the command a user runs: a camera file with c, x_o, y_o, k1, k2 and σ.
     let out = tmp.path().join("calibrated.toml");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let run = support::cli::command()
         .args(["calibrate", "camera", "--project"])
         .arg(tmp.path().join("project.toml"))
         .args(["--estimate", "c,xo,yo,k1,k2", "-o"])
@@ -267,7 +267,7 @@ fn a_planar_wall_calibrates_the_camera_from_measurements_alone() {
 /// `packmap adjust --project DIR/project.toml -o DIR/adjusted`, which must succeed; the output.
 fn adjust_with_the_cli(dir: &Path) -> std::path::PathBuf {
     let out = dir.join("adjusted");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let run = support::cli::command()
         .args(["adjust", "--project"])
         .arg(dir.join("project.toml"))
         .arg("-o")

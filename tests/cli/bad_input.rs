@@ -9,7 +9,6 @@
 use crate::support;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// A change to one file of the base project.
 enum Edit {
@@ -30,10 +29,6 @@ struct Case {
     edits: Vec<Edit>,
     /// Message fragments, all required (the first is normally the file name).
     expect: Vec<&'static str>,
-}
-
-fn packmap() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
 }
 
 /// Why `out` is not a clean refusal: exit 1, every `expect` fragment on stderr, no `reject` fragment,
@@ -66,7 +61,7 @@ fn assert_all_refused(failures: &[String], cases: usize) {
 
 /// `packmap adjust --project DIR/project.toml -o OUT` with `extra` arguments first.
 fn adjust(project_dir: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    packmap()
+    support::cli::command()
         .arg("adjust")
         .args(extra)
         .arg("--project")
@@ -585,7 +580,10 @@ fn every_misused_command_is_refused_with_what_happened() {
     });
     let mut failures = Vec::new();
     for case in &cases {
-        let out = packmap().args(&case.args).output().expect("run packmap");
+        let out = support::cli::command()
+            .args(&case.args)
+            .output()
+            .expect("run packmap");
         let expect: Vec<&str> = case.expect.iter().map(String::as_str).collect();
         let reject: Vec<&str> = case.reject.iter().map(String::as_str).collect();
         failures.extend(refusal_problem(case.name, &out, &expect, &reject));
@@ -609,7 +607,7 @@ fn a_truncated_session_is_named_when_the_marks_run_short() {
     let session = sim.join("session.mcap");
     let bytes = std::fs::read(&session).expect("session");
     std::fs::write(&session, &bytes[..bytes.len() / 2]).expect("truncate");
-    let out = packmap()
+    let out = support::cli::command()
         .args(["postprocess", "--quiet", "--project"])
         .arg(sim.join("project.toml"))
         .arg("-o")

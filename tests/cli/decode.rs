@@ -4,8 +4,8 @@
 
 use crate::support;
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
@@ -13,16 +13,8 @@ fn capture(name: &str) -> Option<PathBuf> {
     support::external::data_file(&format!("novatel/{name}"))
 }
 
-fn packmap(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .arg("decode")
-        .args(args)
-        .output()
-        .expect("run packmap")
-}
-
 fn decode_json(path: &Path) -> Value {
-    let output = packmap(&[path.as_os_str(), "--json".as_ref()]);
+    let output = support::cli::run([OsStr::new("decode"), path.as_os_str(), "--json".as_ref()]);
     assert!(
         output.status.success(),
         "{}",
@@ -92,7 +84,12 @@ fn records_are_ndjson_covering_every_byte() {
     let Some(path) = capture("oem7_bestutm_responses.gps") else {
         return;
     };
-    let output = packmap(&[path.as_os_str(), "--records".as_ref(), "--json".as_ref()]);
+    let output = support::cli::run([
+        OsStr::new("decode"),
+        path.as_os_str(),
+        "--records".as_ref(),
+        "--json".as_ref(),
+    ]);
     assert!(
         output.status.success(),
         "{}",
@@ -150,7 +147,7 @@ fn text_summary_names_the_counts() {
     let Some(path) = capture("oem7_time.gps") else {
         return;
     };
-    let output = packmap(&[path.as_os_str()]);
+    let output = support::cli::run([OsStr::new("decode"), path.as_os_str()]);
     assert!(output.status.success());
     let text = String::from_utf8(output.stdout).unwrap();
     assert!(text.contains("frames         6"), "{text}");
@@ -160,7 +157,7 @@ fn text_summary_names_the_counts() {
 #[test]
 fn a_missing_file_exits_1_naming_it() {
     let missing = std::env::temp_dir().join("packmap-no-such-capture.gps");
-    let output = packmap(&[missing.as_os_str(), "--json".as_ref()]);
+    let output = support::cli::run([OsStr::new("decode"), missing.as_os_str(), "--json".as_ref()]);
     assert_eq!(output.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("packmap-no-such-capture.gps"), "{stderr}");
@@ -169,7 +166,7 @@ fn a_missing_file_exits_1_naming_it() {
 #[test]
 fn a_directory_is_an_io_error_naming_it() {
     let dir = std::env::temp_dir();
-    let output = packmap(&[dir.as_os_str()]);
+    let output = support::cli::run([OsStr::new("decode"), dir.as_os_str()]);
     assert_eq!(output.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
@@ -205,7 +202,7 @@ fn simulated_pass_through_reports_compass_records_per_port() {
     let tmp = support::external::temp_dir("decode-sim");
     let dir = tmp.path().join("sim");
     let _ = std::fs::remove_dir_all(&dir);
-    let status = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let status = support::cli::command()
         .arg("simulate")
         .arg("-o")
         .arg(&dir)
@@ -230,7 +227,11 @@ fn simulated_pass_through_reports_compass_records_per_port() {
         "{summary}"
     );
 
-    let output = packmap(&[stream.as_os_str(), "--records".as_ref()]);
+    let output = support::cli::run([
+        OsStr::new("decode"),
+        stream.as_os_str(),
+        "--records".as_ref(),
+    ]);
     assert!(output.status.success());
     let compass_lines = String::from_utf8_lossy(&output.stdout)
         .lines()

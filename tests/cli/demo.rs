@@ -14,7 +14,7 @@ fn demo_meets_the_thesis_target_and_writes_a_report_with_plots() {
     let dir = tempfile::tempdir().expect("a temporary directory");
     let out = dir.path().join("demo");
     let start = Instant::now();
-    let run = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let run = support::cli::command()
         .args(["demo", "-o"])
         .arg(&out)
         .env_remove("NOTIFY_SOCKET")

@@ -5,16 +5,8 @@
 
 use crate::support;
 
+use std::ffi::OsStr;
 use std::path::Path;
-use std::process::Command;
-
-fn packmap(args: &[&str], out: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .args(args)
-        .arg(out)
-        .output()
-        .expect("run packmap")
-}
 
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -25,7 +17,7 @@ fn man_pages_and_completions_for_every_visible_command() {
     let tmp = support::external::temp_dir("generate-docs");
     let out = tmp.path().join("docs");
     // 2026-12-22T00:00:00Z
-    let run = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let run = support::cli::command()
         .args(["generate-docs", "--out"])
         .arg(&out)
         .env("SOURCE_DATE_EPOCH", "1797897600")
@@ -93,7 +85,7 @@ fn man_pages_and_completions_for_every_visible_command() {
         );
     }
 
-    let help = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let help = support::cli::command()
         .arg("--help")
         .output()
         .expect("packmap --help");
@@ -110,7 +102,11 @@ fn an_unwritable_out_directory_is_named() {
     let tmp = support::external::temp_dir("generate-docs-bad");
     let file = tmp.path().join("a-file");
     std::fs::write(&file, "not a directory").unwrap();
-    let run = packmap(&["generate-docs", "--out"], &file);
+    let run = support::cli::run([
+        OsStr::new("generate-docs"),
+        "--out".as_ref(),
+        file.as_os_str(),
+    ]);
     assert_eq!(run.status.code(), Some(1), "{run:?}");
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(

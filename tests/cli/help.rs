@@ -1,7 +1,7 @@
 //! Every command's `--help` carries an example (cli.md), every option a description, and no help
 //! text sends the user to a spec file that does not ship with the binary (issue 18).
 
-use std::process::Command;
+use crate::support;
 
 const COMMANDS: &[&[&str]] = &[
     &[],
@@ -31,7 +31,7 @@ const COMMANDS: &[&[&str]] = &[
 ];
 
 fn help(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let out = support::cli::command()
         .args(args)
         .arg("--help")
         .output()

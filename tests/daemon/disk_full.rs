@@ -93,7 +93,7 @@ fn raw_by_sequence(segments: &[PathBuf]) -> Vec<u8> {
 }
 
 fn status_text(state: &Path) -> String {
-    let out = Command::new(bin())
+    let out = command()
         .args(["status", "--state-dir"])
         .arg(state)
         .output()

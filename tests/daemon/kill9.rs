@@ -17,7 +17,6 @@
 //!   Python's `NonSeekingReader` streams from the `.part` before it fails, and the result opens
 //!   with `make_reader`.
 
-use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -139,7 +138,7 @@ fn run(name: &str, kill_after: Duration, by_restart: bool, receiver: Receiver) {
     sampler.join().unwrap();
     let samples = samples.lock().unwrap().clone();
 
-    let out = Command::new(bin())
+    let out = command()
         .args(["status", "--json", "--state-dir"])
         .arg(&daemon.state_dir)
         .output()
@@ -161,7 +160,7 @@ fn run(name: &str, kill_after: Duration, by_restart: bool, receiver: Receiver) {
         let next = dir.join("next");
         std::fs::create_dir_all(&next).unwrap();
         let stdout = next.join("daemon.stdout");
-        let mut child = Command::new(bin())
+        let mut child = command()
             .args(["log", "--port"])
             .arg(&fake.link)
             .arg("--state-dir")
@@ -178,11 +177,7 @@ fn run(name: &str, kill_after: Duration, by_restart: bool, receiver: Receiver) {
         assert!(child.wait().unwrap().success());
         std::fs::read_to_string(&stdout).unwrap()
     } else {
-        let out = Command::new(bin())
-            .arg("recover")
-            .arg(&session)
-            .output()
-            .unwrap();
+        let out = command().arg("recover").arg(&session).output().unwrap();
         let report = String::from_utf8_lossy(&out.stdout).into_owned();
         assert!(
             out.status.success(),

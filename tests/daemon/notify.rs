@@ -7,7 +7,7 @@
 //! stop once nothing arrived for half the period) — and `STOPPING=1`.
 
 use std::os::unix::net::UnixDatagram;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
@@ -59,7 +59,7 @@ fn ready_while_waiting_for_the_port_set_up_told_by_status_watchdog_while_bytes_a
     // The fake receiver's link (Fake::start), absent until the fake starts.
     let link = dir.join("novatel");
     let state_dir = dir.join("state");
-    let mut child = Command::new(bin())
+    let mut child = command()
         .arg("log")
         .arg("--config")
         .arg(&config)

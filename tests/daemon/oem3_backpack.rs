@@ -43,7 +43,7 @@ fn simulate(dir: &Path, name: &str, scenario: Option<&str>) -> PathBuf {
     if let Some(s) = scenario {
         args.extend(["--scenario", s]);
     }
-    let out = packmap(&args, dir);
+    let out = run_in(&args, dir);
     assert!(out.status.success(), "{}", text(&out));
     dir.join(name)
 }
@@ -60,7 +60,7 @@ fn simulated_millennium_stream_decodes_to_the_truth() {
     let sim = simulate(tmp.path(), "sim", Some(SCENARIO));
     let truth = json(&sim.join("truth.json"));
     assert_eq!(truth["receiver"]["family"], "oem3");
-    let out = packmap(&["decode", "--json", "sim/stream.gps"], tmp.path());
+    let out = run_in(["decode", "--json", "sim/stream.gps"], tmp.path());
     assert!(out.status.success(), "{}", text(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("decode JSON");
     let count = |name: &str| summary["by_message"][name].as_u64().unwrap_or(0);
@@ -189,8 +189,8 @@ fn rtklib_convbin_reads_the_simulated_rgeb_epochs() {
 fn planned_commands(dir: &Path, config_toml: &str) -> Vec<String> {
     let config = dir.join("check.toml");
     std::fs::write(&config, config_toml).unwrap();
-    let out = packmap(
-        &["log", "--check", "--config", config.to_str().unwrap()],
+    let out = run_in(
+        ["log", "--check", "--config", config.to_str().unwrap()],
         dir,
     );
     assert!(out.status.success(), "{}", text(&out));
@@ -244,7 +244,7 @@ fn process(dir: &Path, session: &str, sim: &str, name: &str) -> serde_json::Valu
     ];
     for args in steps {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        let out = packmap(&args, dir);
+        let out = run_in(&args, dir);
         assert!(out.status.success(), "{args:?}: {}", text(&out));
     }
     json(&dir.join(name).join("adjusted/summary.json"))

@@ -100,7 +100,7 @@ fn a_second_daemon_on_the_same_state_directory_is_refused_as_busy() {
     let mut first = Daemon::start(&dir, "", &fake.link);
     first.wait_status("recording", |s| s["state"] == "recording");
     // Same state directory: the lock holds.
-    let mut second = std::process::Command::new(bin())
+    let mut second = command()
         .args(["log", "--port"])
         .arg(&fake.link)
         .arg("--state-dir")
@@ -131,12 +131,7 @@ fn a_second_daemon_on_the_same_state_directory_is_refused_as_busy() {
 
 #[test]
 fn check_and_log_apply_the_same_domains_to_the_command_line() {
-    let run = |args: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
-            .args(args)
-            .output()
-            .expect("run packmap")
-    };
+    let run = |args: &[&str]| command().args(args).output().expect("run packmap");
     let out = run(&["log", "--check", "--baud", "7"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
@@ -163,7 +158,7 @@ fn check_and_log_apply_the_same_domains_to_the_command_line() {
 
 #[test]
 fn recover_names_a_path_it_cannot_read() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let out = command()
         .args(["recover", "/nonexistent/packmap-session"])
         .output()
         .expect("run packmap");

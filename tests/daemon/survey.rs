@@ -9,7 +9,6 @@
 //!   iterated, every JSON record passes its schema, sequences run on across segments;
 //! - `packmap status` reports the session while recording and after the stop.
 
-use std::process::Command;
 use std::time::{Duration, Instant};
 
 use crate::support::daemon::*;
@@ -34,7 +33,7 @@ fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
     daemon.wait_status("recording", |s| s["state"] == "recording");
 
     // While recording: `packmap status --json` shows the session.
-    let out = Command::new(bin())
+    let out = command()
         .args(["status", "--json", "--state-dir"])
         .arg(&daemon.state_dir)
         .output()
@@ -143,7 +142,7 @@ fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
 
     // The same bytes through `packmap replay`: the decoded topics count the same.
     let replayed = dir.join("replayed.mcap");
-    let out = Command::new(bin())
+    let out = command()
         .arg("replay")
         .arg(&fake.tee)
         .arg("-o")
@@ -174,7 +173,7 @@ fn survey_recorded_exactly_across_segments_and_sigterm_finishes_cleanly() {
     }
 
     // After the stop, `packmap status` says so.
-    let out = Command::new(bin())
+    let out = command()
         .args(["status", "--json", "--state-dir"])
         .arg(&daemon.state_dir)
         .output()

@@ -20,8 +20,6 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use packmap::bundle::camera::{Interior, image_of};
 use packmap::bundle::rotation::from_opk;
 
-const PACKMAP: &str = env!("CARGO_BIN_EXE_packmap");
-
 /// The demo scenario with 200 untargeted features on and around the facade (σ 0.5 px), three of
 /// them with an 8 px blunder in the first photo of their track.
 fn scenario_with_features() -> String {
@@ -59,28 +57,6 @@ fn colmap(args: &[&str]) -> String {
     text
 }
 
-fn packmap(args: &[&str]) -> String {
-    let out = Command::new(PACKMAP)
-        .args(args)
-        .output()
-        .expect("packmap runs");
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "packmap {args:?} failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    stdout
-}
-
-/// `packmap ARGS…` as a process, for the refusals.
-fn packmap_output(args: &[&str]) -> std::process::Output {
-    Command::new(PACKMAP)
-        .args(args)
-        .output()
-        .expect("packmap runs")
-}
-
 /// The arguments naming the survey's project and post-processed exposures (`survey`).
 fn project_args(dir: &Path) -> [String; 4] {
     [
@@ -97,7 +73,7 @@ fn export(dir: &Path, model: &Path, extra: &[&str]) -> String {
     let mut args = vec!["export", "colmap", model.to_str().unwrap()];
     args.extend(p.iter().map(String::as_str));
     args.extend(extra);
-    packmap(&args)
+    support::cli::ok(&args)
 }
 
 /// The arguments of `packmap import colmap MODEL -o OUT` for the survey in `dir`, plus `extra`.
@@ -114,7 +90,7 @@ fn import_args(dir: &Path, model: &Path, out: &Path, extra: &[&str]) -> Vec<Stri
 fn import_json(dir: &Path, model: &Path, out: &Path) -> serde_json::Value {
     let args = import_args(dir, model, out, &["--json"]);
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
-    serde_json::from_str(&packmap(&refs)).expect("import --json")
+    serde_json::from_str(&support::cli::ok(&refs)).expect("import --json")
 }
 
 /// `colmap model_converter` of `from` into a new `to` (`BIN` or `TXT`).
@@ -162,7 +138,7 @@ fn analyzer_count(text: &str, label: &str) -> f64 {
 fn survey(dir: &Path, scenario: &str) {
     let s = dir.join("scenario.toml");
     std::fs::write(&s, scenario).expect("write scenario");
-    packmap(&[
+    support::cli::ok([
         "simulate",
         "--scenario",
         s.to_str().unwrap(),
@@ -172,7 +148,7 @@ fn survey(dir: &Path, scenario: &str) {
     let project = dir.join("project.toml");
     let out = dir.join("out");
     // The demo's global test fails on the pessimistic side; postprocess still exits 0.
-    packmap(&[
+    support::cli::ok([
         "postprocess",
         "--project",
         project.to_str().unwrap(),
@@ -487,7 +463,7 @@ fn export_to_binary_and_import_gives_back_every_track_exactly() {
     // An existing output needs --force, and an input is never written over, not even with it.
     let run = |out: &Path, extra: &[&str]| {
         let args = import_args(dir, &bin, out, extra);
-        let o = packmap_output(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let o = support::cli::run(args.iter().map(String::as_str).collect::<Vec<_>>());
         assert!(!o.status.success());
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
@@ -526,7 +502,7 @@ fn simulated_feature_tracks_join_the_adjustment_and_improve_the_check_points() {
     std::fs::write(&with, toml).unwrap();
     let adjusted = dir.join("adjusted");
     let from = dir.join("out");
-    packmap(&[
+    support::cli::ok([
         "adjust",
         "--project",
         with.to_str().unwrap(),

@@ -52,7 +52,7 @@ fn write_project(dir: &Path, project_extra: &str) {
 }
 
 fn adjust(dir: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
+    support::cli::command()
         .args(["adjust", "--project"])
         .arg(dir.join("project.toml"))
         .arg("-o")

@@ -6,14 +6,7 @@
 use crate::support;
 
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn packmap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .args(args)
-        .output()
-        .expect("run packmap")
-}
+use std::process::Output;
 
 fn ok(out: &Output) -> String {
     assert!(
@@ -49,23 +42,23 @@ fn bad_photos_and_arguments_are_refused_by_name() {
     let tmp = support::external::temp_dir("measure-cli");
     let dir = tmp.path().join("s");
     let d = dir.to_str().expect("utf-8");
-    ok(&packmap(&["simulate", "-o", d]));
+    ok(&support::cli::run(["simulate", "-o", d]));
     let project = dir.join("project.toml");
     let p = project.to_str().expect("utf-8");
     let out = dir.join("out");
     let o = out.to_str().expect("utf-8");
-    ok(&packmap(&["postprocess", "--project", p, "-o", o]));
+    ok(&support::cli::run(["postprocess", "--project", p, "-o", o]));
     let measurements = std::fs::read(dir.join("measurements.csv")).expect("measurements");
 
     // The photo list names photos that have no file.
     refused(
-        &packmap(&["measure", "--project", p, "--from", o]),
+        &support::cli::run(["measure", "--project", p, "--from", o]),
         &["images.txt", "no image file for \"IMG_0001\""],
     );
     // Photos of another size than the camera's.
     blank_photos(&dir, 640, 480);
     refused(
-        &packmap(&["measure", "--project", p, "--from", o]),
+        &support::cli::run(["measure", "--project", p, "--from", o]),
         &[
             "IMG_0001.png",
             "the photo is 640×480 px, but the camera file says 1536×1024 px",
@@ -75,12 +68,12 @@ fn bad_photos_and_arguments_are_refused_by_name() {
     blank_photos(&dir, 1536, 1024);
     std::fs::write(dir.join("images/IMG_0007.png"), b"not a PNG").expect("write");
     refused(
-        &packmap(&["measure", "--project", p, "--from", o]),
+        &support::cli::run(["measure", "--project", p, "--from", o]),
         &["IMG_0007.png", "cannot decode the photo"],
     );
     // The output may not be an input.
     refused(
-        &packmap(&[
+        &support::cli::run([
             "measure",
             "--project",
             p,
@@ -92,11 +85,11 @@ fn bad_photos_and_arguments_are_refused_by_name() {
         &["exposures.csv", "writing it would destroy the input"],
     );
     refused(
-        &packmap(&["measure", "--project", p, "--from", o, "--threads", "0"]),
+        &support::cli::run(["measure", "--project", p, "--from", o, "--threads", "0"]),
         &["--threads 0: expected at least 1"],
     );
     refused(
-        &packmap(&[
+        &support::cli::run([
             "measure",
             "--project",
             p,
@@ -115,7 +108,7 @@ fn bad_photos_and_arguments_are_refused_by_name() {
     // Blank photos hold no target: the earlier rows are kept exactly, nothing is added, and the
     // report says the photos were measured.
     blank_photos(&dir, 1536, 1024);
-    let summary: serde_json::Value = serde_json::from_str(&ok(&packmap(&[
+    let summary: serde_json::Value = serde_json::from_str(&ok(&support::cli::run([
         "measure",
         "--project",
         p,

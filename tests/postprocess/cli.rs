@@ -2,23 +2,12 @@
 //! post-processing and the adjustment into one directory with every file the contract lists, and
 //! `summary.json` holds the keys it promises; `--no-adjust` stops at the exposures.
 
-use std::path::Path;
-use std::process::Command;
+use crate::support;
 
-fn packmap(args: &[&std::ffi::OsStr]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .args(args)
-        .output()
-        .expect("run packmap");
-    assert!(
-        out.status.success(),
-        "packmap {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use std::path::Path;
 
 fn simulate(dir: &Path) {
-    packmap(&["simulate".as_ref(), "-o".as_ref(), dir.as_os_str()]);
+    support::cli::ok(["simulate".as_ref(), "-o".as_ref(), dir.as_os_str()]);
 }
 
 #[test]
@@ -27,7 +16,7 @@ fn postprocess_adjusts_and_reports_in_one_directory() {
     let sim = dir.path().join("sim");
     let out = dir.path().join("out");
     simulate(&sim);
-    packmap(&[
+    support::cli::ok([
         "postprocess".as_ref(),
         "--quiet".as_ref(),
         "--project".as_ref(),
@@ -80,7 +69,7 @@ fn no_adjust_stops_at_the_exposures() {
     let sim = dir.path().join("sim");
     let out = dir.path().join("out");
     simulate(&sim);
-    packmap(&[
+    support::cli::ok([
         "postprocess".as_ref(),
         "--quiet".as_ref(),
         "--no-adjust".as_ref(),

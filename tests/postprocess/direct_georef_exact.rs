@@ -8,6 +8,8 @@
 //! observations. Hence two runs: compass for initial values only (the truth to 1 mm in 3-D), and
 //! compass observed (1 mm horizontal, 2 mm vertical).
 
+use crate::support;
+
 use std::path::Path;
 
 use packmap::sim::scenario::{DEMO_TOML, Scenario};
@@ -94,7 +96,7 @@ fn exact_inputs_with_compass_observations_stay_within_its_resolution() {
 /// from `benches/direct_georef_mc.sh config/scenarios/demo.toml 400`) within 10 % (issue 12, item 6).
 #[test]
 fn plan_predicts_the_demo_rmse_of_the_monte_carlo() {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packmap"))
+    let out = support::cli::command()
         .args(["plan", "--json", "--scenario"])
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scenarios/demo.toml"))
         .output()

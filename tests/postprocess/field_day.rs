@@ -13,7 +13,7 @@ const CONFIG: &str = "[daemon]\nstatus_interval_ms = 200\n";
 fn recorded_session_to_coordinates_without_hand_editing() {
     let tmp = test_dir("field_day");
     let dir = tmp.path().to_path_buf();
-    let out = packmap(&["simulate", "-o", "sim"], &dir);
+    let out = run_in(["simulate", "-o", "sim"], &dir);
     assert!(out.status.success(), "{}", text(&out));
 
     // Record the survey from the fake receiver.
@@ -42,7 +42,7 @@ fn recorded_session_to_coordinates_without_hand_editing() {
         "-o",
         "survey/project.toml",
     ];
-    let out = packmap(&args, &dir);
+    let out = run_in(args, &dir);
     let said = text(&out);
     assert!(out.status.success(), "{said}");
     assert!(
@@ -55,7 +55,7 @@ fn recorded_session_to_coordinates_without_hand_editing() {
         "{said}"
     );
     // Never over an existing project.
-    let again = packmap(&args, &dir);
+    let again = run_in(args, &dir);
     assert_eq!(again.status.code(), Some(1));
     assert!(
         text(&again).contains("survey/project.toml: exists"),
@@ -64,8 +64,8 @@ fn recorded_session_to_coordinates_without_hand_editing() {
     );
 
     // The commands it names, as printed.
-    let out = packmap(
-        &[
+    let out = run_in(
+        [
             "postprocess",
             "--project",
             "survey/project.toml",
@@ -85,8 +85,8 @@ fn recorded_session_to_coordinates_without_hand_editing() {
         said.contains("exposures: survey/out/exposures.csv"),
         "{said}"
     );
-    let out = packmap(
-        &[
+    let out = run_in(
+        [
             "adjust",
             "--project",
             "survey/project.toml",
@@ -128,10 +128,10 @@ fn recorded_session_to_coordinates_without_hand_editing() {
 fn project_new_names_a_missing_input_and_writes_nothing() {
     let tmp = test_dir("project_new_missing");
     let dir = tmp.path().to_path_buf();
-    let out = packmap(&["simulate", "-o", "sim"], &dir);
+    let out = run_in(["simulate", "-o", "sim"], &dir);
     assert!(out.status.success(), "{}", text(&out));
-    let out = packmap(
-        &[
+    let out = run_in(
+        [
             "project",
             "new",
             "sim/session.mcap",
@@ -156,8 +156,8 @@ fn project_new_names_a_missing_input_and_writes_nothing() {
     // camera template and empty measurements written for it are removed again.
     let list: String = (1..=11).map(|i| format!("IMG_{i:04}\n")).collect();
     std::fs::write(dir.join("sim/eleven.txt"), list).unwrap();
-    let out = packmap(
-        &[
+    let out = run_in(
+        [
             "project",
             "new",
             "sim/session.mcap",

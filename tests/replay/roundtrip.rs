@@ -213,7 +213,7 @@ fn replay_and_export_refuse_to_write_over_their_input() {
     let capture = b"#TIMEA,COM1,0,80.0,FINESTEERING,1,1.000,0,0,0;VALID*00000000\r\n".repeat(50);
     std::fs::write(&stream, &capture).expect("write");
     let run = |args: &[&std::ffi::OsStr]| {
-        Command::new(env!("CARGO_BIN_EXE_packmap"))
+        support::cli::command()
             .args(args)
             .output()
             .expect("run packmap")

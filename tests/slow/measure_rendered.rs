@@ -19,21 +19,6 @@ use crate::support;
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::Path;
-use std::process::Command;
-
-fn packmap(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_packmap"))
-        .args(args)
-        .output()
-        .expect("run packmap");
-    assert!(
-        out.status.success(),
-        "packmap {args:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 /// (photo, point) → (x, y) of a CSV with those columns.
 fn table(path: &Path) -> Vec<(String, String, f64, f64, Option<String>)> {
@@ -102,11 +87,11 @@ fn run_case(case: &Case) {
         d,
     ];
     args.extend(case.flags);
-    packmap(&args);
+    support::cli::ok(&args);
     let project = dir.join("project.toml");
     let p = project.to_str().expect("utf-8");
     let out = dir.join("out");
-    packmap(&[
+    support::cli::ok([
         "postprocess",
         "--project",
         p,
@@ -126,7 +111,7 @@ fn run_case(case: &Case) {
         .take(case.keep_known.unwrap_or(usize::MAX))
         .map(|l| l.split(',').next().expect("id").to_string())
         .collect();
-    let summary: serde_json::Value = serde_json::from_str(&packmap(&[
+    let summary: serde_json::Value = serde_json::from_str(&support::cli::ok([
         "measure",
         "--project",
         p,
@@ -301,7 +286,7 @@ fn compare_adjustments(dir: &Path, project: &str, out: &Path, truth: &Rows, meas
     .expect("write");
     let rmse = |project: &str, o: &str| -> (f64, f64) {
         let o = dir.join(o);
-        packmap(&[
+        support::cli::ok([
             "adjust",
             "--project",
             project,

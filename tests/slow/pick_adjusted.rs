@@ -5,7 +5,8 @@
 //! is none. Dark targets (`simulate --images --dark-targets`) are centred through the API to the
 //! exact centres of `targets.csv`.
 
-use crate::support::pick::{run_packmap, serve, simulated_adjustment, target_centres};
+use crate::support::cli;
+use crate::support::pick::{serve, simulated_adjustment, target_centres};
 use packmap::pick::server::state::{AppState, Settings};
 use serde_json::json;
 
@@ -124,7 +125,10 @@ fn dark_targets_are_centred_through_the_api() {
     let tmp = tempfile::tempdir().expect("tmp");
     let dir = tmp.path();
     let d = dir.to_str().expect("a UTF-8 temporary path");
-    run_packmap(&["simulate", "--images", "--dark-targets", "-o", d]);
+    cli::ok_in(
+        ["simulate", "--images", "--dark-targets", "-o", d],
+        &std::env::temp_dir(),
+    );
     let truth = target_centres(&dir.join("images").join("targets.csv"));
     let (running, c) = serve(&dir.join("project.toml"), None);
     let p = c.get("/api/project").json();

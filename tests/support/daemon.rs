@@ -17,9 +17,10 @@ use std::time::{Duration, Instant};
 pub const DEADLINE: Duration = Duration::from_secs(60);
 const POLL: Duration = Duration::from_millis(25);
 
-pub fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_packmap")
-}
+// The binary and its runner are support's one CLI runner, here for the `use support::daemon::*` of
+// the daemon tests.
+#[allow(unused_imports)] // each test binary uses a different subset
+pub use super::cli::{bin, command, run_in, text};
 
 /// A fresh directory for one test, removed when the returned guard drops.
 pub fn test_dir(name: &str) -> tempfile::TempDir {
@@ -46,7 +47,7 @@ pub fn spawn_fake_receiver(
     speed: f64,
     extra: &[&str],
 ) -> (Child, mpsc::Receiver<String>) {
-    let mut child = Command::new(bin())
+    let mut child = command()
         .args([
             "simulate",
             "--serve",
@@ -154,7 +155,7 @@ impl Daemon {
         let state_dir = dir.join("state");
         let stderr = dir.join("daemon.stderr");
         let stdout = dir.join("daemon.stdout");
-        let child = Command::new(bin())
+        let child = command()
             .args(["log", "--config"])
             .arg(&config)
             .arg("--port")
@@ -334,24 +335,6 @@ pub fn records_of(segments: &[PathBuf], topic: &str) -> Vec<serde_json::Value> {
         }
     }
     out
-}
-
-/// `packmap ARGS` in `cwd`, to completion.
-pub fn packmap(args: &[&str], cwd: &Path) -> std::process::Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run packmap")
-}
-
-/// A finished command's stdout and stderr, for assertion messages.
-pub fn text(out: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
 }
 
 /// Wait until the fake has said its scenario is over and the daemon has received every byte it sent.

@@ -1,12 +1,13 @@
 //! The one support module of the integration tests (each test binary declares `mod support;`, the
-//! merged ones in `tests/AREA/main.rs` with `#[path = "../support/mod.rs"]`): temporary directories,
-//! the shared data folder and external tools ([`external`]), the daemon and fake-receiver harness
-//! ([`daemon`]), the point picker's fixtures and HTTP client ([`pick`]) and the synthetic bundle
-//! networks ([`bundle_sim`]).
+//! merged ones in `tests/AREA/main.rs` with `#[path = "../support/mod.rs"]`): the one runner of the
+//! `packmap` binary ([`cli`]), temporary directories, the shared data folder and external tools
+//! ([`external`]), the daemon and fake-receiver harness ([`daemon`]), the point picker's fixtures and
+//! HTTP client ([`pick`]) and the synthetic bundle networks ([`bundle_sim`]).
 
 #![allow(dead_code)] // each test binary uses a different subset
 
 pub mod bundle_sim;
+pub mod cli;
 pub mod daemon;
 pub mod external;
 pub mod pick;

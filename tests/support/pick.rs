@@ -282,16 +282,6 @@ pub fn start(
     (running, client, f)
 }
 
-/// Runs `packmap ARGS`; panics with its output when it fails.
-pub fn run_packmap(args: &[&str]) {
-    let out = super::daemon::packmap(args, &std::env::temp_dir());
-    assert!(
-        out.status.success(),
-        "packmap {args:?}: {}",
-        super::daemon::text(&out)
-    );
-}
-
 /// The demo survey simulated into `dir` with rendered photos (`--dark-targets` with `dark`) and
 /// post-processed into `dir/out` (whose residuals.csv, points.csv and orientations.csv the picker's
 /// `--adjusted` reads): returns the project file and the adjustment's directory.
@@ -305,14 +295,18 @@ pub fn simulated_adjustment(dir: &Path, dark: bool) -> (PathBuf, PathBuf) {
     }
     let d = utf8(dir);
     sim.extend(["-o", &d]);
-    run_packmap(&sim);
-    run_packmap(&[
-        "postprocess",
-        "--project",
-        &utf8(&project),
-        "-o",
-        &utf8(&out),
-    ]);
+    let cwd = std::env::temp_dir();
+    super::cli::ok_in(&sim, &cwd);
+    super::cli::ok_in(
+        [
+            "postprocess",
+            "--project",
+            &utf8(&project),
+            "-o",
+            &utf8(&out),
+        ],
+        &cwd,
+    );
     (project, out)
 }
 
