@@ -79,6 +79,10 @@ fn wall_scenario() -> String {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn rendered_photos_of_a_planar_wall_calibrate_the_camera() {
     let scenario = Scenario::parse(&wall_scenario(), "wall scenario").expect("a scenario");
     let survey = Survey::generate(&scenario).expect("a survey");

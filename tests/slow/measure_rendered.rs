@@ -322,6 +322,10 @@ fn compare_adjustments(dir: &Path, project: &str, out: &Path, truth: &Rows, meas
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn every_target_known_with_distractors_and_a_pole() {
     run_case(&Case {
         name: "known",
@@ -332,6 +336,10 @@ fn every_target_known_with_distractors_and_a_pole() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn half_the_targets_new_under_heavier_blur_and_noise() {
     run_case(&Case {
         name: "half-new",
@@ -351,6 +359,10 @@ fn half_the_targets_new_under_heavier_blur_and_noise() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn dark_targets_and_nothing_known() {
     run_case(&Case {
         name: "dark-unknown",

@@ -15,6 +15,10 @@ fn num(v: &serde_json::Value) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn residuals_and_sigmas_of_an_adjustment_per_measurement() {
     let tmp = tempfile::tempdir().expect("tmp");
     let (project, out) = simulated_adjustment(tmp.path(), false);
@@ -121,6 +125,10 @@ fn residuals_and_sigmas_of_an_adjustment_per_measurement() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn dark_targets_are_centred_through_the_api() {
     let tmp = tempfile::tempdir().expect("tmp");
     let dir = tmp.path();

@@ -255,6 +255,10 @@ fn have_chromium() -> bool {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn measure_a_target_in_headless_chromium_and_export() {
     if !have_chromium() {
         return;
@@ -595,6 +599,10 @@ fn stop_from_the_page(d: &Driver, api: &Client, running: server::Running) {
 /// removes the new measurement from the table and Redo brings it back; Stop, confirmed, ends the
 /// server and the page says so and where exports go.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn adjustment_columns_undo_redo_dark_targets_and_stop_in_headless_chromium() {
     if !have_chromium() {
         return;

@@ -58,6 +58,10 @@ fn centre_rendered_targets(polarity: Polarity) -> (f64, f64) {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn centres_rendered_light_targets_to_sub_pixel_accuracy() {
     let (mean, max) = centre_rendered_targets(Polarity::Light);
     assert!(mean <= 0.05, "mean error {mean} px");
@@ -65,6 +69,10 @@ fn centres_rendered_light_targets_to_sub_pixel_accuracy() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn centres_rendered_dark_targets_to_sub_pixel_accuracy() {
     let (mean, max) = centre_rendered_targets(Polarity::Dark);
     assert!(mean <= 0.05, "mean error {mean} px");
@@ -116,6 +124,10 @@ fn mean_and_max(errors: &[f64]) -> (f64, f64) {
 /// The photos `packmap simulate --images [--dark-targets]` writes, over several render seeds: a mean
 /// error ≤ 0.05 px for each seed and polarity (issue 18), and no target off by more than 0.2 px.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn centres_the_simulated_survey_photos_of_both_polarities() {
     let survey = Survey::generate(&Scenario::demo().expect("demo")).expect("survey");
     for polarity in [Polarity::Light, Polarity::Dark] {
@@ -144,6 +156,10 @@ fn centres_the_simulated_survey_photos_of_both_polarities() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn a_forced_polarity_centres_only_its_own_targets() {
     let target = Ellipse {
         cx: 60.3,
@@ -175,6 +191,10 @@ fn a_forced_polarity_centres_only_its_own_targets() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn refuses_a_target_cut_by_the_image_edge() {
     let target = Ellipse {
         cx: 6.0,
@@ -190,6 +210,10 @@ fn refuses_a_target_cut_by_the_image_edge() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn refuses_a_square_and_an_empty_window() {
     // A bright square is no ellipse: the fit's σ0 gives it away.
     let mut img = target_image(
