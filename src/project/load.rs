@@ -111,6 +111,7 @@ fn read_tables(
         .to_path_buf();
     let at = |p: &str| dir.join(p);
     let pp = project_path;
+    let options = super::network::options(&pf, pp)?;
     let (cameras, camera_frames) = load_cameras(&pf, pp, &dir, &mut inputs)?;
     let ep = exposures.map_or_else(|| at(named.exposures), Path::to_path_buf);
     if exposures.is_none() && !ep.exists() {
@@ -131,6 +132,7 @@ fn read_tables(
     Ok(ProjectTables {
         path: pp.to_path_buf(),
         file: pf,
+        options,
         cameras,
         camera_frames,
         exposures: (ep, ex),

@@ -68,6 +68,8 @@ pub(crate) type FramePx = (u32, u32);
 pub(crate) struct ProjectTables {
     pub(crate) path: PathBuf,
     pub(crate) file: ProjectFile,
+    /// The adjustment's options, from the project file ([`options`]).
+    pub(crate) options: Options,
     pub(crate) cameras: Vec<Camera>,
     pub(crate) camera_frames: Vec<Option<FramePx>>,
     pub(crate) exposures: (PathBuf, Table),
@@ -84,6 +86,7 @@ pub(crate) fn build(t: ProjectTables) -> Result<Loaded, LoadError> {
     let ProjectTables {
         path,
         file: pf,
+        options,
         cameras,
         camera_frames,
         exposures: (ep, ex),
@@ -96,13 +99,6 @@ pub(crate) fn build(t: ProjectTables) -> Result<Loaded, LoadError> {
     let mut cameras = cameras;
     apply_overrides(&pf, pp, &mut cameras)?;
     let mut warnings = Vec::new();
-    if pf.rigs.is_some() {
-        return Err(invalid(
-            pp,
-            "[rigs]: relative orientations (bundle.md §3.5) are not implemented in this version; the single-camera backpack does not need them — remove [rigs] and adjust each camera's photos on their own observations",
-        ));
-    }
-    let options = options_from(&pf, pp)?;
     ex.check_columns(EXPOSURE_COLUMNS, &["photo"])
         .map_err(|m| invalid(&ep, m))?;
     let raws = read_exposures(&ep, &ex, &pf, &camera_ids(&cameras))?;
@@ -535,6 +531,18 @@ fn read_measurements(
     Ok(image)
 }
 
+/// The adjustment's options of a project file, checked; `[rigs]` is refused here, as it is not
+/// implemented. Called when the project file is read, before any other file.
+pub(crate) fn options(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
+    if pf.rigs.is_some() {
+        return Err(invalid(
+            pp,
+            "[rigs]: relative orientations (bundle.md §3.5) are not implemented in this version; the single-camera backpack does not need them — remove [rigs] and adjust each camera's photos on their own observations",
+        ));
+    }
+    options_from(pf, pp)
+}
+
 fn options_from(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
     let method = match pf.solver.method.as_str() {
         "levenberg_marquardt" => Method::LevenbergMarquardt,
@@ -902,9 +910,11 @@ mod tests {
         let camera = CameraFile::parse(CAMERA, Path::new("cam.toml")).expect("camera");
         let (camera, frame) = camera_of(&camera);
         let table = |t: &str| super::super::csv::parse(t).expect("csv");
+        let options = options(&file, Path::new("lab/project.toml")).expect("options");
         ProjectTables {
             path: PathBuf::from("lab/project.toml"),
             file,
+            options,
             cameras: vec![camera],
             camera_frames: vec![frame],
             exposures: (PathBuf::from("lab/exposures.csv"), table(&ex)),

@@ -1,0 +1,15 @@
+//! The command line's test binary: malformed inputs refused cleanly, `decode` on the shared
+//! captures, every command's help, the generated man pages and completions, the systemd units, the
+//! demo end to end, one project opened by every command, and the design documents' references.
+
+#[path = "../support/mod.rs"]
+mod support;
+
+mod bad_input;
+mod decode;
+mod demo;
+mod docs_refs;
+mod generate_docs;
+mod help;
+mod one_project_model;
+mod systemd_units;
