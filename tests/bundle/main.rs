@@ -8,10 +8,8 @@ mod support;
 
 mod adjust_cli;
 mod attitude;
-mod bal;
 mod dlt;
 mod inner;
-mod network;
 mod refusals;
 mod sparse;
 mod terrestrial;

@@ -1,12 +1,15 @@
 //! The slow tests, minutes each in a debug build: rendered photos measured, centred and adjusted
 //! (`measure`, the planar-wall calibration, target centring, the picker over an adjustment and in a
-//! browser).
+//! browser), the real BAL problems solved by `packmap bal`, and the engine's Monte Carlo over seeded
+//! networks.
 //! In a debug build (`cargo test --workspace`) libtest lists them as ignored with that reason;
 //! `.ci/run` runs them in a step of its own, optimised: `cargo test --release --test slow`.
 
 #[path = "../support/mod.rs"]
 mod support;
 
+mod bal;
+mod bundle_network;
 mod calibration_rendered;
 mod measure_rendered;
 mod pick_adjusted;

@@ -24,6 +24,10 @@ fn nees(e: &DVector<f64>, q: &DMatrix<f64>) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn nees_and_sigma0_over_100_seeded_runs() {
     // 12 photos at ~40 m and 40 points (bundle.md §10.1's example geometry, slightly thinned for run time).
     let cfg = Config {
@@ -128,6 +132,10 @@ fn nees_and_sigma0_over_100_seeded_runs() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn data_snooping_finds_a_20_px_blunder() {
     // Every scalar component has a false-alarm rate α0 = 0.1 % and the global test a 5 % one, so "no other
     // rejection and the global test passing in ≥ 18 of 20 seeds" needs a compact network of about 60
@@ -202,6 +210,10 @@ fn max_rel_diff(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn rotations_stay_orthogonal_from_20_degrees_off() {
     let cfg = Config {
         control: 6,
@@ -255,6 +267,10 @@ fn rotations_stay_orthogonal_from_20_degrees_off() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn lever_arm_and_boresight_recovered_when_estimated() {
     let cfg = Config {
         control: 10,

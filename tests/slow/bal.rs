@@ -32,6 +32,10 @@ fn run_json_with(path: &PathBuf, extra: &[&str]) -> serde_json::Value {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn problem_49_7776_initial_and_final_cost() {
     let Some(path) = data("problem-49-7776-pre.txt") else {
         return;
@@ -66,6 +70,10 @@ fn problem_49_7776_initial_and_final_cost() {
 /// The sparse reduced camera system (issue 14) reaches the dense one's minimum on Ladybug, in the
 /// same iterations; `auto` chooses it for 49 cameras.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn sparse_and_dense_schur_reach_the_same_minimum() {
     let Some(path) = data("problem-49-7776-pre.txt") else {
         return;
@@ -85,6 +93,10 @@ fn sparse_and_dense_schur_reach_the_same_minimum() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn problem_49_7776_gradient_norms_check_the_jacobian() {
     let Some(path) = data("problem-49-7776-pre.txt") else {
         return;
@@ -101,6 +113,10 @@ fn problem_49_7776_gradient_norms_check_the_jacobian() {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn dubrovnik_3_7_cost_and_convergence() {
     let Some(path) = data("dubrovnik-3-7-pre.txt") else {
         return;
@@ -129,6 +145,10 @@ fn refused(path: &std::path::Path) -> String {
 }
 
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn malformed_file_names_line_and_token() {
     let dir = std::env::temp_dir().join(format!("packmap-bal-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -145,6 +165,10 @@ fn malformed_file_names_line_and_token() {
 /// A problem of two camera groups that share no point is refused before the solve, naming the first
 /// camera not tied to camera 0 (issue 14, item 4); so is a point seen from one camera only.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn disconnected_and_underdetermined_problems_are_refused_by_name() {
     let dir = tempfile::tempdir().expect("temp dir");
     // Cameras 0-1 see points 0-4, cameras 2-3 points 5-9.
@@ -184,6 +208,10 @@ fn disconnected_and_underdetermined_problems_are_refused_by_name() {
 /// More threads than cores are clamped to the cores with a note (issue 15): the solve runs, with
 /// the same result. Zero threads are refused before the file is read.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
 fn more_threads_than_cores_are_clamped_with_a_note() {
     let Some(path) = data("dubrovnik-3-7-pre.txt") else {
         return;
