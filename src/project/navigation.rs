@@ -12,8 +12,8 @@ use super::camera_file::NOMINAL_BORESIGHT_DEG;
 use super::geometry::Orientation;
 use super::read::Project;
 use crate::bundle::frames::MappingFrame;
-use crate::bundle::rotation::{from_opk, from_roll_pitch_yaw};
-use crate::geodesy::{ecef_to_enu_rad, ecef_to_geodetic_rad};
+use crate::bundle::rotation::from_opk;
+use crate::geodesy::ecef_to_geodetic_rad;
 
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
@@ -36,42 +36,36 @@ pub enum InputError {
 /// A CSV file: its header and its records with their line numbers.
 pub(crate) type Table = (Vec<String>, Vec<(usize, Vec<String>)>);
 
-/// A CSV file through the project's one CSV reader (`csv.rs`: RFC 4180, `#` comments, a BOM
-/// dropped, every row as long as the header), with the columns `required`.
-pub(crate) fn table(path: &Path, required: &[&str]) -> Result<Table, InputError> {
+/// A CSV file read and parsed by the project's one CSV reader (`csv.rs`: RFC 4180, `#` comments, a
+/// BOM dropped, every row as long as the header); its errors name the file and the line.
+fn parsed(path: &Path) -> Result<super::csv::Table, InputError> {
     let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
         path: path.to_path_buf(),
         source,
     })?;
-    let bad = |line: usize, message: String| InputError::Invalid {
-        path: path.to_path_buf(),
-        line,
-        message,
-    };
-    let t = super::csv::parse(&text).map_err(|e| bad(e.line, e.message))?;
-    for r in required {
-        if !t.header.iter().any(|h| h == r) {
-            return Err(bad(
-                1,
-                format!("expected a column {r:?} (have {})", t.header.join(",")),
-            ));
-        }
-    }
-    Ok((t.header, t.rows))
+    super::csv::parse(&text).map_err(|e| at_line(path, e))
 }
 
-/// The project's CSV reader's table of the text of an exposures file (already read).
-fn exposures_table(path: &Path, text: &str) -> Result<super::csv::Table, InputError> {
-    let bad = |e: super::csv::CsvError| InputError::Invalid {
+/// A CSV error of `path` as the picker's input error.
+fn at_line(path: &Path, e: super::csv::CsvError) -> InputError {
+    InputError::Invalid {
         path: path.to_path_buf(),
         line: e.line,
         message: e.message,
-    };
-    let table = super::csv::parse(text).map_err(bad)?;
-    table
-        .check_columns(&super::exposures_columns::COLUMNS, &["photo"])
-        .map_err(bad)?;
-    Ok(table)
+    }
+}
+
+/// A CSV file with the columns `required`, as its header and its rows.
+pub(crate) fn table(path: &Path, required: &[&str]) -> Result<Table, InputError> {
+    let t = parsed(path)?;
+    if let Some(r) = required.iter().find(|r| !t.header.iter().any(|h| h == *r)) {
+        return Err(InputError::Invalid {
+            path: path.to_path_buf(),
+            line: 1,
+            message: format!("expected a column {r:?} (have {})", t.header.join(",")),
+        });
+    }
+    Ok((t.header, t.rows))
 }
 
 pub(crate) fn field<'a>(header: &[String], row: &'a [String], name: &str) -> Option<&'a str> {
@@ -138,11 +132,10 @@ pub(crate) fn read_exposures(
     path: &Path,
     project: &Project,
 ) -> Result<(Vec<Navigated>, MappingFrame), InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let table = exposures_table(path, &text)?;
+    let table = parsed(path)?;
+    table
+        .check_columns(&super::exposures_columns::COLUMNS, &["photo"])
+        .map_err(|e| at_line(path, e))?;
     let ids: Vec<String> = project.cameras.iter().map(|c| c.id.clone()).collect();
     let rows = super::exposures::read_exposures(path, &table, &project.schema, &ids)?;
     let with: Vec<Vector3<f64>> = rows.iter().filter_map(|r| r.ecef).collect();
@@ -159,26 +152,32 @@ pub(crate) fn read_exposures(
         let (lever, bore) = camera.map_or(([0.0; 3], NOMINAL_BORESIGHT_DEG), |c| {
             (c.lever_arm, c.boresight_deg)
         });
-        let r_ec = match (r.rpy, r.opk) {
+        let orientation = match (r.rpy, r.opk) {
+            // The compass: the same orientation as a lat/lon/h, roll/pitch/azimuth row gives.
             (Some(rpy), _) => {
-                let (lat, lon, _) = ecef_to_geodetic_rad(&antenna);
-                let [bo, bp, bk] = bore.map(f64::to_radians);
-                from_opk(bo, bp, bk)
-                    * from_roll_pitch_yaw(rpy.x, rpy.y, rpy.z)
-                    * ecef_to_enu_rad(lat, lon)
+                let (lat, lon, h) = ecef_to_geodetic_rad(&antenna);
+                let [roll, pitch, yaw] = [rpy.x, rpy.y, rpy.z].map(f64::to_degrees);
+                Orientation::from_antenna_attitude(
+                    &r.id,
+                    lat.to_degrees(),
+                    lon.to_degrees(),
+                    h,
+                    [roll, pitch, -yaw],
+                    lever,
+                    bore,
+                )
             }
-            (None, Some(o)) => from_opk(o.x, o.y, o.z) * r_em,
+            (None, Some(o)) => {
+                let r_ec = from_opk(o.x, o.y, o.z) * r_em;
+                Orientation {
+                    photo: r.id.clone(),
+                    centre: antenna - r_ec.transpose() * Vector3::from(lever),
+                    r_ec,
+                }
+            }
             (None, None) => continue,
         };
-        let centre = antenna - r_ec.transpose() * Vector3::from(lever);
-        out.push((
-            Orientation {
-                photo: r.id.clone(),
-                r_ec,
-                centre,
-            },
-            antenna,
-        ));
+        out.push((orientation, antenna));
     }
     Ok((out, frame))
 }
@@ -254,18 +253,9 @@ pub(crate) fn read_control(
     path: &Path,
     frame: &MappingFrame,
 ) -> Result<Vec<(String, Vector3<f64>, String)>, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let bad = |e: super::csv::CsvError| InputError::Invalid {
-        path: path.to_path_buf(),
-        line: e.line,
-        message: e.message,
-    };
-    let table = super::csv::parse(&text).map_err(bad)?;
+    let table = parsed(path)?;
     Ok(super::control::rows_of(&table)
-        .map_err(bad)?
+        .map_err(|e| at_line(path, e))?
         .into_iter()
         .map(|r| (r.point, frame.to_ecef(&r.xyz), r.role.word().to_string()))
         .collect())
