@@ -1,7 +1,7 @@
 //! The adjustment itself (bundle.md §5, §7): LM / Gauss–Newton on reduced normals, datum, quality,
 //! data snooping and the cascade, over a [`Network`].
 
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::cascade::{self, CascadeLimits, Removal};
 use crate::datum::{self, InnerConstraints, InnerRows};
@@ -9,10 +9,12 @@ use crate::observations::{Kind, Row, attitude, gps, image, prior, terrestrial};
 use crate::params::{Layout, PointUnknown};
 use crate::problem::Network;
 use crate::rotation;
+use crate::solver::gauge::Projection;
 use crate::solver::lm::{Method, TrustRegion};
 use crate::solver::normals::{self, Cofactors, LinearSolver, Normals, Singular, Storage};
 use crate::solver::plan;
 use crate::solver::sparse::SymbolicCache;
+pub use crate::solver::termination::Termination;
 use crate::stats::{self, GlobalTest};
 
 /// How the datum is defined (§5.6).
@@ -20,8 +22,15 @@ use crate::stats::{self, GlobalTest};
 pub enum Datum {
     /// From the observations (control, GPS, …).
     Auto,
-    /// Inner constraints `(N + HHᵀ)δ = −u`.
+    /// Inner constraints (3.47–3.48): a minimal datum in the reduced system, projected (§5.6).
     Inner(InnerRows),
+    /// One photo's position and rotation held at their initial values and, for the scale, one
+    /// coordinate (0 X, 1 Y, 2 Z) of a second photo's position; no second photo when observations (a
+    /// distance) give the scale (§5.6).
+    FixedPhoto {
+        photo: usize,
+        scale: Option<(usize, usize)>,
+    },
 }
 
 /// Options of `[solver]`, `[datum]` and `[quality]` (§8).
@@ -76,10 +85,8 @@ pub enum AdjustError {
     Singular(String),
     #[error("nothing left to adjust after the cascade: {0}")]
     NothingLeft(String),
-    #[error(
-        "[datum] kind = \"inner\" with [solver] linear_solver = \"sparse\" is not supported: the inner constraints are solved on the full dense normals (§5.6); use linear_solver = \"auto\" or \"dense\", or a datum from control or GPS"
-    )]
-    InnerWithSparse,
+    #[error(transparent)]
+    Datum(#[from] datum::DatumError),
     #[error("the sparse Cholesky of the reduced normals failed: {0:?}")]
     Sparse(faer::sparse::FaerError),
     /// The solution left the finite numbers (an extreme input value overflowed); never `converged`.
@@ -101,23 +108,6 @@ pub struct Iteration {
     pub determinant: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Termination {
-    Converged,
-    NoConvergence,
-}
-
-impl Termination {
-    /// How the iterations ended, in words.
-    pub fn describe(self) -> &'static str {
-        match self {
-            Termination::Converged => "converged",
-            Termination::NoConvergence => "did not converge",
-        }
-    }
-}
-
 impl Datum {
     /// The datum as `[datum]` spells it.
     pub fn describe(self) -> &'static str {
@@ -128,6 +118,12 @@ impl Datum {
                 "inner constraints on the points and exposure positions"
             }
             Datum::Inner(InnerRows::All) => "inner constraints on every parameter",
+            Datum::FixedPhoto { scale: Some(_), .. } => {
+                "a fixed photo and one coordinate of a second photo"
+            }
+            Datum::FixedPhoto { scale: None, .. } => {
+                "a fixed photo, the scale from the observations"
+            }
         }
     }
 }
@@ -164,8 +160,9 @@ pub struct Solution {
     pub cofactors: Cofactors,
     pub rows: Vec<RowQuality>,
     pub inner: Option<InnerConstraints>,
-    /// The final full cofactor matrix on the inner-constraint path (points first).
-    pub full_cofactor: Option<DMatrix<f64>>,
+    /// The reduced unknowns a minimal datum held (fixed photo, or the particular solution of the
+    /// inner constraints).
+    pub held: Vec<usize>,
     /// The storage and Cholesky of the reduced normals (§5.3): dense or sparse.
     pub linear_solver: Storage,
 }
@@ -381,19 +378,62 @@ fn solver_error(net: &Network, layout: &Layout, s: Singular) -> AdjustError {
     })
 }
 
+/// How the datum is held in the reduced system (§5.6): the held unknowns, and the inner constraints
+/// the solution is projected onto.
+#[derive(Debug, Clone, Default)]
+struct Gauge {
+    held: Vec<usize>,
+    inner: Option<InnerConstraints>,
+}
+
+impl Gauge {
+    fn new(net: &Network, layout: &Layout, n: &Normals, d: Datum) -> Result<Gauge, AdjustError> {
+        Ok(match d {
+            Datum::Auto => Gauge::default(),
+            Datum::Inner(which) => {
+                let inner = datum::inner_constraints(net, layout, n, which);
+                Gauge {
+                    held: inner.as_ref().map_or_else(Vec::new, |ic| ic.held.clone()),
+                    inner,
+                }
+            }
+            Datum::FixedPhoto { photo, scale } => Gauge {
+                held: datum::fixed_photo_gauge(net, layout, n, photo, scale)?,
+                inner: None,
+            },
+        })
+    }
+
+    /// G re-formed at the current coordinates (inner constraints only), keeping the defect size r was
+    /// counted with.
+    fn relinearised(self, net: &Network, layout: &Layout, n: &Normals, d: Datum) -> Gauge {
+        let Datum::Inner(which) = d else {
+            return self;
+        };
+        match datum::inner_constraints(net, layout, n, which) {
+            Some(ic) if ic.held.len() == self.held.len() => Gauge {
+                held: ic.held.clone(),
+                inner: Some(ic),
+            },
+            _ => self,
+        }
+    }
+
+    fn projection(&self) -> Option<Projection<'_>> {
+        self.inner.as_ref().map(InnerConstraints::projection)
+    }
+}
+
 fn solve_step(
     net: &Network,
     layout: &Layout,
     n: &Normals,
     mu: f64,
-    inner: &Option<InnerConstraints>,
+    gauge: &Gauge,
     symbolic: &mut SymbolicCache,
 ) -> Result<normals::Step, AdjustError> {
-    match inner {
-        Some(ic) => n.solve_inner(mu, &ic.h, &ic.g),
-        None => n.solve_with(mu, symbolic),
-    }
-    .map_err(|s| solver_error(net, layout, s))
+    n.solve_gauged(mu, symbolic, &gauge.held, gauge.projection())
+        .map_err(|s| solver_error(net, layout, s))
 }
 
 /// Iterate to convergence (§5.4, §5.5) and compute the quality measures (§7.1–7.3).
@@ -405,14 +445,8 @@ pub fn solve(
     mut on_iteration: impl FnMut(&Network, &Iteration),
 ) -> Result<Solution, AdjustError> {
     let layout = Layout::new(net);
-    // §5.3: the inner-constraint path works on the full dense N (§5.6), so it never takes the sparse one.
-    let storage = match opt.datum {
-        Datum::Inner(_) if opt.linear_solver == LinearSolver::Sparse => {
-            return Err(AdjustError::InnerWithSparse);
-        }
-        Datum::Inner(_) => Storage::Dense,
-        Datum::Auto => opt.linear_solver.storage(layout.n2),
-    };
+    // Every datum works on the reduced system (§5.3, §5.6), dense or sparse.
+    let storage = opt.linear_solver.storage(layout.n2);
     // One symbolic analysis for the whole solve: the Layout fixes the pattern (§5.3).
     let mut symbolic = SymbolicCache::default();
     let mut rows = linearise_all(net, &layout);
@@ -424,12 +458,8 @@ pub fn solve(
     // G spans the similarity null space at the current coordinates: it is re-formed at every
     // linearisation, or a network that moves far from its approximations (a wrong scale, say) is
     // constrained and its cofactors computed with a stale basis.
-    let inner_at = |net: &Network, normals: &Normals| match opt.datum {
-        Datum::Auto => None,
-        Datum::Inner(which) => datum::inner_constraints(net, &layout, &normals.dense().0, which),
-    };
-    let mut inner = inner_at(net, &normals);
-    let defect = inner.as_ref().map_or(0, |ic| ic.g.ncols());
+    let mut gauge = Gauge::new(net, &layout, &normals, opt.datum)?;
+    let defect = gauge.held.len();
     let n_obs: usize = rows.iter().map(|r| r.m).sum();
     let unknowns = layout.n_unknowns();
     let redundancy = n_obs as i64 - unknowns as i64 + defect as i64;
@@ -443,7 +473,7 @@ pub fn solve(
     let mut small_changes = 0;
     while iterations.len() < opt.max_iterations {
         let mu = tr.mu();
-        let step = solve_step(net, &layout, &normals, mu, &inner, &mut symbolic);
+        let step = solve_step(net, &layout, &normals, mu, &gauge, &mut symbolic);
         let step = match step {
             Ok(s) => s,
             Err(e) if opt.method == Method::GaussNewton => return Err(e),
@@ -478,13 +508,7 @@ pub fn solve(
             rows = new_rows;
             plan = plan::reuse_or_new(Some(plan), &rows, np, layout.n2, storage);
             normals = normals::assemble_planned(&rows, plan.clone());
-            if inner.is_some() {
-                // Same defect as at the start (r was counted with it).
-                let d = inner.as_ref().map_or(0, |ic| ic.g.ncols());
-                inner = inner_at(net, &normals)
-                    .filter(|ic| ic.g.ncols() == d)
-                    .or(inner);
-            }
+            gauge = gauge.relinearised(net, &layout, &normals, opt.datum);
             small_changes = if rel < 1e-10 { small_changes + 1 } else { 0 };
         } else {
             tr.step_failed();
@@ -502,13 +526,17 @@ pub fn solve(
         on_iteration(net, &it);
         iterations.push(it);
         // §5.5: steps below 1e-4 σ, or vᵀPv unchanged (1e-10 relative) twice in a row.
-        if accepted && (step_size < opt.step_tolerance || small_changes >= 2) {
-            termination = Termination::Converged;
+        if accepted && step_size < opt.step_tolerance {
+            termination = Termination::Converged("steps below the step tolerance");
+            break;
+        }
+        if accepted && small_changes >= 2 {
+            termination = Termination::Converged("vᵀPv unchanged twice");
             break;
         }
         if tr.collapsed() {
             // No step reduces vᵀPv any more: the minimum is reached to rounding.
-            termination = Termination::Converged;
+            termination = Termination::Converged("no step reduces vᵀPv");
             break;
         }
     }
@@ -516,7 +544,9 @@ pub fn solve(
         return Err(AdjustError::NonFinite(what));
     }
     // Quality at the solution (§7).
-    let (cofactors, full) = final_cofactors(net, &layout, &normals, inner.as_ref(), &mut symbolic)?;
+    let cofactors = normals
+        .cofactors_gauged(&mut symbolic, &gauge.held, gauge.projection())
+        .map_err(|s| solver_error(net, &layout, s))?;
     let sigma0 = if redundancy > 0 {
         (cost / redundancy as f64).sqrt()
     } else {
@@ -540,33 +570,9 @@ pub fn solve(
         global_test,
         cofactors,
         rows: row_quality,
-        inner,
-        full_cofactor: full,
+        inner: gauge.inner,
+        held: gauge.held,
         linear_solver: storage,
-    })
-}
-
-/// The cofactors, computed once at the end (§7.2): with inner constraints also the full matrix.
-fn final_cofactors(
-    net: &Network,
-    layout: &Layout,
-    normals: &Normals,
-    inner: Option<&InnerConstraints>,
-    symbolic: &mut SymbolicCache,
-) -> Result<(Cofactors, Option<DMatrix<f64>>), AdjustError> {
-    Ok(match inner {
-        Some(ic) => {
-            let (c, q) = normals
-                .cofactors_inner(&ic.h, &ic.g)
-                .map_err(|s| solver_error(net, layout, s))?;
-            (c, Some(q))
-        }
-        None => (
-            normals
-                .cofactors_with(symbolic)
-                .map_err(|s| solver_error(net, layout, s))?,
-            None,
-        ),
     })
 }
 

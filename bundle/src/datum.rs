@@ -13,6 +13,9 @@
 
 use nalgebra::{DMatrix, Vector3};
 
+use crate::solver::gauge::Projection;
+use crate::solver::normals::Normals;
+
 use crate::params::Layout;
 use crate::problem::Network;
 use crate::rotation::skew;
@@ -102,41 +105,52 @@ pub fn similarity_basis(net: &Network, layout: &Layout) -> DMatrix<f64> {
     g
 }
 
-/// Inner-constraint matrices: G restricted to the datum defect and H (its chosen rows), both n × d.
+/// Inner-constraint matrices: G restricted to the datum defect and H (its chosen rows), both n × d, and
+/// the minimal datum whose solution is projected onto them (`solver/gauge.rs`).
 #[derive(Debug, Clone)]
 pub struct InnerConstraints {
     pub g: DMatrix<f64>,
     pub h: DMatrix<f64>,
     /// Eigenvalues of the normalised `GᵀNG` ("datum strength", §5.6), ascending.
     pub strength: Vec<f64>,
+    /// The d reduced unknowns held for the particular solution (rows of G independent).
+    pub held: Vec<usize>,
 }
 
-/// Choose the defect directions (`components = "auto"`: eigenvalue of the Jacobi-normalised `GᵀNG` below
-/// `1e-10`) and form H. `n` is the full normal matrix (points first).
-pub fn inner_constraints(
-    net: &Network,
-    layout: &Layout,
-    n: &DMatrix<f64>,
-    rows: InnerRows,
-) -> Option<InnerConstraints> {
+impl InnerConstraints {
+    /// The projection onto these constraints.
+    pub fn projection(&self) -> Projection<'_> {
+        Projection {
+            g: &self.g,
+            h: &self.h,
+        }
+    }
+}
+
+/// The network's datum defect: the similarity directions N does not see, n × d, with the strength of
+/// all seven (`components = "auto"`: eigenvalue of the Jacobi-normalised `GᵀNG` below `1e-10`). N is
+/// only multiplied, never formed: memory stays that of the reduced system.
+pub fn defect(net: &Network, layout: &Layout, n: &Normals) -> (DMatrix<f64>, Vec<f64>) {
     let g_full = similarity_basis(net, layout);
-    let dim = n.nrows();
+    let diag = n.diagonal();
+    let dim = diag.len();
     // Jacobi normalisation: Ñ = D N D with D = diag(1/√N_ii); the null space of Ñ is D⁻¹·null(N).
-    let d: Vec<f64> = (0..dim)
-        .map(|k| {
-            if n[(k, k)] > 0.0 {
-                1.0 / n[(k, k)].sqrt()
-            } else {
-                1.0
-            }
-        })
+    let d: Vec<f64> = diag
+        .iter()
+        .map(|&v| if v > 0.0 { 1.0 / v.sqrt() } else { 1.0 })
         .collect();
     let gt = DMatrix::from_fn(dim, 7, |r, c| g_full[(r, c)] / d[r]);
-    let qr = gt.clone().qr();
-    let q = qr.q();
-    let nt = DMatrix::from_fn(dim, dim, |a, b| n[(a, b)] * d[a] * d[b]);
-    let e = (q.transpose() * &nt * &q).symmetric_eigen();
-    let mut order: Vec<usize> = (0..7).collect();
+    let q = gt.qr().q();
+    let mut qtnq: DMatrix<f64> = DMatrix::zeros(q.ncols(), q.ncols());
+    for b in 0..q.ncols() {
+        let z: Vec<f64> = (0..dim).map(|r| q[(r, b)] * d[r]).collect();
+        let nz = n.times(&z);
+        for a in 0..q.ncols() {
+            qtnq[(a, b)] = (0..dim).map(|r| q[(r, a)] * d[r] * nz[r]).sum();
+        }
+    }
+    let e = qtnq.symmetric_eigen();
+    let mut order: Vec<usize> = (0..e.eigenvalues.len()).collect();
     order.sort_by(|&a, &b| e.eigenvalues[a].total_cmp(&e.eigenvalues[b]));
     let strength: Vec<f64> = order.iter().map(|&k| e.eigenvalues[k]).collect();
     let chosen: Vec<usize> = order
@@ -144,12 +158,69 @@ pub fn inner_constraints(
         .copied()
         .filter(|&k| e.eigenvalues[k] < 1e-10)
         .collect();
-    if chosen.is_empty() {
+    // Defect directions in the scaled basis, mapped back: G = D·(Q V).
+    let qv = &q
+        * DMatrix::from_fn(q.ncols(), chosen.len(), |r, c| {
+            e.eigenvectors[(r, chosen[c])]
+        });
+    let g = DMatrix::from_fn(dim, chosen.len(), |r, c| qv[(r, c)] * d[r]);
+    (g, strength)
+}
+
+/// Choose d exposure parameters (reduced columns) whose rows of G are independent, greedily by the
+/// largest remaining row of the Jacobi-scaled G (pivoted Gram–Schmidt): holding them removes the
+/// defect with the best-conditioned held system. `None` if the exposures cannot (no photo).
+fn minimal_gauge(layout: &Layout, n: &Normals, g: &DMatrix<f64>) -> Option<Vec<usize>> {
+    let np3 = 3 * layout.unknown_points.len();
+    let diag = n.diagonal();
+    let d = g.ncols();
+    let mut candidates: Vec<(usize, nalgebra::DVector<f64>)> = layout
+        .photo_position
+        .iter()
+        .chain(&layout.photo_rotation)
+        .flatten()
+        .flat_map(|&c| c..c + 3)
+        .map(|c| {
+            let r = np3 + c;
+            (c, g.row(r).transpose() * diag[r].max(0.0).sqrt())
+        })
+        .collect();
+    let mut held = Vec::with_capacity(d);
+    for _ in 0..d {
+        let (best, _) = candidates
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.1.norm().total_cmp(&b.1.1.norm()))?;
+        let (col, v) = candidates.swap_remove(best);
+        let norm = v.norm();
+        if norm.is_nan() || norm <= 1e-12 {
+            return None;
+        }
+        let unit = v / norm;
+        for (_, w) in candidates.iter_mut() {
+            let along = unit.dot(w);
+            *w -= &unit * along;
+        }
+        held.push(col);
+    }
+    held.sort_unstable();
+    Some(held)
+}
+
+/// Form the inner constraints for the defect (G), H (its chosen rows) and the minimal datum to project
+/// from. `None` when the network has no defect.
+pub fn inner_constraints(
+    net: &Network,
+    layout: &Layout,
+    n: &Normals,
+    rows: InnerRows,
+) -> Option<InnerConstraints> {
+    let (g, strength) = defect(net, layout, n);
+    if g.ncols() == 0 {
         return None;
     }
-    // Defect directions in the scaled basis, mapped back: G = D·(Q V).
-    let qv = &q * DMatrix::from_fn(7, chosen.len(), |r, c| e.eigenvectors[(r, chosen[c])]);
-    let g = DMatrix::from_fn(dim, chosen.len(), |r, c| qv[(r, c)] * d[r]);
+    let held = minimal_gauge(layout, n, &g)?;
+    let dim = g.nrows();
     let np3 = 3 * layout.unknown_points.len();
     let mut keep = vec![false; dim];
     for (k, flag) in keep.iter_mut().enumerate() {
@@ -167,14 +238,79 @@ pub fn inner_constraints(
             }
         }
     }
-    // H is scaled to the size of N for a well-conditioned N + HHᵀ; the solution does not depend on it.
-    let mean_diag = (0..dim).map(|k| n[(k, k)]).sum::<f64>() / dim as f64;
-    let mut h = DMatrix::from_fn(
-        dim,
-        chosen.len(),
-        |r, c| if keep[r] { g[(r, c)] } else { 0.0 },
-    );
-    let hn = h.norm().max(1e-300);
-    h *= (mean_diag.max(1e-300)).sqrt() / hn * (chosen.len() as f64).sqrt();
-    Some(InnerConstraints { g, h, strength })
+    let h = DMatrix::from_fn(dim, g.ncols(), |r, c| if keep[r] { g[(r, c)] } else { 0.0 });
+    Some(InnerConstraints {
+        g,
+        h,
+        strength,
+        held,
+    })
+}
+
+/// Why a declared minimal datum does not fit the network's defect.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DatumError {
+    #[error(
+        "[datum] photo {0:?} is not in the adjustment (dropped by the cascade or not measured): a held photo needs its image points"
+    )]
+    PhotoNotAdjusted(String),
+    #[error(
+        "[datum] kind = \"fixed_photo\": the observations already define the datum (control points or GNSS); holding photo {0:?} as well would distort the network; use kind = \"auto\""
+    )]
+    NoDefect(String),
+    #[error(
+        "[datum] kind = \"fixed_photo\" holds {held} parameters, but the network's datum defect is {defect}: {hint}"
+    )]
+    Mismatch {
+        held: usize,
+        defect: usize,
+        hint: &'static str,
+    },
+}
+
+/// The reduced columns held by a fixed-photo datum (§5.6): the photo's position and rotation, and
+/// `scale = (photo, axis)`, one coordinate of a second photo's position. Checked against the defect:
+/// the held rows of G must be independent and exactly as many as the defect.
+pub fn fixed_photo_gauge(
+    net: &Network,
+    layout: &Layout,
+    n: &Normals,
+    photo: usize,
+    scale: Option<(usize, usize)>,
+) -> Result<Vec<usize>, DatumError> {
+    let id = |i: usize| net.photos[i].id.clone();
+    let both = |i: usize| layout.photo_position[i].zip(layout.photo_rotation[i]);
+    let (p, r) = both(photo).ok_or_else(|| DatumError::PhotoNotAdjusted(id(photo)))?;
+    let mut held: Vec<usize> = (p..p + 3).chain(r..r + 3).collect();
+    if let Some((second, axis)) = scale {
+        let (p2, _) = both(second).ok_or_else(|| DatumError::PhotoNotAdjusted(id(second)))?;
+        held.push(p2 + axis);
+    }
+    let (g, _) = defect(net, layout, n);
+    if g.ncols() == 0 {
+        return Err(DatumError::NoDefect(id(photo)));
+    }
+    let np3 = 3 * layout.unknown_points.len();
+    let diag = n.diagonal();
+    let rows = DMatrix::from_fn(held.len(), g.ncols(), |a, c| {
+        g[(np3 + held[a], c)] * diag[np3 + held[a]].max(0.0).sqrt()
+    });
+    let sv = rows.singular_values();
+    let max = sv.max();
+    let rank = sv.iter().filter(|&&v| v > 1e-8 * max).count();
+    if held.len() > g.ncols() {
+        return Err(DatumError::Mismatch {
+            held: held.len(),
+            defect: g.ncols(),
+            hint: "other observations (a distance, say) already give the scale: remove [datum] scale",
+        });
+    }
+    if rank < g.ncols() {
+        return Err(DatumError::Mismatch {
+            held: rank,
+            defect: g.ncols(),
+            hint: "the scale is free: add [datum] scale = { photo = \"…\", coordinate = \"X\" } (a second photo far from the first) or a measured distance",
+        });
+    }
+    Ok(held)
 }

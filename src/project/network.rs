@@ -96,6 +96,7 @@ pub(crate) fn build(t: ProjectTables) -> Result<Loaded, LoadError> {
         inputs,
     } = t;
     let pp = path.as_path();
+    let mut options = options;
     let mut cameras = cameras;
     apply_overrides(&pf, pp, &mut cameras)?;
     let mut warnings = Vec::new();
@@ -129,6 +130,9 @@ pub(crate) fn build(t: ProjectTables) -> Result<Loaded, LoadError> {
         .enumerate()
         .map(|(i, p)| (p.id.clone(), i))
         .collect();
+    if let Some(d) = fixed_photo_datum(&pf, pp, &photo_index)? {
+        options.datum = d;
+    }
     let mut set = match &control {
         Some((cpath, t)) => read_control(cpath, t, &pf)?,
         None => PointSet::default(),
@@ -596,13 +600,27 @@ fn options_from(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
                 }
             })
         }
+        // The photos are named here and resolved by `fixed_photo_datum` once they are read.
+        "fixed_photo" => {
+            fixed_photo_fields(pf, pp)?;
+            Datum::Auto
+        }
         o => {
             return Err(invalid(
                 pp,
-                format!("[datum] kind = {o:?}: expected \"auto\" or \"inner\""),
+                format!("[datum] kind = {o:?}: expected \"auto\", \"inner\" or \"fixed_photo\""),
             ));
         }
     };
+    if pf.datum.kind != "fixed_photo" && (pf.datum.photo.is_some() || pf.datum.scale.is_some()) {
+        return Err(invalid(
+            pp,
+            format!(
+                "[datum] photo and scale belong to kind = \"fixed_photo\", not kind = {:?}",
+                pf.datum.kind
+            ),
+        ));
+    }
     if !matches!(
         pf.observations.attitude.use_.as_str(),
         "observations" | "initial_values" | "off" | "omega_phi_kappa"
@@ -632,6 +650,73 @@ fn options_from(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
         linear_solver,
         ..Options::default()
     })
+}
+
+/// The fixed photo and the scale coordinate of `[datum] kind = "fixed_photo"`, checked before any
+/// other file is read: (photo, Some((second photo, axis 0–2))).
+fn fixed_photo_fields(
+    pf: &ProjectFile,
+    pp: &Path,
+) -> Result<(String, Option<(String, usize)>), LoadError> {
+    let photo = pf.datum.photo.clone().ok_or_else(|| {
+        invalid(
+            pp,
+            "[datum] kind = \"fixed_photo\" needs photo = \"<photo id>\": the photo whose position and rotation are held",
+        )
+    })?;
+    let scale = match &pf.datum.scale {
+        None => None,
+        Some(sc) => {
+            let axis = match sc.coordinate.as_str() {
+                "X" | "x" => 0,
+                "Y" | "y" => 1,
+                "Z" | "z" => 2,
+                o => {
+                    return Err(invalid(
+                        pp,
+                        format!("[datum] scale.coordinate = {o:?}: expected \"X\", \"Y\" or \"Z\""),
+                    ));
+                }
+            };
+            if sc.photo == photo {
+                return Err(invalid(
+                    pp,
+                    format!(
+                        "[datum] scale.photo = {:?} is the fixed photo itself: the scale needs a second photo, far from the first",
+                        sc.photo
+                    ),
+                ));
+            }
+            Some((sc.photo.clone(), axis))
+        }
+    };
+    Ok((photo, scale))
+}
+
+/// `[datum] kind = "fixed_photo"` with its photos resolved to the network's.
+fn fixed_photo_datum(
+    pf: &ProjectFile,
+    pp: &Path,
+    photo_index: &HashMap<String, usize>,
+) -> Result<Option<Datum>, LoadError> {
+    if pf.datum.kind != "fixed_photo" {
+        return Ok(None);
+    }
+    let (photo, scale) = fixed_photo_fields(pf, pp)?;
+    let find = |id: &str, field: &str| {
+        photo_index.get(id).copied().ok_or_else(|| {
+            invalid(
+                pp,
+                format!("[datum] {field} = {id:?}: no such photo in the exposures"),
+            )
+        })
+    };
+    let photo = find(&photo, "photo")?;
+    let scale = match scale {
+        Some((id, axis)) => Some((find(&id, "scale.photo")?, axis)),
+        None => None,
+    };
+    Ok(Some(Datum::FixedPhoto { photo, scale }))
 }
 
 /// Why a photo got no initial orientation from the DLT; the message names what was missing.

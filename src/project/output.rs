@@ -219,6 +219,7 @@ fn summary_json(
         Datum::Inner(rows) => {
             format!("inner ({rows:?}, {} constraints)", sol.defect).to_lowercase()
         }
+        Datum::FixedPhoto { .. } => format!("fixed photo ({} constraints)", sol.defect),
     };
     let mut summary = serde_json::json!({
         "project": loaded.name,

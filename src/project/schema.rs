@@ -248,6 +248,18 @@ pub(crate) struct DatumSection {
     pub(crate) kind: String,
     #[serde(default)]
     pub(crate) inner: InnerSection,
+    /// `kind = "fixed_photo"`: the photo whose position and rotation are held (bundle.md §5.6).
+    pub(crate) photo: Option<String>,
+    /// `kind = "fixed_photo"`: one coordinate of a second photo, held for the scale.
+    pub(crate) scale: Option<ScaleSection>,
+}
+
+/// `[datum] scale = { photo = "…", coordinate = "X" }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ScaleSection {
+    pub(crate) photo: String,
+    pub(crate) coordinate: String,
 }
 
 fn auto() -> String {
@@ -259,6 +271,8 @@ impl Default for DatumSection {
         DatumSection {
             kind: auto(),
             inner: InnerSection::default(),
+            photo: None,
+            scale: None,
         }
     }
 }

@@ -12,7 +12,7 @@ use packmap::bundle::problem::Role;
 use packmap::bundle::rotation;
 
 /// Write a project from the simulator: thesis-like noise (GPS 5–8 cm, DMC 0.5°/0.5°/1°), 40 m range.
-fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
+pub(crate) fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
     let cfg = Config {
         control: 6,
         check: 8,
@@ -73,7 +73,7 @@ fn write_project(dir: &Path) -> Vec<(String, Vector3<f64>)> {
     checks
 }
 
-fn adjust(project: &Path, out: &Path) -> std::process::Output {
+pub(crate) fn adjust(project: &Path, out: &Path) -> std::process::Output {
     support::cli::command()
         .args(["adjust", "--project"])
         .arg(project)

@@ -107,9 +107,8 @@ fn write_project(dir: &Path, v: &Variant) -> Network {
 /// Adjust `net` with the project's options; the adjusted point positions by id.
 fn adjusted(mut net: Network, options: &adjust::Options) -> HashMap<String, Vector3<f64>> {
     let adj = adjust::adjust(&mut net, options).expect("adjustment");
-    assert_eq!(
-        adj.solution.termination,
-        adjust::Termination::Converged,
+    assert!(
+        adj.solution.termination.is_converged(),
         "{:?}",
         adj.warnings
     );
@@ -238,7 +237,7 @@ fn photos_without_navigation_data_are_oriented_by_the_dlt() {
     let (_, adj, summary) =
         project::adjust_project(&dir.join("project.toml"), None, &dir.join("out"), true)
             .expect("adjust");
-    assert_eq!(adj.solution.termination, adjust::Termination::Converged);
+    assert!(adj.solution.termination.is_converged());
     assert_eq!(summary["photos"], 12);
     let report = std::fs::read_to_string(dir.join("out/report.txt")).expect("report");
     assert!(

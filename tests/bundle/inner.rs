@@ -7,9 +7,10 @@ use packmap::bundle::datum::{self, InnerRows};
 use packmap::bundle::params::Layout;
 use packmap::bundle::rotation;
 use packmap::bundle::solver::normals;
+use packmap::bundle::solver::sparse::SymbolicCache;
 
 /// A free network: image observations only, approximations near the truth.
-fn free_network(seed: u64) -> packmap::bundle::problem::Network {
+pub(crate) fn free_network(seed: u64) -> packmap::bundle::problem::Network {
     let cfg = Config::free_network();
     let mut t = truth(21, &cfg);
     let mut net = observe(&mut t, seed, &cfg);
@@ -23,6 +24,40 @@ fn free_network(seed: u64) -> packmap::bundle::problem::Network {
         p.active = true;
     }
     net
+}
+
+fn flat(step: &normals::Step) -> DVector<f64> {
+    DVector::from_iterator(
+        step.dp.len() * 3 + step.d2.len(),
+        step.dp
+            .iter()
+            .flat_map(|d| [d.x, d.y, d.z])
+            .chain(step.d2.iter().copied()),
+    )
+}
+
+/// The cofactor matrix from its stored blocks (the joint points, Q12 on the columns each point
+/// touches, Q22), with `reference` elsewhere: what the adjustment can read of Q.
+fn full(q: &normals::Cofactors, layout: &Layout, reference: &DMatrix<f64>) -> DMatrix<f64> {
+    let np = layout.unknown_points.len();
+    let mut m = reference.clone();
+    m.view_mut((0, 0), (3 * np, 3 * np))
+        .copy_from(&q.joint_points());
+    for a in 0..layout.n2 {
+        for b in 0..layout.n2 {
+            m[(3 * np + a, 3 * np + b)] = q.q22[(a, b)];
+        }
+    }
+    for j in 0..np {
+        let (cols, q12) = q.q12(j);
+        for (z, &c) in cols.iter().enumerate() {
+            for r in 0..3 {
+                m[(3 * j + r, 3 * np + c)] = q12[(r, z)];
+                m[(3 * np + c, 3 * j + r)] = q12[(r, z)];
+            }
+        }
+    }
+    m
 }
 
 fn pseudo_inverse(n: &DMatrix<f64>, defect: usize) -> DMatrix<f64> {
@@ -62,40 +97,59 @@ fn inner_constraints_equal_the_pseudo_inverse() {
     let (n, u) = nm.dense();
     let u = DVector::from_vec(u);
     // H = G: δ from (3.48) equals −N⁺u and Q equals N⁺ (§10.4).
-    let ic = datum::inner_constraints(&net, &layout, &n, InnerRows::All)
+    let ic = datum::inner_constraints(&net, &layout, &nm, InnerRows::All)
         .expect("a free network has a defect");
     assert_eq!(ic.g.ncols(), 7, "strength {:?}", ic.strength);
-    let step = nm.solve_inner(0.0, &ic.h, &ic.g).expect("solves");
-    let delta = DVector::from_iterator(
-        n.nrows(),
-        step.dp
-            .iter()
-            .flat_map(|d| [d.x, d.y, d.z])
-            .chain(step.d2.iter().copied()),
+    assert_eq!(
+        ic.held.len(),
+        7,
+        "a minimal datum holds 7 exposure parameters"
     );
+    let mut cache = SymbolicCache::default();
+    let step = nm
+        .solve_gauged(0.0, &mut cache, &ic.held, Some(ic.projection()))
+        .expect("solves");
+    let delta = flat(&step);
     let npinv = pseudo_inverse(&n, 7);
     let reference = -(&npinv * &u);
     let rel = (&delta - &reference).norm() / reference.norm();
     assert!(rel < 1e-9, "δ differs from −N⁺u by {rel:e} (relative)");
-    let (_, q) = nm.cofactors_inner(&ic.h, &ic.g).expect("cofactors");
-    let rel_q = (&q - &npinv).norm() / npinv.norm();
+    let q = nm
+        .cofactors_gauged(&mut cache, &ic.held, Some(ic.projection()))
+        .expect("cofactors");
+    let rel_q = (&full(&q, &layout, &npinv) - &npinv).norm() / npinv.norm();
     assert!(rel_q < 1e-9, "Q differs from N⁺ by {rel_q:e} (relative)");
 
     // H on the point rows: Hᵀδ = 0, same Nδ = −u, and minimum trace over the points.
-    let ip = datum::inner_constraints(&net, &layout, &n, InnerRows::Points).expect("defect");
-    let sp = nm.solve_inner(0.0, &ip.h, &ip.g).expect("solves");
-    let dp = DVector::from_iterator(
-        n.nrows(),
-        sp.dp
-            .iter()
-            .flat_map(|d| [d.x, d.y, d.z])
-            .chain(sp.d2.iter().copied()),
-    );
+    let ip = datum::inner_constraints(&net, &layout, &nm, InnerRows::Points).expect("defect");
+    let sp = nm
+        .solve_gauged(0.0, &mut cache, &ip.held, Some(ip.projection()))
+        .expect("solves");
+    let dp = flat(&sp);
     let htd = ip.h.transpose() * &dp;
     assert!(htd.norm() < 1e-9 * ip.h.norm() * dp.norm(), "Hᵀδ = {htd:?}");
     let resid = (&n * &dp + &u).norm() / u.norm();
     assert!(resid < 1e-8, "Nδ + u relative {resid:e}");
-    let (_, qp) = nm.cofactors_inner(&ip.h, &ip.g).expect("cofactors");
+    let qc = nm
+        .cofactors_gauged(&mut cache, &ip.held, Some(ip.projection()))
+        .expect("cofactors");
+    // The dense formula of §7.2, Q = (N + HHᵀ)⁻¹ − G(HᵀG)⁻¹(GᵀH)⁻¹Gᵀ, on this small network.
+    // H scaled to the size of N keeps N + HHᵀ well conditioned; Q does not depend on the scale.
+    let mean_diag = n.diagonal().mean();
+    let h = &ip.h * (mean_diag.sqrt() / ip.h.norm());
+    let hht = &h * h.transpose();
+    let htg = h.transpose() * &ip.g;
+    let dense = (&n + &hht).try_inverse().expect("N + HHᵀ is regular")
+        - &ip.g
+            * htg.clone().try_inverse().expect("HᵀG")
+            * htg.transpose().try_inverse().expect("GᵀH")
+            * ip.g.transpose();
+    let qp = full(&qc, &layout, &dense);
+    let rel_d = (&qp - &dense).norm() / dense.norm();
+    assert!(
+        rel_d < 1e-8,
+        "Q differs from the dense formula by {rel_d:e}"
+    );
     let np3 = 3 * layout.unknown_points.len();
     let trace = |m: &DMatrix<f64>| (0..np3).map(|k| m[(k, k)]).sum::<f64>();
     assert!(
@@ -130,7 +184,7 @@ fn free_network_adjusts_with_inner_constraints() {
         ..Options::default()
     };
     let sol = adjust::solve(&mut net, &opt, |_, _| {}).expect("adjusts");
-    assert_eq!(sol.termination, adjust::Termination::Converged);
+    assert!(sol.termination.is_converged());
     assert_eq!(sol.defect, 7);
     // r = n − u + d, and σ0 consistent with the 1 px noise.
     assert_eq!(

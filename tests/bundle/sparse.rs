@@ -4,7 +4,7 @@
 
 use crate::support::bundle_sim::{Config, observe, strip, truth};
 use nalgebra::Matrix3;
-use packmap::bundle::adjust::{self, AdjustError, Datum, Options};
+use packmap::bundle::adjust::{self, Datum, Options};
 use packmap::bundle::camera;
 use packmap::bundle::datum::InnerRows;
 use packmap::bundle::params::Layout;
@@ -193,7 +193,7 @@ fn auto_takes_the_sparse_path_on_a_long_strip_and_meets_the_truth() {
         Storage::Sparse,
         "auto above 3000 unknowns"
     );
-    assert_eq!(sol.termination, adjust::Termination::Converged);
+    assert!(sol.termination.is_converged());
     let s0 = sol.sigma0;
     assert!((0.9..1.1).contains(&s0), "σ0 = {s0}");
     // Estimates within their reported σ (§7.2, C = σ̂0²Q): photo positions and points.
@@ -237,20 +237,34 @@ fn auto_takes_the_sparse_path_on_a_long_strip_and_meets_the_truth() {
 }
 
 #[test]
-fn inner_datum_with_forced_sparse_is_refused_naming_both() {
-    let mut net = calibrating_network();
-    let opt = Options {
-        datum: Datum::Inner(InnerRows::Points),
-        linear_solver: LinearSolver::Sparse,
-        ..Options::default()
+fn inner_constraints_on_the_sparse_path_equal_the_dense_path() {
+    // §5.6: the inner constraints are a minimal datum in the reduced system, projected; the sparse
+    // factorisation gives the same solution and cofactors as the dense one.
+    let solve = |linear_solver| {
+        let mut net = super::inner::free_network(5);
+        let opt = Options {
+            datum: Datum::Inner(InnerRows::Points),
+            linear_solver,
+            snooping: false,
+            ..Options::default()
+        };
+        let sol = adjust::solve(&mut net, &opt, |_, _| {}).expect("adjusts");
+        (net, sol)
     };
-    let e = adjust::solve(&mut net, &opt, |_, _| {}).expect_err("refused");
-    assert!(matches!(e, AdjustError::InnerWithSparse));
-    let text = e.to_string();
-    assert!(
-        text.contains("[datum] kind = \"inner\"") && text.contains("linear_solver = \"sparse\""),
-        "{text}"
-    );
+    let (dn, ds) = solve(LinearSolver::Dense);
+    let (sn, ss) = solve(LinearSolver::Sparse);
+    assert_eq!(ss.linear_solver, Storage::Sparse);
+    assert_eq!((ds.defect, ss.defect), (7, 7));
+    let rel = (ds.vtpv - ss.vtpv).abs() / ds.vtpv;
+    assert!(rel < 1e-10, "vᵀPv {} vs {}", ds.vtpv, ss.vtpv);
+    let mut worst: f64 = 0.0;
+    for ((j, qd), (_, qs)) in ds.point_cofactors().iter().zip(ss.point_cofactors()) {
+        let dx = (dn.points[*j].position - sn.points[*j].position).norm();
+        worst = worst.max(dx / qd[(0, 0)].sqrt());
+        let rq = (qd - qs).norm() / qd.norm();
+        assert!(rq < 1e-8, "point {j} cofactor differs by {rq:e}");
+    }
+    assert!(worst < 1e-6, "points differ by {worst:e} σ");
 }
 
 #[test]

@@ -52,11 +52,7 @@ fn nees_and_sigma0_over_100_seeded_runs() {
             p.position = t.points[j].position;
         }
         let sol = adjust::solve(&mut net, &no_snooping(), |_, _| {}).expect("adjusts");
-        assert_eq!(
-            sol.termination,
-            adjust::Termination::Converged,
-            "seed {seed}"
-        );
+        assert!(sol.termination.is_converged(), "seed {seed}");
         let lay = &sol.layout;
         // Points, jointly, with the unscaled cofactor (noise equals the weights).
         let np = lay.unknown_points.len();
@@ -253,11 +249,7 @@ fn rotations_stay_orthogonal_from_20_degrees_off() {
         })
         .expect("adjusts");
         assert!(checked == sol.iterations.len() && checked > 0);
-        assert_eq!(
-            sol.termination,
-            adjust::Termination::Converged,
-            "{off_deg}° start"
-        );
+        assert!(sol.termination.is_converged(), "{off_deg}° start");
         net.points.iter().map(|p| p.position).collect::<Vec<_>>()
     };
     let far = run(20.0);
@@ -290,7 +282,7 @@ fn lever_arm_and_boresight_recovered_when_estimated() {
         cam.lever_arm_prior = Some((Vector3::zeros(), Vector3::repeat(1.0)));
         cam.estimate_boresight = true;
         let sol = adjust::solve(&mut net, &no_snooping(), |_, _| {}).expect("adjusts");
-        assert_eq!(sol.termination, adjust::Termination::Converged);
+        assert!(sol.termination.is_converged());
         let la = sol.layout.lever_arm[0].expect("lever arm estimated");
         let bs = sol.layout.boresight[0].expect("boresight estimated");
         let a_err = net.cameras[0].lever_arm - t.cameras[0].lever_arm;

@@ -11,6 +11,7 @@ mod support;
 mod bal;
 mod bundle_network;
 mod calibration_rendered;
+mod inner_at_scale;
 mod measure_rendered;
 mod pick_adjusted;
 mod pick_browser;

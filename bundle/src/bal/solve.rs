@@ -10,6 +10,7 @@ use super::sparse_schur::{CameraBlocks, Elimination};
 use super::workers::{WorkerFailure, Workers};
 use crate::solver::cholesky::Cholesky;
 use crate::solver::lm::{Method, TrustRegion, scaled_damping_diagonal};
+pub use crate::solver::termination::Termination;
 
 /// Options; the defaults are Ceres Solver's (§9).
 #[derive(Debug, Clone)]
@@ -70,24 +71,6 @@ impl BalLinearSolver {
             BalLinearSolver::Auto => "auto",
             BalLinearSolver::DenseSchur => "dense_schur",
             BalLinearSolver::SparseSchur => "sparse_schur",
-        }
-    }
-}
-
-/// Why the solve stopped.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Termination {
-    Converged(&'static str),
-    NoConvergence,
-    Failed(String),
-}
-
-impl Termination {
-    pub fn as_str(&self) -> &str {
-        match self {
-            Termination::Converged(_) => "converged",
-            Termination::NoConvergence => "no_convergence",
-            Termination::Failed(_) => "failed",
         }
     }
 }

@@ -58,7 +58,7 @@ pub fn resect(
     };
     let sol = adjust::solve(&mut sub, &opt, |_, _| {})
         .map_err(|e| ResectionFailure(format!("resection failed: {e}")))?;
-    if sol.termination != adjust::Termination::Converged {
+    if !sol.termination.is_converged() {
         return Err(ResectionFailure("resection did not converge".into()));
     }
     Ok((sub.photos[i].position, sub.photos[i].rotation))

@@ -258,9 +258,21 @@ impl Normals {
 
     /// The reduced system `S = N22 − N21N11⁻¹N12` (§5.2), damped by μ (§5.4: D from diag N22), factorised
     /// with Jacobi scaling (§2.2: the r⁴, r⁶ columns reach 1e12–1e18); with `N11⁻¹` and the right side.
-    fn reduce(&self, mu: f64, cache: &mut SymbolicCache) -> Result<Eliminated, Singular> {
+    ///
+    /// The `held` reduced unknowns (a minimal datum, §5.6) are removed exactly: their rows and columns
+    /// of S become those of the identity and their right side 0, so their step is 0 and the others
+    /// solve the system without them.
+    fn reduce(
+        &self,
+        mu: f64,
+        cache: &mut SymbolicCache,
+        held: &[usize],
+    ) -> Result<Eliminated, Singular> {
         let n2 = self.n2;
         let mut rhs: Vec<f64> = self.u2.iter().map(|x| -x).collect();
+        for &c in held {
+            rhs[c] = 0.0;
+        }
         match &self.n22 {
             // No reduced unknowns: nothing to factorise (the empty dense factor solves nothing).
             N22::Sparse(_) if n2 == 0 => {
@@ -279,6 +291,7 @@ impl Normals {
                         row[d] -= yx[0] * bz[0] + yx[1] * bz[1] + yx[2] * bz[2];
                     }
                 })?;
+                hold_dense(&mut s, n2, held, &mut rhs);
                 let (ch, scale) = factor_scaled(n2, s)?;
                 Ok((vinv, Reduced::Dense(ch, scale), rhs))
             }
@@ -298,6 +311,7 @@ impl Normals {
                         }
                     }
                 })?;
+                hold_sparse(&mut s, held, &mut rhs);
                 Ok((vinv, Reduced::Sparse(Factor::new(s, cache)?), rhs))
             }
         }
@@ -310,9 +324,116 @@ impl Normals {
 
     /// `(N + μD)δ = −u` by reduced normals, keeping the sparse symbolic analysis in `cache` (§5.3).
     pub fn solve_with(&self, mu: f64, cache: &mut SymbolicCache) -> Result<Step, Singular> {
-        let (vinv, reduced, mut rhs) = self.reduce(mu, cache)?;
+        self.solve_held(mu, cache, &[])
+    }
+
+    /// `(N + μD)δ = −u` with the `held` reduced unknowns removed (their δ is 0).
+    pub(crate) fn solve_held(
+        &self,
+        mu: f64,
+        cache: &mut SymbolicCache,
+        held: &[usize],
+    ) -> Result<Step, Singular> {
+        let (vinv, reduced, mut rhs) = self.reduce(mu, cache, held)?;
         reduced.solve_in_place(&mut rhs);
         Ok(self.back_substitute(&vinv, rhs))
+    }
+
+    /// `X = N_h⁺ B` for right sides given as full-length columns (points first), where `N_h⁺` is the
+    /// inverse of N with the `held` unknowns removed (zero rows and columns there): the generalised
+    /// inverse of a minimal datum (§5.6). Memory is that of the reduced system.
+    pub(crate) fn solve_columns_held(
+        &self,
+        cache: &mut SymbolicCache,
+        held: &[usize],
+        b: &DMatrix<f64>,
+    ) -> Result<DMatrix<f64>, Singular> {
+        let (np, n2) = (self.np(), self.n2);
+        let (vinv, reduced, _) = self.reduce(0.0, cache, held)?;
+        let mut x = DMatrix::zeros(b.nrows(), b.ncols());
+        for col in 0..b.ncols() {
+            let b1 =
+                |j: usize| Vector3::new(b[(3 * j, col)], b[(3 * j + 1, col)], b[(3 * j + 2, col)]);
+            // Reduced right side b2 − N21 N11⁻¹ b1, then δ1 = N11⁻¹(b1 − N12 δ2) (§5.2).
+            let mut r: Vec<f64> = (0..n2).map(|a| b[(3 * np + a, col)]).collect();
+            for j in 0..np {
+                let y = vinv[j] * b1(j);
+                for (z, &c) in self.plan.n12_cols[j].iter().enumerate() {
+                    r[c] -= self.n12[j][z].dot(&y);
+                }
+            }
+            for &c in held {
+                r[c] = 0.0;
+            }
+            reduced.solve_in_place(&mut r);
+            for &c in held {
+                r[c] = 0.0;
+            }
+            for j in 0..np {
+                let mut t = b1(j);
+                for (z, &c) in self.plan.n12_cols[j].iter().enumerate() {
+                    t -= self.n12[j][z] * r[c];
+                }
+                let xj = vinv[j] * t;
+                for k in 0..3 {
+                    x[(3 * j + k, col)] = xj[k];
+                }
+            }
+            for (a, v) in r.iter().enumerate() {
+                x[(3 * np + a, col)] = *v;
+            }
+        }
+        Ok(x)
+    }
+
+    /// `N x` without forming N (points first): the datum's defect test needs `GᵀNG` only.
+    pub(crate) fn times(&self, x: &[f64]) -> Vec<f64> {
+        let np = self.np();
+        let mut y = vec![0.0; x.len()];
+        let x2 = &x[3 * np..];
+        for j in 0..np {
+            let xj = Vector3::new(x[3 * j], x[3 * j + 1], x[3 * j + 2]);
+            let mut yj = self.v[j] * xj;
+            for (z, &c) in self.plan.n12_cols[j].iter().enumerate() {
+                yj += self.n12[j][z] * x2[c];
+                y[3 * np + c] += self.n12[j][z].dot(&xj);
+            }
+            for k in 0..3 {
+                y[3 * j + k] += yj[k];
+            }
+        }
+        let n2 = self.n2;
+        match &self.n22 {
+            N22::Dense(m) => {
+                for a in 0..n2 {
+                    y[3 * np + a] += (0..n2).map(|b| m[a * n2 + b] * x2[b]).sum::<f64>();
+                }
+            }
+            N22::Sparse(m) => {
+                for c in 0..n2 {
+                    let at = m.pattern.diagonal(c);
+                    for (i, &r) in m.pattern.column(c).iter().enumerate() {
+                        let v = m.values[at + i];
+                        y[3 * np + r] += v * x2[c];
+                        if r != c {
+                            y[3 * np + c] += v * x2[r];
+                        }
+                    }
+                }
+            }
+        }
+        y
+    }
+
+    /// The diagonal of N (points first).
+    pub(crate) fn diagonal(&self) -> Vec<f64> {
+        let mut d: Vec<f64> = self
+            .v
+            .iter()
+            .flat_map(|v| [v[(0, 0)], v[(1, 1)], v[(2, 2)]])
+            .collect();
+        d.extend((0..self.n2).map(|k| self.n22(k, k)));
+        d
     }
 
     /// `δ1 = −N11⁻¹(u1 + N12δ2)` (§5.2).
@@ -356,30 +477,6 @@ impl Normals {
         (m, u)
     }
 
-    /// Inner constraints (3.48): `(N + HHᵀ + μD)δ = −u`, then `δ ← δ − G(HᵀG)⁻¹Hᵀδ` (§5.6).
-    pub fn solve_inner(
-        &self,
-        mu: f64,
-        h: &DMatrix<f64>,
-        g: &DMatrix<f64>,
-    ) -> Result<Step, Singular> {
-        let (mut m, u) = self.dense();
-        let n = m.nrows();
-        for k in 0..n {
-            m[(k, k)] += mu * damping_diagonal(m[(k, k)]);
-        }
-        m += h * h.transpose();
-        let (ch, scale) = factor_scaled(n, row_major(&m))?;
-        let mut rhs: Vec<f64> = (0..n).map(|k| -u[k] * scale[k]).collect();
-        ch.solve_in_place(&mut rhs);
-        let mut d = nalgebra::DVector::from_iterator(n, (0..n).map(|k| rhs[k] * scale[k]));
-        let htg = h.transpose() * g;
-        if let Some(inv) = htg.clone().try_inverse() {
-            d -= g * (inv * (h.transpose() * &d));
-        }
-        Ok(split(self.np(), d.as_slice()))
-    }
-
     /// Cofactors on the Schur path (§7.2), with a fresh symbolic analysis on the sparse path.
     pub fn cofactors(&self) -> Result<Cofactors, Singular> {
         self.cofactors_with(&mut SymbolicCache::default())
@@ -390,15 +487,30 @@ impl Normals {
     /// of S (block solves) on the sparse one; Q12 is kept on the columns each point touches, all that
     /// `AQAᵀ` reads.
     pub fn cofactors_with(&self, cache: &mut SymbolicCache) -> Result<Cofactors, Singular> {
+        self.cofactors_held(cache, &[])
+    }
+
+    /// Cofactors with the `held` reduced unknowns removed: their rows and columns of Q are 0 (the
+    /// generalised inverse of a minimal datum, §5.6).
+    pub(crate) fn cofactors_held(
+        &self,
+        cache: &mut SymbolicCache,
+        held: &[usize],
+    ) -> Result<Cofactors, Singular> {
         let n2 = self.n2;
         let (vinv, q22) = if n2 == 0 {
             let vinv = self.eliminate(0.0, &mut [], |_, _, _, _| {})?;
             (vinv, Q22::Dense(DMatrix::zeros(0, 0)))
         } else {
-            match self.reduce(0.0, cache)? {
+            match self.reduce(0.0, cache, held)? {
                 (vinv, Reduced::Dense(ch, scale), _) => {
                     let inv = ch.inverse();
-                    let q = DMatrix::from_fn(n2, n2, |a, b| inv[a * n2 + b] * scale[a] * scale[b]);
+                    let mut q =
+                        DMatrix::from_fn(n2, n2, |a, b| inv[a * n2 + b] * scale[a] * scale[b]);
+                    for &c in held {
+                        q.row_mut(c).fill(0.0);
+                        q.column_mut(c).fill(0.0);
+                    }
                     (vinv, Q22::Dense(q))
                 }
                 (vinv, Reduced::Sparse(f), _) => {
@@ -406,7 +518,10 @@ impl Normals {
                         unreachable!("a sparse factor comes from a sparse N22")
                     };
                     let pattern = s.pattern.clone();
-                    (vinv, Q22::Sparse(SparseInverse::on_pattern(f, &pattern)))
+                    (
+                        vinv,
+                        Q22::Sparse(SparseInverse::on_pattern(f, &pattern, held)),
+                    )
                 }
             }
         };
@@ -445,63 +560,36 @@ impl Normals {
             q11,
             q12,
             q12_cols: self.plan.n12_cols.clone(),
-            joint_points: None,
             t: Some(t_all(self, &vinv)),
+            joint_low_rank: None,
         })
-    }
-
-    /// Cofactors with inner constraints: `Q = (N+HHᵀ)⁻¹ − G(HᵀG)⁻¹(GᵀH)⁻¹Gᵀ` (§7.2).
-    pub fn cofactors_inner(
-        &self,
-        h: &DMatrix<f64>,
-        g: &DMatrix<f64>,
-    ) -> Result<(Cofactors, DMatrix<f64>), Singular> {
-        let (mut m, _) = self.dense();
-        let n = m.nrows();
-        m += h * h.transpose();
-        let (ch, scale) = factor_scaled(n, row_major(&m))?;
-        let inv = ch.inverse();
-        let mut q = DMatrix::from_fn(n, n, |a, b| inv[a * n + b] * scale[a] * scale[b]);
-        let htg = h.transpose() * g;
-        if let (Some(a), Some(b)) = (htg.clone().try_inverse(), htg.transpose().try_inverse()) {
-            q -= g * a * b * g.transpose();
-        }
-        let np = self.np();
-        let n2 = self.n2;
-        let q22 = q.view((3 * np, 3 * np), (n2, n2)).into_owned();
-        let q11 = (0..np)
-            .map(|j| q.fixed_view::<3, 3>(3 * j, 3 * j).into_owned())
-            .collect();
-        let q12 = (0..np)
-            .map(|j| {
-                let cols = &self.plan.n12_cols[j];
-                DMatrix::from_fn(3, cols.len(), |r, z| q[(3 * j + r, 3 * np + cols[z])])
-            })
-            .collect();
-        let joint = q.view((0, 0), (3 * np, 3 * np)).into_owned();
-        Ok((
-            Cofactors {
-                q22: Q22::Dense(q22),
-                q11,
-                q12,
-                q12_cols: self.plan.n12_cols.clone(),
-                joint_points: Some(joint),
-                t: None,
-            },
-            q,
-        ))
     }
 }
 
-fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
-    let n = m.nrows();
-    let mut v = vec![0.0; n * n];
-    for i in 0..n {
-        for j in 0..=i {
-            v[i * n + j] = m[(i, j)];
+/// Remove the `held` unknowns from a dense row-major S (see [`Normals::reduce`]).
+fn hold_dense(s: &mut [f64], n2: usize, held: &[usize], rhs: &mut [f64]) {
+    for &c in held {
+        for k in 0..n2 {
+            s[c * n2 + k] = 0.0;
+            s[k * n2 + c] = 0.0;
         }
+        s[c * n2 + c] = 1.0;
+        rhs[c] = 0.0;
     }
-    v
+}
+
+/// Remove the `held` unknowns from a sparse S (lower triangle on its pattern).
+fn hold_sparse(s: &mut SparseSym, held: &[usize], rhs: &mut [f64]) {
+    for &c in held {
+        for k in 0..s.pattern.dim() {
+            if let Some(p) = s.pattern.position(c, k) {
+                s.values[p] = 0.0;
+            }
+        }
+        let at = s.pattern.diagonal(c);
+        s.values[at] = 1.0;
+        rhs[c] = 0.0;
+    }
 }
 
 /// Cholesky of `D A D` with `D = diag(1/√A_ii)`; returns the factor and D.
@@ -526,15 +614,6 @@ fn factor_scaled(n: usize, mut a: Vec<f64>) -> Result<(Cholesky, Vec<f64>), Sing
     Ok((ch, scale))
 }
 
-fn split(np: usize, d: &[f64]) -> Step {
-    Step {
-        dp: (0..np)
-            .map(|j| Vector3::new(d[3 * j], d[3 * j + 1], d[3 * j + 2]))
-            .collect(),
-        d2: d[3 * np..].to_vec(),
-    }
-}
-
 /// `(N11,j⁻¹, N11,j⁻¹N12,j)` per point, kept for the joint point cofactor.
 fn t_all(n: &Normals, vinv: &[Matrix3<f64>]) -> PointReduction {
     (0..n.np())
@@ -557,10 +636,12 @@ pub struct Cofactors {
     pub q11: Vec<Matrix3<f64>>,
     /// `Q12,j` (3 × k) on the k reduced columns point j touches (`q12_cols[j]`): `AQAᵀ` of a row of
     /// point j reads no other column.
-    q12: Vec<DMatrix<f64>>,
-    q12_cols: Vec<Vec<usize>>,
-    joint_points: Option<DMatrix<f64>>,
+    pub(crate) q12: Vec<DMatrix<f64>>,
+    pub(crate) q12_cols: Vec<Vec<usize>>,
     t: Option<PointReduction>,
+    /// `(A, B, C)`: the joint point cofactor gains `A C Aᵀ − B C Bᵀ` (a projected minimal datum:
+    /// `gauge.rs`; B = T U2 undoes the term Q22 already holds).
+    joint_low_rank: Option<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)>,
 }
 
 impl Cofactors {
@@ -573,9 +654,14 @@ impl Cofactors {
     /// `T_j = N11,j⁻¹N12,j` on the Schur path. `Q22 Tᵀ` is formed by solves with S (a block of columns
     /// at a time on the sparse path), never from a full Q22 there.
     pub fn joint_points(&self) -> DMatrix<f64> {
-        if let Some(q) = &self.joint_points {
-            return q.clone();
+        let mut q = self.joint_points_held();
+        if let Some((a, b, c)) = &self.joint_low_rank {
+            q += a * c * a.transpose() - b * c * b.transpose();
         }
+        q
+    }
+
+    fn joint_points_held(&self) -> DMatrix<f64> {
         let t = self.t.as_ref().map_or(&[][..], |t| &t[..]);
         let np = t.len();
         let n2 = self.q22.nrows();
@@ -608,6 +694,32 @@ impl Cofactors {
             }
         }
         q
+    }
+
+    /// Record the low-rank term of a projected minimal datum for [`Cofactors::joint_points`]; `u2` is
+    /// U's reduced rows, which Q22 has already received.
+    pub(crate) fn add_joint_low_rank(
+        &mut self,
+        np: usize,
+        u: &DMatrix<f64>,
+        u2: &DMatrix<f64>,
+        c: &DMatrix<f64>,
+    ) {
+        let r = u.ncols();
+        let a = u.rows(0, 3 * np).into_owned();
+        let mut b = DMatrix::zeros(3 * np, r);
+        if let Some(t) = &self.t {
+            for (j, (_, cols, tc)) in t.iter().enumerate() {
+                for (z, &col) in cols.iter().enumerate() {
+                    for x in 0..r {
+                        for k in 0..3 {
+                            b[(3 * j + k, x)] += tc[z][k] * u2[(col, x)];
+                        }
+                    }
+                }
+            }
+        }
+        self.joint_low_rank = Some((a, b, c.clone()));
     }
 
     /// `A Q Aᵀ` of one row (upper-left m×m). The row's block of Q22 is read once.

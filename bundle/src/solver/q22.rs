@@ -48,7 +48,42 @@ impl Q22 {
                     col.copy_from_slice(x.as_slice());
                 }
             }
-            Q22::Sparse(s) => s.factor.solve_in_place(b, ncols),
+            Q22::Sparse(s) => s.apply_in_place(b, ncols),
+        }
+    }
+
+    /// `Q22 += U C Uᵀ` (the projection of a minimal datum onto inner constraints, §5.6).
+    pub(crate) fn add_low_rank(&mut self, low_rank: LowRank) {
+        match self {
+            Q22::Dense(m) => *m += &low_rank.u * &low_rank.c * low_rank.u.transpose(),
+            Q22::Sparse(s) => s.add_low_rank(low_rank),
+        }
+    }
+}
+
+/// A symmetric low-rank term `U C Uᵀ` (U: n × r, C: r × r).
+#[derive(Debug, Clone)]
+pub(crate) struct LowRank {
+    pub(crate) u: DMatrix<f64>,
+    pub(crate) c: DMatrix<f64>,
+}
+
+impl LowRank {
+    /// `(U C Uᵀ)[a, b]`.
+    fn at(&self, a: usize, b: usize) -> f64 {
+        let cu = &self.c * self.u.row(b).transpose();
+        (self.u.row(a) * cu)[(0, 0)]
+    }
+
+    /// `B += U C Uᵀ B0` for column-major columns of length n (B0 the columns before the solve).
+    fn apply(&self, b0: &[f64], b: &mut [f64], ncols: usize) {
+        let n = self.u.nrows();
+        for (col0, col) in b0.chunks(n).zip(b.chunks_mut(n)).take(ncols) {
+            let x = self.u.transpose() * nalgebra::DVector::from_column_slice(col0);
+            let y = &self.u * (&self.c * x);
+            for (v, d) in col.iter_mut().zip(y.iter()) {
+                *v += d;
+            }
         }
     }
 }
@@ -74,11 +109,18 @@ pub struct SparseInverse {
     values: Vec<f64>,
     /// Whole columns solved on demand for entries off the pattern.
     extra: Vec<OnceLock<Vec<f64>>>,
+    /// Reduced unknowns held by a minimal datum: their rows and columns are 0.
+    held: Vec<usize>,
+    /// A low-rank term added to every entry (inner constraints from a minimal datum).
+    low_rank: Option<LowRank>,
 }
 
 impl SparseInverse {
     /// The entries of `S⁻¹` on `pattern` (the lower triangle of S's pattern), by block solves.
-    pub(crate) fn on_pattern(factor: Factor, pattern: &Pattern) -> SparseInverse {
+    ///
+    /// The factor is of S with the `held` unknowns' rows and columns replaced by the identity's; their
+    /// entries of the inverse are set to 0.
+    pub(crate) fn on_pattern(factor: Factor, pattern: &Pattern, held: &[usize]) -> SparseInverse {
         let n = pattern.dim();
         let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
         for c in 0..n {
@@ -97,15 +139,51 @@ impl SparseInverse {
             rows.extend_from_slice(&c);
             col_ptr.push(rows.len());
         }
-        let values = factor
+        let mut values = factor
             .inverse_on(&col_ptr, &rows)
             .unwrap_or_else(|| by_solves(&factor, &col_ptr, &rows));
+        for &c in held {
+            for p in col_ptr[c]..col_ptr[c + 1] {
+                values[p] = 0.0;
+            }
+        }
         SparseInverse {
             factor: Arc::new(factor),
             col_ptr,
             rows,
             values,
             extra: (0..n).map(|_| OnceLock::new()).collect(),
+            held: held.to_vec(),
+            low_rank: None,
+        }
+    }
+
+    fn add_low_rank(&mut self, low_rank: LowRank) {
+        for b in 0..self.col_ptr.len() - 1 {
+            for p in self.col_ptr[b]..self.col_ptr[b + 1] {
+                self.values[p] += low_rank.at(self.rows[p], b);
+            }
+        }
+        self.low_rank = Some(low_rank);
+    }
+
+    /// `S⁻¹ B` in place: the held rows are 0 on both sides, then the low-rank term.
+    fn apply_in_place(&self, b: &mut [f64], ncols: usize) {
+        let n = self.factor.dim();
+        let b0 = self.low_rank.as_ref().map(|_| b.to_vec());
+        for col in b.chunks_mut(n).take(ncols) {
+            for &c in &self.held {
+                col[c] = 0.0;
+            }
+        }
+        self.factor.solve_in_place(b, ncols);
+        for col in b.chunks_mut(n).take(ncols) {
+            for &c in &self.held {
+                col[c] = 0.0;
+            }
+        }
+        if let (Some(lr), Some(b0)) = (&self.low_rank, b0) {
+            lr.apply(&b0, b, ncols);
         }
     }
 
@@ -118,7 +196,7 @@ impl SparseInverse {
         let full = self.extra[b].get_or_init(|| {
             let mut e = vec![0.0; n];
             e[b] = 1.0;
-            self.factor.solve_in_place(&mut e, 1);
+            self.apply_in_place(&mut e, 1);
             e
         });
         &full[a]
