@@ -66,6 +66,16 @@ pub struct ConvertError {
 /// Grid spacing [px]: corners and edges included.
 const GRID_STEP_PX: f64 = 16.0;
 
+/// At most this many grid intervals along the longer side: a 16 px grid over an aerial frame
+/// (8858 × 12996 px, the sxb data of `packmap import photomodeler`) would be 450,000 nodes, while
+/// the smooth polynomials are fixed by far fewer.
+const MAX_GRID_INTERVALS: f64 = 100.0;
+
+/// The grid step for a `width` × `height` frame: 16 px, or coarser for frames over 1600 px.
+fn grid_step(width: u32, height: u32) -> f64 {
+    GRID_STEP_PX.max(f64::from(width.max(height)) / MAX_GRID_INTERVALS)
+}
+
 fn check(field: &'static str, v: f64, positive: bool) -> Result<f64, ConvertError> {
     if v.is_finite() && (!positive || v > 0.0) {
         Ok(v)
@@ -213,7 +223,11 @@ fn packmap_scale(r: f64) -> [f64; 10] {
 /// PhotoModeler → packmap: the analytic values refitted (b1, b2 included) on the grid.
 pub fn to_packmap(pm: &PhotoModeler) -> Result<Converted<Interior>, ConvertError> {
     pm.validate()?;
-    let nodes = frame_grid(pm.width_px, pm.height_px, GRID_STEP_PX);
+    let nodes = frame_grid(
+        pm.width_px,
+        pm.height_px,
+        grid_step(pm.width_px, pm.height_px),
+    );
     let target: Vec<(f64, f64)> = nodes.iter().map(|&(u, v)| pm.direction(u, v)).collect();
     let start = analytic(pm);
     let c0 = start[C];
@@ -292,7 +306,7 @@ pub fn from_packmap(
         p2: x[8],
     };
     pm_of(&start).validate()?;
-    let nodes = frame_grid(width, height, GRID_STEP_PX);
+    let nodes = frame_grid(width, height, grid_step(width, height));
     let target: Vec<(f64, f64)> = nodes
         .iter()
         .map(|&(u, v)| io.ideal_direction(u, v))

@@ -1,5 +1,8 @@
 //! `packmap import colmap MODEL_DIR --project FILE -o FILE` (cli.md): a COLMAP sparse model's
-//! tracks as tie-point measurements.
+//! tracks as tie-point measurements. `packmap import photomodeler EXPORT [--control FILE] -o DIR`: a
+//! complete project from a PhotoModeler "Bundle Soln" text export (`import/photomodeler.rs`).
+
+mod photomodeler;
 
 use std::path::PathBuf;
 
@@ -53,9 +56,21 @@ pub(crate) enum ImportKind {
         #[arg(long)]
         json: bool,
     },
+    /// A complete project from a PhotoModeler "Bundle Soln" text export (DBAT's input): the camera
+    /// (converted to packmap's interior orientation), exposures.csv with the export's orientations,
+    /// the marks as measurements.csv, control.csv (from the export, or from a DBAT control file with
+    /// σ), PhotoModeler's 3-D points for reference, and a project.toml that `packmap adjust` runs.
+    ///
+    /// Example: `packmap import photomodeler w-op0-with-orient-pmexport.txt --control
+    /// ctrlpts-weighted.txt -o sxb`
+    Photomodeler(photomodeler::PhotoModelerArgs),
 }
 
 pub fn run(args: ImportArgs) -> anyhow::Result<()> {
+    let colmap = match args.what {
+        ImportKind::Photomodeler(a) => return photomodeler::run(a),
+        colmap @ ImportKind::Colmap { .. } => colmap,
+    };
     let ImportKind::Colmap {
         model,
         project,
@@ -66,7 +81,10 @@ pub fn run(args: ImportArgs) -> anyhow::Result<()> {
         drop_unknown_images,
         force,
         json,
-    } = args.what;
+    } = colmap
+    else {
+        anyhow::bail!("packmap import: no such import")
+    };
     let exposures = exposures.file(&project)?;
     let done = import_tracks(&ImportRequest {
         model_dir: &model,

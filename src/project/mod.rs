@@ -19,6 +19,7 @@ pub mod measurements_csv;
 pub(crate) mod navigation;
 pub(crate) mod network;
 pub(crate) mod output;
+pub(crate) mod photomodeler;
 pub(crate) mod read;
 pub(crate) mod residuals_csv;
 pub mod schema;

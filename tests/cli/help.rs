@@ -22,6 +22,7 @@ const COMMANDS: &[&[&str]] = &[
     &["export", "colmap"],
     &["import"],
     &["import", "colmap"],
+    &["import", "photomodeler"],
     &["replay"],
     &["simulate"],
     &["demo"],

@@ -12,4 +12,6 @@ mod docs_refs;
 mod generate_docs;
 mod help;
 mod one_project_model;
+mod photomodeler_dbat;
+mod photomodeler_import;
 mod systemd_units;
