@@ -8,10 +8,11 @@ use std::path::PathBuf;
 
 use crate::project::colmap::{ImportRequest, import_tracks};
 
-/// Bring measurements made by other tools into a project.
+/// Bring measurements and projects made by other tools into packmap.
 ///
 /// Example: `packmap import colmap sparse/0 --project survey/project.toml --from
-/// survey/out -o survey/measurements_colmap.csv`
+/// survey/out -o survey/measurements_colmap.csv`, `packmap import photomodeler
+/// export.txt --control ctrlpts.txt -o project/`
 #[derive(Debug, clap::Args)]
 pub struct ImportArgs {
     #[command(subcommand)]

@@ -353,3 +353,64 @@ fn the_output_directory_and_the_inputs_are_protected() {
     );
     assert_eq!(std::fs::read(&inside).expect("read"), before);
 }
+
+/// Without a size in the export's header: `--image-size`, else the image files, else an error that
+/// says where it looked.
+#[test]
+fn the_image_size_comes_from_the_header_the_option_or_the_image_files() {
+    let dir = support::external::temp_dir("pm_size");
+    let export = write_export(dir.path(), &with_line(2, " 0.000500 20"));
+    let import = |out: &str, extra: &[&str]| {
+        let mut a = vec![
+            "import".to_string(),
+            "photomodeler".into(),
+            export.display().to_string(),
+            "-o".into(),
+            dir.path().join(out).display().to_string(),
+            "--json".into(),
+        ];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        support::cli::run(a)
+    };
+    let run = import("none", &[]);
+    let text = support::cli::text(&run);
+    assert!(!run.status.success(), "{text}");
+    let images = dir.path().join("images");
+    assert!(
+        text.contains(&format!(
+            "packmap: {}: line 6: the export's header gives no image size and the image \"images/P0.jpg\" is not at {} or {}; give --image-size W,H or --images DIR",
+            export.display(),
+            images.join("P0.jpg").display(),
+            dir.path().join("P0.jpg").display()
+        )),
+        "{text}"
+    );
+    let json = |run: &std::process::Output| -> serde_json::Value {
+        assert!(run.status.success(), "{}", support::cli::text(run));
+        serde_json::from_slice(&run.stdout).expect("JSON")
+    };
+    let j = json(&import("option", &["--image-size", "6000,4000"]));
+    assert_eq!(
+        (j["image_size"][0].as_u64(), j["image_size"][1].as_u64()),
+        (Some(6000), Some(4000))
+    );
+    assert_eq!(j["image_size_from"], "--image-size");
+    assert_eq!(j["pixel_mm"].as_f64(), Some(0.006));
+    // Image files (small ones: 60 µm pixels over the same 36 × 24 mm format).
+    std::fs::create_dir(&images).expect("mkdir");
+    for k in 0..3 {
+        image::GrayImage::new(600, 400)
+            .save(images.join(format!("P{k}.jpg")))
+            .expect("write a JPEG");
+    }
+    let j = json(&import("files", &[]));
+    assert_eq!(j["image_size_from"], "the image files");
+    assert_eq!(j["image_size"][0].as_u64(), Some(600));
+    let camera = std::fs::read_to_string(dir.path().join("files/camera.toml")).expect("camera");
+    assert!(
+        camera.contains("width_px = 600\nheight_px = 400\npixel_size_um = 60.0"),
+        "{camera}"
+    );
+    // c = f / s: 50 mm over 0.06 mm pixels.
+    assert!(camera.contains("c = 833.33"), "{camera}");
+}
