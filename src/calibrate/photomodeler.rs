@@ -66,6 +66,9 @@ pub struct ConvertError {
 /// Grid spacing [px]: corners and edges included.
 const GRID_STEP_PX: f64 = 16.0;
 
+/// A distortion parameter whose effect at the frame's half-diagonal is below this [px] is zero.
+const NEGLIGIBLE_PX: f64 = 1e-9;
+
 /// At most this many grid intervals along the longer side: a 16 px grid over an aerial frame
 /// (8858 × 12996 px, the sxb data of `packmap import photomodeler`) would be 450,000 nodes, while
 /// the smooth polynomials are fixed by far fewer.
@@ -248,7 +251,15 @@ pub fn to_packmap(pm: &PhotoModeler) -> Result<Converted<Interior>, ConvertError
             })
             .collect()
     };
-    let x = refit(&residuals, start.to_vec(), &packmap_scale(r));
+    let mut x = refit(&residuals, start.to_vec(), &packmap_scale(r));
+    // A distortion term the refit leaves at a trillionth of a pixel (rounding noise around a zero:
+    // a distortion-free PhotoModeler camera gave k1 = −1.2e-24) is written as the zero it is.
+    let scale = packmap_scale(r);
+    for k in 3..x.len() {
+        if (x[k] / scale[k]).abs() < NEGLIGIBLE_PX {
+            x[k] = 0.0;
+        }
+    }
     let io = model(&x);
     let pairs: Vec<_> = nodes
         .iter()
