@@ -281,3 +281,81 @@ fn wsmart_with_365_smartpoints_matches_dbat() {
     check("wsmart", "with-orient");
     check("wsmart", "no-orient");
 }
+
+/// RMS [px] of the marks of `project` reprojected through its exposures.csv (the export's
+/// orientation in packmap's convention), camera.toml and photomodeler_points.csv (PhotoModeler's
+/// points), with every mark shifted by `shift` px in x and y.
+fn reprojection_rms(project: &Path, shift: f64) -> f64 {
+    let camera: toml::Value =
+        toml::from_str(&std::fs::read_to_string(project.join("camera.toml")).expect("camera.toml"))
+            .expect("TOML");
+    let io = |k: &str| camera["interior"][k].as_float().expect("interior value");
+    let (c, xo, yo) = (io("c"), io("xo"), io("yo"));
+    let photos: HashMap<String, HashMap<String, String>> = csv(&project.join("exposures.csv"))
+        .into_iter()
+        .map(|r| (r["photo"].clone(), r))
+        .collect();
+    let points: HashMap<String, HashMap<String, String>> =
+        csv(&project.join("photomodeler_points.csv"))
+            .into_iter()
+            .map(|r| (r["point"].clone(), r))
+            .collect();
+    let (mut sum, mut n) = (0.0, 0usize);
+    for m in csv(&project.join("measurements.csv")) {
+        let e = &photos[&m["photo"]];
+        let p = &points[&m["point"]];
+        let r = super::photomodeler_import::rotation(
+            num(e, "omega_deg"),
+            num(e, "phi_deg"),
+            num(e, "kappa_deg"),
+        );
+        let d = nalgebra::Vector3::new(
+            num(p, "x") - num(e, "x_m"),
+            num(p, "y") - num(e, "y_m"),
+            num(p, "z") - num(e, "z_m"),
+        );
+        let q = r * d;
+        let (u, v) = (xo - c * q.x / q.z, yo - c * q.y / q.z);
+        sum += (u - num(&m, "x_px") - shift).powi(2) + (v - num(&m, "y_px") - shift).powi(2);
+        n += 1;
+    }
+    (sum / n as f64).sqrt()
+}
+
+/// The with-orient export's own orientations and points, as imported (angles turned into packmap's
+/// convention, marks taken as packmap pixels), reproject its marks at PhotoModeler's residual level:
+/// measured 0.994 px RMS per mark on w-op0 and 1.101 px on wsmart (σ of the marks: 1 px); half a pixel either way is worse (1.19 / 1.25 px, 1.33 / 1.29 px), so the pixel origin is
+/// the top-left corner in both.
+#[test]
+fn the_exports_orientation_reprojects_its_marks_at_their_sigma() {
+    for (stub, rms_max, count) in [("w-op0", 1.05, 47), ("wsmart", 1.15, 1196)] {
+        let Some(export) = support::external::data_file(&format!(
+            "dbat-sxb/pmexports/{stub}-with-orient-pmexport.txt"
+        )) else {
+            return;
+        };
+        let dir = support::external::temp_dir("pm_reproject");
+        let project = dir.path().join("p");
+        support::cli::ok([
+            "import",
+            "photomodeler",
+            &export.display().to_string(),
+            "-o",
+            &project.display().to_string(),
+        ]);
+        assert_eq!(csv(&project.join("measurements.csv")).len(), count);
+        let rms = reprojection_rms(&project, 0.0);
+        let (minus, plus) = (
+            reprojection_rms(&project, -0.5),
+            reprojection_rms(&project, 0.5),
+        );
+        eprintln!(
+            "{stub}: reprojection RMS {rms:.3} px (shifted −0.5: {minus:.3}, +0.5: {plus:.3})"
+        );
+        assert!(rms < rms_max, "{stub}: {rms} px");
+        assert!(
+            minus > rms + 0.1 && plus > rms + 0.1,
+            "{stub}: {minus} {plus} vs {rms}"
+        );
+    }
+}

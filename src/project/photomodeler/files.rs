@@ -184,11 +184,12 @@ pub(super) fn build(
         ]);
     }
     if !left_out.is_empty() {
+        let more = if left_out.len() > 10 { ", …" } else { "" };
         warnings.push(format!(
-            "{}: {} mark(s) of points that are neither control nor object points of the export were left out (as DBAT does), lines {}",
+            "{}: {} mark(s) of points that are neither control nor object points of the export were left out (as DBAT does), lines {}{more}",
             req.export_path.display(),
             left_out.len(),
-            left_out.join(", ")
+            left_out[..left_out.len().min(10)].join(", ")
         ));
     }
     let marks = rows.len();

@@ -101,17 +101,24 @@ fn from_file(
             ),
         });
     }
-    let pairs: Vec<(&PmPoint, &ControlPoint)> = req
-        .export
-        .control
+    // The shift from the export's control points; an export without any (PhotoModeler ran without
+    // control) is tied to the file by its object points of the file's ids.
+    let tie = if req.export.control.is_empty() {
+        &req.export.points
+    } else {
+        &req.export.control
+    };
+    let pairs: Vec<(&PmPoint, &ControlPoint)> = tie
         .iter()
-        .map(|p| (p, by_id[p.id.as_str()]))
+        .filter_map(|p| by_id.get(p.id.as_str()).map(|c| (p, *c)))
         .collect();
     if pairs.is_empty() {
         return Err(ImportError::File {
-            path: req.export_path.display().to_string(),
-            message: "the export has no control points, so its frame cannot be tied to the control file's"
-                .into(),
+            path: path.display().to_string(),
+            message: format!(
+                "no point of the file is a point of the export {}, so its frame cannot be tied to the file's",
+                req.export_path.display()
+            ),
         });
     }
     let n = pairs.len() as f64;
