@@ -414,3 +414,99 @@ fn the_image_size_comes_from_the_header_the_option_or_the_image_files() {
     // c = f / s: 50 mm over 0.06 mm pixels.
     assert!(camera.contains("c = 833.33"), "{camera}");
 }
+
+/// With a control file in another frame (the synthetic points shifted by a national grid's false
+/// origin, σ 1 cm): the project is in that frame, the offset is the shift, the orientations come out
+/// shifted; a control file missing one of the export's control points is refused by name.
+#[test]
+fn a_control_file_puts_the_project_in_its_frame() {
+    let dir = support::external::temp_dir("pm_ctrl");
+    let export = write_export(dir.path(), &synthetic_export());
+    let shift = [999_779.5, 112_260.25, 139.75];
+    let mut ctrl = String::from("# Id, Name, X, Y, Z, sigmaX, sigmaY, sigmaZ\r\n");
+    for (id, p) in points() {
+        ctrl += &format!(
+            "{id}, T{id}, {}, {}, {}, 0.01, 0.01, 0.01\r\n",
+            p.x + shift[0],
+            p.y + shift[1],
+            p.z + shift[2]
+        );
+    }
+    let control = dir.path().join("ctrlpts.txt");
+    std::fs::write(&control, &ctrl).expect("write");
+    let project = dir.path().join("grid");
+    let j: serde_json::Value = serde_json::from_str(&support::cli::ok([
+        "import",
+        "photomodeler",
+        &export.display().to_string(),
+        "--control",
+        &control.display().to_string(),
+        "-o",
+        &project.display().to_string(),
+        "--json",
+    ]))
+    .expect("JSON");
+    for a in 0..3 {
+        let o = j["offset_m"][a].as_f64().expect("offset");
+        assert!((o + shift[a]).abs() < 1e-9, "{j}");
+        assert!(
+            j["offset_spread_m"][a].as_f64().expect("spread") < 1e-9,
+            "{j}"
+        );
+    }
+    assert_eq!(
+        (j["control_points"].as_u64(), j["tie_points"].as_u64()),
+        (Some(8), Some(0))
+    );
+    let out = project.join("out");
+    support::cli::ok([
+        "adjust",
+        "--project",
+        &project.join("project.toml").display().to_string(),
+        "-o",
+        &out.display().to_string(),
+    ]);
+    let rows = csv_rows(&out.join("orientations.csv"));
+    let h = rows[0].clone();
+    for (k, eo) in PHOTOS.iter().enumerate() {
+        let r = rows
+            .iter()
+            .find(|r| r[0] == format!("P{k}"))
+            .expect("photo");
+        for (a, name) in ["pc_x", "pc_y", "pc_z"].iter().enumerate() {
+            let v: f64 = r[column(&h, name)].parse().expect("number");
+            assert!((v - eo[a] - shift[a]).abs() < 1e-4, "P{k} {name} {v}");
+        }
+    }
+    // One control point of the export missing from the file.
+    let short: String = ctrl
+        .lines()
+        .filter(|l| !l.starts_with("103,"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&control, short).expect("write");
+    let run = support::cli::run([
+        "import",
+        "photomodeler",
+        &export.display().to_string(),
+        "--control",
+        &control.display().to_string(),
+        "-o",
+        &dir.path().join("short").display().to_string(),
+    ]);
+    let text = support::cli::text(&run);
+    assert!(!run.status.success(), "{text}");
+    let line = synthetic_export()
+        .split("\r\n")
+        .position(|l| l.trim_start().starts_with("103 "))
+        .expect("point 103")
+        + 1;
+    assert!(
+        text.contains(&format!(
+            "packmap: {}: no point 103, a control point of the export {} (line {line}); the file's ids must be the export's point ids",
+            control.display(),
+            export.display()
+        )),
+        "{text}"
+    );
+}
