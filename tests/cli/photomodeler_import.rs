@@ -509,4 +509,8 @@ fn a_control_file_puts_the_project_in_its_frame() {
         )),
         "{text}"
     );
+    assert!(
+        !dir.path().join("short").exists(),
+        "a refused import made its directory"
+    );
 }

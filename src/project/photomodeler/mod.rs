@@ -117,11 +117,12 @@ pub(crate) fn image_size_from_files(
 
 /// Build, write and check the project (module docs).
 pub(crate) fn write_project(req: &ImportRequest<'_>) -> Result<Imported, ImportError> {
-    let created = files::prepare_dir(req.out_dir, req.force)?;
+    // Everything that can be refused is checked before the directory is made.
     let frame = frame::Frame::of(req)?;
     let mut warnings = frame.warnings.clone();
     warnings.extend(files::camera_warnings(req.export, req.export_path));
     let built = files::build(req, &frame, &mut warnings)?;
+    let created = files::prepare_dir(req.out_dir, req.force)?;
     let written = files::write_all(req.out_dir, &built.texts)?;
     let project = req.out_dir.join("project.toml");
     match super::load::load(&project) {
