@@ -53,6 +53,9 @@ pub struct Options {
     /// `[solver] linear_solver` (§5.3): dense Cholesky of S up to 3000 reduced unknowns, faer's sparse
     /// supernodal one above, unless forced.
     pub linear_solver: LinearSolver,
+    /// `[datum] inner.points`: the network points whose rows form H (minimum trace over that set);
+    /// `None`: every point.
+    pub inner_points: Option<Vec<usize>>,
 }
 
 impl Default for Options {
@@ -70,6 +73,7 @@ impl Default for Options {
             require_redundancy: true,
             step_tolerance: 1e-4,
             linear_solver: LinearSolver::Auto,
+            inner_points: None,
         }
     }
 }
@@ -387,11 +391,17 @@ struct Gauge {
 }
 
 impl Gauge {
-    fn new(net: &Network, layout: &Layout, n: &Normals, d: Datum) -> Result<Gauge, AdjustError> {
+    fn new(
+        net: &Network,
+        layout: &Layout,
+        n: &Normals,
+        d: Datum,
+        chosen: Option<&[usize]>,
+    ) -> Result<Gauge, AdjustError> {
         Ok(match d {
             Datum::Auto => Gauge::default(),
             Datum::Inner(which) => {
-                let inner = datum::inner_constraints(net, layout, n, which);
+                let inner = datum::inner_constraints(net, layout, n, which, chosen)?;
                 Gauge {
                     held: inner.as_ref().map_or_else(Vec::new, |ic| ic.held.clone()),
                     inner,
@@ -406,12 +416,19 @@ impl Gauge {
 
     /// G re-formed at the current coordinates (inner constraints only), keeping the defect size r was
     /// counted with.
-    fn relinearised(self, net: &Network, layout: &Layout, n: &Normals, d: Datum) -> Gauge {
+    fn relinearised(
+        self,
+        net: &Network,
+        layout: &Layout,
+        n: &Normals,
+        d: Datum,
+        chosen: Option<&[usize]>,
+    ) -> Gauge {
         let Datum::Inner(which) = d else {
             return self;
         };
-        match datum::inner_constraints(net, layout, n, which) {
-            Some(ic) if ic.held.len() == self.held.len() => Gauge {
+        match datum::inner_constraints(net, layout, n, which, chosen) {
+            Ok(Some(ic)) if ic.held.len() == self.held.len() => Gauge {
                 held: ic.held.clone(),
                 inner: Some(ic),
             },
@@ -458,7 +475,13 @@ pub fn solve(
     // G spans the similarity null space at the current coordinates: it is re-formed at every
     // linearisation, or a network that moves far from its approximations (a wrong scale, say) is
     // constrained and its cofactors computed with a stale basis.
-    let mut gauge = Gauge::new(net, &layout, &normals, opt.datum)?;
+    let mut gauge = Gauge::new(
+        net,
+        &layout,
+        &normals,
+        opt.datum,
+        opt.inner_points.as_deref(),
+    )?;
     let defect = gauge.held.len();
     let n_obs: usize = rows.iter().map(|r| r.m).sum();
     let unknowns = layout.n_unknowns();
@@ -508,7 +531,13 @@ pub fn solve(
             rows = new_rows;
             plan = plan::reuse_or_new(Some(plan), &rows, np, layout.n2, storage);
             normals = normals::assemble_planned(&rows, plan.clone());
-            gauge = gauge.relinearised(net, &layout, &normals, opt.datum);
+            gauge = gauge.relinearised(
+                net,
+                &layout,
+                &normals,
+                opt.datum,
+                opt.inner_points.as_deref(),
+            );
             small_changes = if rel < 1e-10 { small_changes + 1 } else { 0 };
         } else {
             tr.step_failed();

@@ -208,27 +208,36 @@ fn minimal_gauge(layout: &Layout, n: &Normals, g: &DMatrix<f64>) -> Option<Vec<u
 }
 
 /// Form the inner constraints for the defect (G), H (its chosen rows) and the minimal datum to project
-/// from. `None` when the network has no defect.
+/// from. `Ok(None)` when the network has no defect. `chosen` (network points) restricts the point rows
+/// of H to a set (`[datum] inner.points`: minimum trace over those points only); HᵀG must then still be
+/// regular (≥ 3 non-collinear points among them).
 pub fn inner_constraints(
     net: &Network,
     layout: &Layout,
     n: &Normals,
     rows: InnerRows,
-) -> Option<InnerConstraints> {
+    chosen: Option<&[usize]>,
+) -> Result<Option<InnerConstraints>, DatumError> {
     let (g, strength) = defect(net, layout, n);
     if g.ncols() == 0 {
-        return None;
+        return Ok(None);
     }
-    let held = minimal_gauge(layout, n, &g)?;
+    let Some(held) = minimal_gauge(layout, n, &g) else {
+        return Err(DatumError::NoExposures);
+    };
     let dim = g.nrows();
     let np3 = 3 * layout.unknown_points.len();
-    let mut keep = vec![false; dim];
-    for (k, flag) in keep.iter_mut().enumerate() {
-        *flag = k < np3 || rows == InnerRows::All;
-    }
-    for c in layout.reduced_point.iter().flatten() {
-        for k in 0..3 {
-            keep[np3 + c + k] = true;
+    let in_set = |j: usize| chosen.is_none_or(|c| c.contains(&j));
+    let mut keep = vec![rows == InnerRows::All; dim];
+    for (j, at) in layout.point_unknowns() {
+        let first = match at {
+            crate::params::PointUnknown::Eliminated(u) => 3 * u,
+            crate::params::PointUnknown::Reduced(c) => np3 + c,
+        };
+        if in_set(j) {
+            for k in 0..3 {
+                keep[first + k] = true;
+            }
         }
     }
     if rows == InnerRows::PointsAndPositions {
@@ -239,12 +248,22 @@ pub fn inner_constraints(
         }
     }
     let h = DMatrix::from_fn(dim, g.ncols(), |r, c| if keep[r] { g[(r, c)] } else { 0.0 });
-    Some(InnerConstraints {
+    // HᵀG regular: the constrained rows see every defect direction (Jacobi-free test: its singular
+    // values relative to ‖H‖‖G‖).
+    let sv = (h.transpose() * &g).singular_values();
+    if sv.min() <= 1e-10 * h.norm() * g.norm() {
+        return Err(DatumError::InnerPointsTooFew(chosen.map_or(0, |c| {
+            c.iter()
+                .filter(|&&j| layout.point_unknowns().any(|(k, _)| k == j))
+                .count()
+        })));
+    }
+    Ok(Some(InnerConstraints {
         g,
         h,
         strength,
         held,
-    })
+    }))
 }
 
 /// Why a declared minimal datum does not fit the network's defect.
@@ -258,6 +277,12 @@ pub enum DatumError {
         "[datum] kind = \"fixed_photo\": the observations already define the datum (control points or GNSS); holding photo {0:?} as well would distort the network; use kind = \"auto\""
     )]
     NoDefect(String),
+    #[error("the datum cannot be held: no photo is in the adjustment")]
+    NoExposures,
+    #[error(
+        "[datum] inner.points: the {0} chosen points in the adjustment cannot hold the datum; inner constraints need at least 3 points that are not on one line"
+    )]
+    InnerPointsTooFew(usize),
     #[error(
         "[datum] kind = \"fixed_photo\" holds {held} parameters, but the network's datum defect is {defect}: {hint}"
     )]

@@ -143,6 +143,7 @@ pub(crate) fn build(t: ProjectTables) -> Result<Loaded, LoadError> {
         index: point_index,
         mut known,
     } = set;
+    options.inner_points = inner_points(&pf, pp, &point_index)?;
     // Terrestrial observations (§3.6), between the points and photos named so far.
     let terrestrial = match &terrestrial {
         Some((tp, tt)) => {
@@ -691,6 +692,37 @@ fn fixed_photo_fields(
         }
     };
     Ok((photo, scale))
+}
+
+/// `[datum] inner.points` resolved to the network's points.
+fn inner_points(
+    pf: &ProjectFile,
+    pp: &Path,
+    point_index: &HashMap<String, usize>,
+) -> Result<Option<Vec<usize>>, LoadError> {
+    let Some(names) = &pf.datum.inner.points else {
+        return Ok(None);
+    };
+    if pf.datum.kind != "inner" || pf.datum.inner.rows == "all" {
+        return Err(invalid(
+            pp,
+            "[datum] inner.points belongs to kind = \"inner\" with rows = \"points\" or \"points_and_positions\"",
+        ));
+    }
+    names
+        .iter()
+        .map(|id| {
+            point_index.get(id).copied().ok_or_else(|| {
+                invalid(
+                    pp,
+                    format!(
+                        "[datum] inner.points: {id:?} is not a point of the measurements or control"
+                    ),
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(Some)
 }
 
 /// `[datum] kind = "fixed_photo"` with its photos resolved to the network's.

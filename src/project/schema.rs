@@ -284,6 +284,8 @@ pub(crate) struct InnerSection {
     pub(crate) rows: String,
     #[serde(default = "auto")]
     pub(crate) components: String,
+    /// Minimum trace over these points only (bundle.md §5.6); every point when absent.
+    pub(crate) points: Option<Vec<String>>,
 }
 
 fn points() -> String {
@@ -295,6 +297,7 @@ impl Default for InnerSection {
         InnerSection {
             rows: points(),
             components: auto(),
+            points: None,
         }
     }
 }

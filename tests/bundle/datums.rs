@@ -11,10 +11,15 @@ use packmap::bundle::datum::InnerRows;
 use packmap::bundle::problem::Network;
 
 fn adjusted(datum: Datum) -> (Network, Solution) {
+    adjusted_on(datum, None)
+}
+
+fn adjusted_on(datum: Datum, inner_points: Option<Vec<usize>>) -> (Network, Solution) {
     let mut net = super::inner::free_network(8);
     let opt = Options {
         datum,
         snooping: false,
+        inner_points,
         ..Options::default()
     };
     let sol = adjust::solve(&mut net, &opt, |_, _| {}).expect("adjusts");
@@ -240,6 +245,14 @@ fn a_bad_fixed_photo_datum_is_refused_naming_the_field() {
             "kind = \"fixed_photo\"\nphoto = \"IMG_0001\"",
             "holds 6 parameters, but the network's datum defect is 7",
         ),
+        (
+            "kind = \"inner\"\ninner = { rows = \"points\", points = [\"1\", \"nowhere\"] }",
+            "[datum] inner.points: \"nowhere\" is not a point of the measurements or control",
+        ),
+        (
+            "kind = \"inner\"\ninner = { rows = \"all\", points = [\"1\"] }",
+            "[datum] inner.points belongs to kind = \"inner\" with rows = \"points\"",
+        ),
     ];
     for (k, (datum, expected)) in cases.iter().enumerate() {
         let dir = tmp.path().join(format!("case{k}"));
@@ -254,4 +267,38 @@ fn a_bad_fixed_photo_datum_is_refused_naming_the_field() {
             "{datum}: wrote results"
         );
     }
+}
+
+#[test]
+fn inner_constraints_on_a_chosen_set_minimise_that_set_s_trace() {
+    let chosen: Vec<usize> = (0..12).collect();
+    let (_, all) = adjusted(Datum::Inner(InnerRows::Points));
+    let (_, set) = adjusted_on(Datum::Inner(InnerRows::Points), Some(chosen.clone()));
+    let rel = (all.vtpv - set.vtpv).abs() / all.vtpv;
+    assert!(rel < 1e-9, "vᵀPv {} vs {}", set.vtpv, all.vtpv);
+    let trace_of = |s: &Solution, on: &dyn Fn(usize) -> bool| {
+        s.point_cofactors()
+            .iter()
+            .filter(|(j, _)| on(*j))
+            .map(|(_, q)| q.trace())
+            .sum::<f64>()
+    };
+    let in_set = |j: usize| chosen.contains(&j);
+    // Each datum has the smaller trace over its own set.
+    assert!(trace_of(&set, &in_set) < trace_of(&all, &in_set));
+    assert!(trace_of(&all, &|_| true) < trace_of(&set, &|_| true));
+    // Two points cannot hold a similarity.
+    let mut net = super::inner::free_network(8);
+    let opt = Options {
+        datum: Datum::Inner(InnerRows::Points),
+        inner_points: Some(vec![0, 1]),
+        snooping: false,
+        ..Options::default()
+    };
+    let e = adjust::solve(&mut net, &opt, |_, _| {}).expect_err("two points");
+    assert!(
+        e.to_string()
+            .contains("the 2 chosen points in the adjustment cannot hold the datum"),
+        "{e}"
+    );
 }

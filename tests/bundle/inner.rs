@@ -97,7 +97,8 @@ fn inner_constraints_equal_the_pseudo_inverse() {
     let (n, u) = nm.dense();
     let u = DVector::from_vec(u);
     // H = G: δ from (3.48) equals −N⁺u and Q equals N⁺ (§10.4).
-    let ic = datum::inner_constraints(&net, &layout, &nm, InnerRows::All)
+    let ic = datum::inner_constraints(&net, &layout, &nm, InnerRows::All, None)
+        .expect("inner constraints")
         .expect("a free network has a defect");
     assert_eq!(ic.g.ncols(), 7, "strength {:?}", ic.strength);
     assert_eq!(
@@ -121,7 +122,9 @@ fn inner_constraints_equal_the_pseudo_inverse() {
     assert!(rel_q < 1e-9, "Q differs from N⁺ by {rel_q:e} (relative)");
 
     // H on the point rows: Hᵀδ = 0, same Nδ = −u, and minimum trace over the points.
-    let ip = datum::inner_constraints(&net, &layout, &nm, InnerRows::Points).expect("defect");
+    let ip = datum::inner_constraints(&net, &layout, &nm, InnerRows::Points, None)
+        .expect("inner constraints")
+        .expect("defect");
     let sp = nm
         .solve_gauged(0.0, &mut cache, &ip.held, Some(ip.projection()))
         .expect("solves");
