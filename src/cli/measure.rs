@@ -104,12 +104,34 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
     let exposures = args.exposures.file(&args.project)?;
     let output = output_path(&args)?;
     let report = report_path(&output);
-    // The project file, exposures and control are inputs that must survive; the measurements file
-    // is rewritten with every row it had that measure did not make.
-    let mut inputs = vec![args.project.clone()];
+    // Every file the project names (and the exposures given) must survive, but for the project's
+    // measurements file, which is rewritten with every row it had that measure did not make.
+    let own = crate::project::read::Project::load(&args.project)?
+        .measurements
+        .filter(|m| m.exists());
+    let mut inputs = super::overwrite::project_inputs(&args.project);
     inputs.extend(exposures.clone());
+    inputs.retain(|p| {
+        own.as_ref()
+            .is_none_or(|m| !super::overwrite::same_file(p, m))
+    });
     super::overwrite::refuse_output_over_input(&output, &inputs)?;
     super::overwrite::refuse_output_over_input(&report, &inputs)?;
+    // Earlier rows are kept from the project's measurements file only: another existing file would
+    // lose its rows.
+    if output.exists()
+        && own
+            .as_ref()
+            .is_none_or(|m| !super::overwrite::same_file(&output, m))
+    {
+        bail!(
+            "{}: exists and is not the project's measurements file{}; measure keeps the earlier rows of that file only, so writing here would drop this file's rows. Give a new file, or point [inputs] measurements at it",
+            output.display(),
+            own.as_ref()
+                .map(|m| format!(" ({})", m.display()))
+                .unwrap_or_default()
+        );
+    }
     let opt = Options {
         sigma_floor_px: args.sigma_floor_px,
         threads,

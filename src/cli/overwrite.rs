@@ -9,6 +9,24 @@ fn identity(path: &Path) -> Option<(u64, u64)> {
     std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
 }
 
+/// Whether two paths are the same existing file (device and inode).
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((identity(a), identity(b)), (Some(x), Some(y)) if x == y)
+}
+
+/// A project file and every file or folder it names (`ProjectFile::named_files`): the inputs no
+/// command may write over. A project that does not parse still protects itself.
+pub(crate) fn project_inputs(project: &Path) -> Vec<std::path::PathBuf> {
+    let mut inputs = vec![project.to_path_buf()];
+    let dir = project.parent().unwrap_or(Path::new("."));
+    if let Ok(text) = std::fs::read_to_string(project)
+        && let Ok(pf) = crate::project::schema::ProjectFile::parse(&text)
+    {
+        inputs.extend(pf.named_files(dir));
+    }
+    inputs
+}
+
 /// Err when `output` is the same file as one of `inputs`, or as a file directly inside an input
 /// directory (a segment of an input session).
 pub(crate) fn refuse_output_over_input<P: AsRef<Path>>(

@@ -103,6 +103,27 @@ fn new(args: NewArgs) -> anyhow::Result<()> {
         .postprocess_dir
         .clone()
         .unwrap_or_else(|| dir.join("out"));
+    // Every file given, and every file a --like project names, stays as it is (--force replaces an
+    // earlier project file only).
+    let mut inputs: Vec<PathBuf> = args.sessions.clone();
+    inputs.extend(
+        [
+            &args.images,
+            &args.camera,
+            &args.measurements,
+            &args.control,
+        ]
+        .into_iter()
+        .flatten()
+        .cloned(),
+    );
+    if let TrajectoryInput::Rtklib(t) = &trajectory {
+        inputs.push(t.clone());
+    }
+    if let Some(like) = &args.like {
+        inputs.extend(super::overwrite::project_inputs(like));
+    }
+    super::overwrite::refuse_output_over_input(&args.output, &inputs)?;
     let request = NewProject {
         sessions: args.sessions,
         images: args.images,

@@ -3,6 +3,8 @@
 
 use std::collections::BTreeMap;
 
+use std::path::{Path, PathBuf};
+
 use serde::Deserialize;
 
 pub(crate) use super::schema_postprocess::{AttitudeTable, PostprocessSection};
@@ -429,6 +431,25 @@ fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), 
 }
 
 impl ProjectFile {
+    /// Every file or folder the project names, resolved against its folder `dir`: `[inputs]`, and
+    /// `[postprocess]`'s sessions, images and trajectory. These are the project's inputs, which no
+    /// command may write over (`cli/overwrite.rs`).
+    pub(crate) fn named_files(&self, dir: &Path) -> Vec<PathBuf> {
+        let i = &self.inputs;
+        let mut names: Vec<&str> = [&i.exposures, &i.measurements, &i.control, &i.terrestrial]
+            .into_iter()
+            .flatten()
+            .map(String::as_str)
+            .chain(i.cameras.iter().map(String::as_str))
+            .collect();
+        if let Some(pp) = &self.postprocess {
+            names.extend(pp.sessions.iter().map(String::as_str));
+            names.extend(pp.images.as_deref());
+            names.extend(pp.trajectory.file.as_deref());
+        }
+        names.into_iter().map(|n| dir.join(n)).collect()
+    }
+
     /// Parse and validate a project file's text: the one reader of project.toml. `toml` reports an
     /// unknown key or a wrong type with its line and column; the domains are checked after.
     pub(crate) fn parse(text: &str) -> Result<ProjectFile, ProjectFileError> {

@@ -11,6 +11,7 @@ mod demo;
 mod docs_refs;
 mod generate_docs;
 mod help;
+mod inputs_survive;
 mod one_project_model;
 mod photomodeler_dbat;
 mod photomodeler_import;

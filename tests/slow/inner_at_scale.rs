@@ -2,12 +2,14 @@
 //! control and no navigation, the size of a real close-range building network. The full normal
 //! matrix would hold 78,000² values (49 GB); the inner constraints are a minimal datum in the reduced
 //! camera system, projected, so the adjustment runs in the memory of that system. The result is
-//! checked against the simulator's truth up to the similarity the datum leaves free.
+//! checked against the simulator's truth up to the similarity the datum leaves free, and the
+//! inner-constraint σ by a Monte Carlo.
 
 use crate::support::bundle_sim::{Config, Rng, look_at, observe, truth};
 use nalgebra::{Matrix3, Vector3};
-use packmap::bundle::adjust::{self, Datum, Options};
+use packmap::bundle::adjust::{self, Datum, Options, Solution};
 use packmap::bundle::datum::InnerRows;
+use packmap::bundle::problem::Network;
 use packmap::bundle::rotation;
 
 /// Peak resident memory of this process [MB] (Linux `VmHWM`), for the log.
@@ -16,6 +18,55 @@ fn peak_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// Approximations near the truth, 5 cm and 2 mrad: a free network has no navigation to start from.
+fn perturb(net: &mut Network, t: &Network, rng: &mut Rng) {
+    for (i, ph) in net.photos.iter_mut().enumerate() {
+        ph.position = t.photos[i].position + rng.normal3(&Vector3::repeat(0.05));
+        ph.rotation = t.photos[i].rotation * rotation::exp(&rng.normal3(&Vector3::repeat(0.002)));
+    }
+    for (j, p) in net.points.iter_mut().enumerate() {
+        p.position = t.points[j].position + rng.normal3(&Vector3::repeat(0.05));
+        p.active = true;
+    }
+}
+
+/// Σ eᵀQ⁻¹e over the unknown points, e the error left after the similarity (Umeyama 1991) that best
+/// maps the adjusted points onto the truth, Q the point's 3×3 covariance.
+fn similarity_nees(net: &Network, t: &Network, sol: &Solution) -> f64 {
+    let pick = |n: &Network| -> Vec<Vector3<f64>> {
+        sol.layout
+            .unknown_points
+            .iter()
+            .map(|&j| n.points[j].position)
+            .collect()
+    };
+    let (adjusted, truth_points) = (pick(net), pick(t));
+    let n = adjusted.len() as f64;
+    let ca = adjusted.iter().sum::<Vector3<f64>>() / n;
+    let ct = truth_points.iter().sum::<Vector3<f64>>() / n;
+    let mut cov = Matrix3::zeros();
+    let mut var_a = 0.0;
+    for (a, b) in adjusted.iter().zip(&truth_points) {
+        cov += (b - ct) * (a - ca).transpose();
+        var_a += (a - ca).norm_squared();
+    }
+    let svd = cov.svd(true, true);
+    let (u, vt) = (svd.u.expect("u"), svd.v_t.expect("v"));
+    let mut s = Matrix3::identity();
+    if (u * vt).determinant() < 0.0 {
+        s[(2, 2)] = -1.0;
+    }
+    let r = u * s * vt;
+    let scale = svd.singular_values.component_mul(&s.diagonal()).sum() / var_a;
+    let mut nees = 0.0;
+    for (k, (a, b)) in adjusted.iter().zip(&truth_points).enumerate() {
+        let e = scale * r * (a - ca) + ct - b;
+        let q = r * sol.cofactors.q11[k] * r.transpose() * (sol.sigma0 * scale).powi(2);
+        nees += e.dot(&(q.try_inverse().expect("regular") * e));
+    }
+    nees
 }
 
 #[test]
@@ -49,14 +100,7 @@ fn inner_constraints_on_26000_points_stay_in_the_reduced_system() {
         );
     }
     let mut net = observe(&mut t, 7, &cfg);
-    for (i, ph) in net.photos.iter_mut().enumerate() {
-        ph.position = t.photos[i].position + rng.normal3(&Vector3::repeat(0.05));
-        ph.rotation = t.photos[i].rotation * rotation::exp(&rng.normal3(&Vector3::repeat(0.002)));
-    }
-    for (j, p) in net.points.iter_mut().enumerate() {
-        p.position = t.points[j].position + rng.normal3(&Vector3::repeat(0.05));
-        p.active = true;
-    }
+    perturb(&mut net, &t, &mut rng);
     let opt = Options {
         datum: Datum::Inner(InnerRows::Points),
         snooping: false,
@@ -76,49 +120,47 @@ fn inner_constraints_on_26000_points_stay_in_the_reduced_system() {
     assert!(sol.termination.is_converged());
     assert_eq!(sol.defect, 7);
     assert!(sol.global_test.passed, "{:?}", sol.global_test);
-    // Hᵀx = 0 for the point corrections relative to the truth means the centroid and the mean
-    // rotation of the adjusted points match the approximations'; compare with the truth after a
-    // similarity (Umeyama 1991) instead: shape to within the points' σ.
-    let adjusted: Vec<Vector3<f64>> = sol
-        .layout
-        .unknown_points
-        .iter()
-        .map(|&j| net.points[j].position)
-        .collect();
-    let truth_points: Vec<Vector3<f64>> = sol
-        .layout
-        .unknown_points
-        .iter()
-        .map(|&j| t.points[j].position)
-        .collect();
-    let n = adjusted.len() as f64;
-    let ca = adjusted.iter().sum::<Vector3<f64>>() / n;
-    let ct = truth_points.iter().sum::<Vector3<f64>>() / n;
-    let mut cov = Matrix3::zeros();
-    let mut var_a = 0.0;
-    for (a, b) in adjusted.iter().zip(&truth_points) {
-        cov += (b - ct) * (a - ca).transpose();
-        var_a += (a - ca).norm_squared();
-    }
-    let svd = cov.svd(true, true);
-    let (u, vt) = (svd.u.expect("u"), svd.v_t.expect("v"));
-    let mut s = Matrix3::identity();
-    if (u * vt).determinant() < 0.0 {
-        s[(2, 2)] = -1.0;
-    }
-    let r = u * s * vt;
-    let scale = (svd.singular_values.component_mul(&s.diagonal())).sum() / var_a;
-    let mut nees = 0.0;
-    for (k, (a, b)) in adjusted.iter().zip(&truth_points).enumerate() {
-        let e = scale * r * (a - ca) + ct - b;
-        let q = sol.cofactors.q11[k] * sol.sigma0 * sol.sigma0 * scale * scale;
-        nees += e.dot(&(q.try_inverse().expect("regular") * e));
-    }
-    // Per point the normalised error is about χ²(3); its mean over 26,000 points is near 3 (the
-    // similarity fit takes 7 of 78,000 degrees of freedom).
-    let mean = nees / n;
+    // Per point the normalised error is about χ²(3), but along a 120 m strip the errors are mostly a
+    // few correlated bending modes, so one network's mean varies far more than 26,000 independent
+    // points would (2.54 for this seed). The bound catches a σ wrong by a factor of 1.2 or more; the
+    // Monte Carlo below shows the σ honest.
+    let mean = similarity_nees(&net, &t, &sol) / sol.layout.unknown_points.len() as f64;
     assert!(
-        (2.7..3.3).contains(&mean),
+        (2.0..4.0).contains(&mean),
         "mean NEES {mean:.3}, expected about 3"
+    );
+}
+
+/// The same comparison over 30 seeds of the engine's 12-photo free network (200 points each): the
+/// inner-constraint cofactors are the covariance of the errors left after a similarity to the truth,
+/// so the mean NEES is 3 (2.947 measured in a debug run).
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
+fn inner_constraint_sigmas_are_honest_over_30_seeds() {
+    let (mut total, mut count) = (0.0, 0usize);
+    for seed in 0..30 {
+        let cfg = Config {
+            points: 200,
+            ..Config::free_network()
+        };
+        let mut t = truth(21, &cfg);
+        let mut net = observe(&mut t, seed, &cfg);
+        perturb(&mut net, &t, &mut Rng::new(seed + 99));
+        let opt = Options {
+            datum: Datum::Inner(InnerRows::Points),
+            snooping: false,
+            ..Options::default()
+        };
+        let sol = adjust::solve(&mut net, &opt, |_, _| {}).expect("adjusts");
+        total += similarity_nees(&net, &t, &sol);
+        count += sol.layout.unknown_points.len();
+    }
+    let mean = total / count as f64;
+    assert!(
+        (2.85..3.15).contains(&mean),
+        "mean NEES {mean:.3} over {count} points"
     );
 }
