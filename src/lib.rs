@@ -15,6 +15,7 @@ pub mod decode;
 pub mod demo;
 pub mod geodesy;
 pub mod imaging;
+pub mod input;
 pub mod measure;
 pub mod pick;
 pub mod postprocess;

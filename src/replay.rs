@@ -183,7 +183,7 @@ pub fn replay_file(
     config_text: &str,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<ReplaySummary, ReplayError> {
-    let data = std::fs::read(input).map_err(|source| ReplayError::Read {
+    let data = crate::input::read(input).map_err(|source| ReplayError::Read {
         path: input.display().to_string(),
         source,
     })?;

@@ -13,6 +13,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("record", 2),
     ("geodesy", 2),
     ("imaging", 2),
+    ("input", 2),
     ("config", 2),
     ("decode", 3),
     ("records_from_logs", 3),

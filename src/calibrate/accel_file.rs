@@ -134,7 +134,7 @@ impl AccelFile {
 
 /// Read a calibration file.
 pub fn read(path: &Path) -> Result<AccelFile> {
-    let text = std::fs::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
+    let text = crate::input::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
     AccelFile::parse(&text, path)
 }
 

@@ -187,7 +187,7 @@ pub(crate) fn input_to_csv(input: &BoresightInput) -> String {
 }
 
 pub(crate) fn read_input(path: &Path) -> Result<BoresightInput> {
-    let text = std::fs::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
+    let text = crate::input::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
     parse_input(&text, path)
 }
 

@@ -120,7 +120,7 @@ pub(crate) fn parse_layouts(text: &str, path: &Path) -> Result<Vec<RecordLayout>
 
 /// The accelerometer layout of a file: the one record with fields `ax`, `ay`, `az`.
 pub(crate) fn read_accel_layout(path: &Path) -> Result<RecordLayout> {
-    let text = std::fs::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
+    let text = crate::input::read_to_string(path).map_err(|e| CalibrateError::read(path, e))?;
     let layouts = parse_layouts(&text, path)?;
     let has = |l: &RecordLayout, n: &str| l.fields.iter().any(|f| f.name == n);
     let mut with_accel = layouts

@@ -205,7 +205,7 @@ pub(crate) fn samples_from_path(
     max_idle_s: f64,
 ) -> Result<RawRead> {
     if path.extension().is_some_and(|e| e == "gps") {
-        let bytes = std::fs::read(path).map_err(|e| CalibrateError::read(path, e))?;
+        let bytes = crate::input::read(path).map_err(|e| CalibrateError::read(path, e))?;
         return samples_from_stream(&bytes, port, layout, family, max_idle_s);
     }
     let segments = crate::record::session::expand_session_paths(&[path.to_path_buf()])?;

@@ -60,7 +60,7 @@ pub fn run(args: BalArgs) -> anyhow::Result<()> {
             cores
         }
     };
-    let text = std::fs::read_to_string(&args.file)
+    let text = crate::input::read_to_string(&args.file)
         .with_context(|| format!("reading {}", args.file.display()))?;
     let mut problem = bal::parse(&text)
         .with_context(|| format!("{}: not a valid BAL problem", args.file.display()))?;

@@ -544,7 +544,7 @@ fn run_self_calibration(args: &CameraArgs, project: &std::path::Path) -> anyhow:
         estimate.push(k);
     }
     // The project's camera files: read for the output's [camera] table (bundle.md §2.3 format).
-    let text = std::fs::read_to_string(project)
+    let text = crate::input::read_to_string(project)
         .with_context(|| format!("reading {}", project.display()))?;
     let schema: crate::project::schema::ProjectFile =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", project.display()))?;

@@ -28,8 +28,8 @@ fn report<T>(from: &Path, to: &Path, what: &str, c: &Converted<T>) {
 }
 
 pub(crate) fn run(input: &Path, output: &Path) -> anyhow::Result<()> {
-    let text =
-        std::fs::read_to_string(input).with_context(|| format!("reading {}", input.display()))?;
+    let text = crate::input::read_to_string(input)
+        .with_context(|| format!("reading {}", input.display()))?;
     let doc: toml::Table =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", input.display()))?;
     let out = if doc.contains_key("photomodeler") {

@@ -19,7 +19,7 @@ pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
 pub(crate) fn project_inputs(project: &Path) -> Vec<std::path::PathBuf> {
     let mut inputs = vec![project.to_path_buf()];
     let dir = project.parent().unwrap_or(Path::new("."));
-    if let Ok(text) = std::fs::read_to_string(project)
+    if let Ok(text) = crate::input::read_to_string(project)
         && let Ok(pf) = crate::project::schema::ProjectFile::parse(&text)
     {
         inputs.extend(pf.named_files(dir));

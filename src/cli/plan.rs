@@ -105,7 +105,7 @@ fn predict(
     let sim = work.join("sim");
     crate::sim::output::simulate_to_dir(scenario, &sim).context("simulating the scenario")?;
     let project = sim.join("project.toml");
-    let mut text = std::fs::read_to_string(&project)
+    let mut text = crate::input::read_to_string(&project)
         .with_context(|| format!("reading {}", project.display()))?;
     text.push_str("\n[quality]\nscale_covariance = false\nsnooping = false\n");
     std::fs::write(&project, text).with_context(|| format!("writing {}", project.display()))?;

@@ -33,7 +33,7 @@ const PROGRESS_MIN_BYTES: u64 = 8 << 20;
 pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
     let (config, text) = match &args.config {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
+            let text = crate::input::read_to_string(path)
                 .with_context(|| format!("{}: cannot read", path.display()))?;
             (Config::parse(&text, &path.display().to_string())?, text)
         }

@@ -89,7 +89,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             tee_times: args.tee_times.clone(),
             stream: match &args.stream {
                 Some(path) => Some(
-                    std::fs::read(path)
+                    crate::input::read(path)
                         .with_context(|| format!("{}: cannot read", path.display()))?,
                 ),
                 None => None,

@@ -44,20 +44,37 @@ pub fn run(args: StatusArgs) -> anyhow::Result<()> {
         None => Config::load_for_daemon(None)?.0.resolved_state_dir(),
     };
     let Some(interval) = args.watch else {
-        print!("{}", snapshot(&state_dir, args.json)?);
-        return Ok(());
+        return quietly_closed(write!(
+            std::io::stdout(),
+            "{}",
+            snapshot(&state_dir, args.json)?
+        ));
     };
     let terminal = std::io::stdout().is_terminal();
     loop {
         let text = snapshot(&state_dir, args.json)?;
-        if terminal {
+        let mut out = std::io::stdout().lock();
+        let written = if terminal {
             // Home and clear to the end: the block is redrawn in place.
-            print!("\x1b[H\x1b[J{text}");
+            write!(out, "\x1b[H\x1b[J{text}")
         } else {
-            println!("{text}");
+            writeln!(out, "{text}")
         }
-        std::io::stdout().flush()?;
+        .and_then(|()| out.flush());
+        drop(out);
+        // A reader that went away (`status --watch | head`) ends the watch, as a pager's quit does.
+        if let Err(e) = written {
+            return quietly_closed(Err(e));
+        }
         std::thread::sleep(std::time::Duration::from_secs_f64(interval));
+    }
+}
+
+/// A closed stdout (broken pipe) ends the command quietly with exit 0; any other write error is one.
+fn quietly_closed(r: std::io::Result<()>) -> anyhow::Result<()> {
+    match r {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
     }
 }
 

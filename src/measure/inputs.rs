@@ -159,10 +159,11 @@ impl Inputs {
         let measurements_path = project.measurements.clone();
         let (earlier, replaced_auto) = match &measurements_path {
             Some(p) if p.is_file() => {
-                let text = std::fs::read_to_string(p).map_err(|source| ProjectError::Read {
-                    path: p.clone(),
-                    source,
-                })?;
+                let text =
+                    crate::input::read_to_string(p).map_err(|source| ProjectError::Read {
+                        path: p.clone(),
+                        source,
+                    })?;
                 let rows = measurements_csv::parse(&text, &p.display().to_string())?;
                 let auto = |r: &Row| r.source.as_deref() == Some(measurements_csv::SOURCE_AUTO);
                 let n = rows.iter().filter(|r| auto(r)).count();

@@ -122,7 +122,7 @@ fn detect_all(inputs: &Inputs, opt: &Options) -> Result<Vec<PhotoDetections>, Me
     let one = |k: usize| -> Result<PhotoDetections, MeasureError> {
         let p = &photos[k];
         let path = p.path.display().to_string();
-        let img = image::open(&p.path)
+        let img = crate::input::decode_image(&p.path)
             .map_err(|e| MeasureError::Image {
                 path: path.clone(),
                 message: e.to_string(),

@@ -144,7 +144,7 @@ fn read_sigma0(path: &Path) -> Result<Option<f64>, AdjustedError> {
         path: path.to_path_buf(),
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let text = crate::input::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let v: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
     Ok(v.get("sigma0").and_then(serde_json::Value::as_f64))

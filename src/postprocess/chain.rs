@@ -65,7 +65,7 @@ pub fn run_with_adjustment(
 
     // One report for the whole chain: the post-processing sections (postprocess.md §5.2) before the
     // adjustment's (bundle.md §8).
-    let adjust_text = std::fs::read_to_string(dir.join("report.txt")).unwrap_or_default();
+    let adjust_text = crate::input::read_to_string(dir.join("report.txt")).unwrap_or_default();
     let post_text = super::report::text(&run);
     crate::report::append_section(
         &dir.join("report.html"),

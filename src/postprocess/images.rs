@@ -76,7 +76,7 @@ pub(crate) fn list_images(images: &Path) -> Result<Vec<Image>> {
             })
             .collect());
     }
-    let text = std::fs::read_to_string(images).map_err(|e| PostError::read(images, e))?;
+    let text = crate::input::read_to_string(images).map_err(|e| PostError::read(images, e))?;
     let dir = images.parent().unwrap_or(Path::new("."));
     let mut out: Vec<Image> = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -118,7 +118,7 @@ fn rational(exif: &exif::Exif, tag: Tag) -> Option<f64> {
 
 /// Read the EXIF fields of one image.
 pub(crate) fn read_exif(image: &Image) -> Result<ExifInfo> {
-    let file = std::fs::File::open(&image.file).map_err(|e| PostError::InFile {
+    let file = crate::input::open_regular(&image.file).map_err(|e| PostError::InFile {
         path: image.location(),
         message: format!("cannot open the image: {e}"),
     })?;

@@ -498,7 +498,7 @@ impl Template {
     /// value outside its domain is refused here, naming the template, rather than copied into the
     /// new project for `adjust` to refuse later. The TOML table is kept to rewrite.
     fn read(path: &Path) -> Result<Template> {
-        let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
+        let text = crate::input::read_to_string(path).map_err(|e| PostError::read(path, e))?;
         let schema = crate::project::schema::ProjectFile::parse(&text)
             .map_err(|e| PostError::in_file(path, format!("(--like) {e}")))?;
         let doc: toml::Table = text

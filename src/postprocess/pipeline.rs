@@ -26,11 +26,11 @@ fn load_trajectory(
 ) -> Result<Option<Trajectory>> {
     Ok(match &project.trajectory {
         TrajectorySource::Rtklib(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
+            let text = crate::input::read_to_string(path).map_err(|e| PostError::read(path, e))?;
             Some(parse_pos(&text, path, Some(leap.seconds))?)
         }
         TrajectorySource::Csv(path, map) => {
-            let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
+            let text = crate::input::read_to_string(path).map_err(|e| PostError::read(path, e))?;
             Some(parse_csv(&text, path, map, Some(leap.seconds))?)
         }
         TrajectorySource::Receiver(types) => {

@@ -113,7 +113,7 @@ fn read_camera(path: &Path) -> Result<CameraInfo> {
 
 impl Project {
     pub(crate) fn load(path: &Path) -> Result<Project> {
-        let text = std::fs::read_to_string(path).map_err(|e| PostError::read(path, e))?;
+        let text = crate::input::read_to_string(path).map_err(|e| PostError::read(path, e))?;
         Project::parse(&text, path)
     }
 

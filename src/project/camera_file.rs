@@ -224,7 +224,7 @@ impl CameraFile {
 
     /// Read and [`parse`](Self::parse) a camera file.
     pub fn read(path: &Path) -> Result<CameraFile, CameraFileError> {
-        let text = std::fs::read_to_string(path).map_err(|error| CameraFileError::Read {
+        let text = crate::input::read_to_string(path).map_err(|error| CameraFileError::Read {
             path: path.display().to_string(),
             error,
         })?;
@@ -236,7 +236,7 @@ impl CameraFile {
     /// boresight checked and the interior orientation left for the adjustment to check. So the
     /// template `packmap project new` writes before a calibration (c = 0) post-processes.
     pub(crate) fn read_mounting(path: &Path) -> Result<CameraFile, CameraFileError> {
-        let text = std::fs::read_to_string(path).map_err(|error| CameraFileError::Read {
+        let text = crate::input::read_to_string(path).map_err(|error| CameraFileError::Read {
             path: path.display().to_string(),
             error,
         })?;

@@ -14,7 +14,7 @@ use super::schema::ProjectFile;
 use crate::bundle::problem::Camera;
 
 fn read(path: &Path, inputs: &mut Vec<(String, String)>) -> Result<String, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|error| LoadError::Io {
+    let text = crate::input::read_to_string(path).map_err(|error| LoadError::Io {
         path: path.to_path_buf(),
         error,
     })?;

@@ -39,7 +39,7 @@ pub(crate) type Table = (Vec<String>, Vec<(usize, Vec<String>)>);
 /// A CSV file read and parsed by the project's one CSV reader (`csv.rs`: RFC 4180, `#` comments, a
 /// BOM dropped, every row as long as the header); its errors name the file and the line.
 fn parsed(path: &Path) -> Result<super::csv::Table, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+    let text = crate::input::read_to_string(path).map_err(|source| InputError::Read {
         path: path.to_path_buf(),
         source,
     })?;

@@ -62,7 +62,7 @@ fn invalid(path: &Path, message: impl Into<String>) -> ProjectError {
 }
 
 fn read(path: &Path) -> Result<String, ProjectError> {
-    std::fs::read_to_string(path).map_err(|source| ProjectError::Read {
+    crate::input::read_to_string(path).map_err(|source| ProjectError::Read {
         path: path.to_path_buf(),
         source,
     })

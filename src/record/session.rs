@@ -109,7 +109,7 @@ where
     E: From<SessionError>,
     F: FnMut(SegmentMessage<'_>) -> Result<(), E>,
 {
-    let bytes = std::fs::read(path).map_err(|e| SessionError::read(path, e))?;
+    let bytes = crate::input::read(path).map_err(|e| SessionError::read(path, e))?;
     let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
         .map_err(|e| SessionError::in_file(path, format!("not an MCAP file: {e}")))?;
     for message in stream {

@@ -7,7 +7,7 @@
 //! between rename and delete) is deleted only when its messages are, in order, the first messages of
 //! that `.mcap`; otherwise both files are kept and the conflict reported.
 
-use std::fs::{self, File, OpenOptions};
+use std::fs::{self, OpenOptions};
 use std::io::{self, BufReader, BufWriter, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
@@ -135,7 +135,7 @@ pub(crate) fn finished_name(part: &Path) -> Option<PathBuf> {
 
 /// A finished MCAP ends with the magic (checked cheaply; a summary follows a footer).
 fn is_complete_mcap(path: &Path) -> bool {
-    let Ok(mut file) = File::open(path) else {
+    let Ok(mut file) = crate::input::open_regular(path) else {
         return false;
     };
     let Ok(len) = file.seek(SeekFrom::End(0)) else {
@@ -159,7 +159,7 @@ fn is_complete_mcap(path: &Path) -> bool {
 /// every kept message of the `.part` is, in order, in the `.mcap`, so deleting the `.part` loses
 /// nothing.
 fn first_message_not_in(part: &Path, finished: &Path) -> io::Result<Option<u64>> {
-    let (a, b) = (fs::read(part)?, fs::read(finished)?);
+    let (a, b) = (crate::input::read(part)?, crate::input::read(finished)?);
     if !a.starts_with(mcap::MAGIC) {
         // Not an MCAP file at all: its bytes are not in the .mcap, so it is kept.
         return Ok(Some(0));
@@ -220,7 +220,7 @@ pub(crate) fn recover_part(part: &Path) -> Result<Outcome, RecoverError> {
         path: part.to_path_buf(),
     })?;
     let dir = part.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let file = File::open(part).map_err(io_err("cannot open"))?;
+    let file = crate::input::open_regular(part).map_err(io_err("cannot open"))?;
     let file = match Flock::lock(file, FlockArg::LockExclusiveNonblock) {
         Ok(locked) => locked,
         Err((_, nix::errno::Errno::EWOULDBLOCK)) => {

@@ -107,7 +107,7 @@ impl SessionFile {
     }
 
     pub(crate) fn read(dir: &Path) -> io::Result<SessionFile> {
-        let text = fs::read(dir.join(SESSION_FILE))?;
+        let text = crate::input::read(dir.join(SESSION_FILE))?;
         serde_json::from_slice(&text).map_err(|e| {
             io::Error::new(
                 io::ErrorKind::InvalidData,

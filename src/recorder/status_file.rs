@@ -94,7 +94,9 @@ impl StatusFile {
 
     pub(crate) fn read(state_dir: &Path) -> io::Result<StatusFile> {
         let path = state_dir.join(STATUS_FILE);
-        let text = std::fs::read(&path)?;
+        // A status file is a few hundred bytes; 1 MiB bounds a damaged or foreign one.
+        let text = crate::input::read_at_most(&path, 1 << 20)
+            .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
         serde_json::from_slice(&text).map_err(|e| {
             io::Error::new(
                 io::ErrorKind::InvalidData,

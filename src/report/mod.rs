@@ -315,7 +315,7 @@ pub(crate) fn write_html(
 /// Insert a text report (e.g. post-processing's sections, postprocess.md §5.2) as a section of an
 /// existing report.html, before its closing tags.
 pub(crate) fn append_section(html_path: &Path, title: &str, text: &str) -> std::io::Result<()> {
-    let page = std::fs::read_to_string(html_path)?;
+    let page = crate::input::read_to_string(html_path)?;
     let section = html::text_section(title, text);
     let out = match page.rfind(html::END) {
         Some(at) => format!("{}{section}{}", &page[..at], &page[at..]),

@@ -151,7 +151,7 @@ impl SixPositionScenario {
     }
 
     pub fn load(path: &Path) -> Result<Self, SixPositionError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SixPositionError::File {
+        let text = crate::input::read_to_string(path).map_err(|e| SixPositionError::File {
             path: path.display().to_string(),
             message: format!("cannot read: {e}"),
         })?;

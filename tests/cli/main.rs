@@ -12,6 +12,7 @@ mod docs_refs;
 mod generate_docs;
 mod help;
 mod inputs_survive;
+mod not_a_file;
 mod one_project_model;
 mod photomodeler_dbat;
 mod photomodeler_import;

@@ -152,7 +152,7 @@ pub(crate) async fn level(
         None => {
             let path = p.path.clone();
             let bytes = blocking(move || {
-                let img = image::open(&path).map_err(|e| {
+                let img = crate::input::decode_image(&path).map_err(|e| {
                     unprocessable(format!("{}: cannot decode: {e}", path.display()))
                 })?;
                 let img = if k == 0 {
@@ -193,7 +193,7 @@ async fn gray(s: &Shared, p: &Photo) -> ApiResult<Arc<Gray>> {
     }
     let path = p.path.clone();
     let g = blocking(move || {
-        let img = image::open(&path)
+        let img = crate::input::decode_image(&path)
             .map_err(|e| unprocessable(format!("{}: cannot decode: {e}", path.display())))?;
         Ok(Arc::new(Gray::from_luma8(&img.to_luma8())))
     })
@@ -427,7 +427,7 @@ pub(crate) async fn export_file(State(s): State<Shared>) -> ApiResult<Json<serde
             )
         };
         let mut backup = None;
-        if let Ok(old) = std::fs::read_to_string(&path)
+        if let Ok(old) = crate::input::read_to_string(&path)
             && old != text
         {
             let mut n = 1;
@@ -470,7 +470,7 @@ pub(crate) async fn import(
     let (text, name) = match q.from.as_deref() {
         None => (body, "uploaded measurements.csv".to_string()),
         Some("project") => {
-            let text = std::fs::read_to_string(&s.export_path).map_err(|e| {
+            let text = crate::input::read_to_string(&s.export_path).map_err(|e| {
                 unprocessable(format!("{}: cannot read: {e}", s.export_path.display()))
             })?;
             (text, s.export_path.display().to_string())

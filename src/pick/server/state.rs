@@ -110,7 +110,7 @@ impl StopSignal {
 pub(crate) type Shared = Arc<AppState>;
 
 fn sha256_of(path: &Path) -> Result<String, LoadError> {
-    let bytes = std::fs::read(path).map_err(|e| LoadError::Image {
+    let bytes = crate::input::read(path).map_err(|e| LoadError::Image {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -239,7 +239,7 @@ impl AppState {
                 path: export_path.clone(),
                 source,
             };
-            let text = std::fs::read_to_string(&export_path).map_err(|e| {
+            let text = crate::input::read_to_string(&export_path).map_err(|e| {
                 csv_err(crate::pick::db::DbError::Invalid(format!(
                     "cannot read: {e}"
                 )))

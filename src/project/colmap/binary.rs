@@ -17,7 +17,7 @@ use super::model::{Camera, Image, Model, ModelError, Point2D, Point3D, TrackElem
 pub(crate) fn read(dir: &Path) -> Result<Model, ModelError> {
     let bytes = |name: &str| {
         let path = dir.join(name);
-        std::fs::read(&path)
+        crate::input::read(&path)
             .map(|b| (b, path.clone()))
             .map_err(|error| ModelError::Io {
                 path: path.display().to_string(),

@@ -231,7 +231,7 @@ pub fn import_tracks(req: &ImportRequest) -> Result<Imported, ColmapError> {
         inputs.push(req.model_dir.join(format!("{f}.txt")));
     }
     check_output(req.output, &inputs, req.force)?;
-    let text = std::fs::read_to_string(mp).map_err(|e| output_error(mp, e))?;
+    let text = crate::input::read_to_string(mp).map_err(|e| output_error(mp, e))?;
     let table = super::csv::parse(&text).map_err(|m| output_error(mp, m))?;
     let field = |row: &(usize, Vec<String>), name: &str| {
         table

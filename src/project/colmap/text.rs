@@ -87,7 +87,7 @@ fn mean(total: usize, n: usize) -> f64 {
 pub(crate) fn read(dir: &Path) -> Result<Model, ModelError> {
     let text = |name: &str| {
         let path = dir.join(name);
-        std::fs::read_to_string(&path).map_err(|error| ModelError::Io {
+        crate::input::read_to_string(&path).map_err(|error| ModelError::Io {
             path: path.display().to_string(),
             error,
         })
@@ -464,7 +464,7 @@ pub(crate) mod tests {
             let dir = tempfile::tempdir().unwrap();
             write_to(dir.path(), &sample());
             let path = dir.path().join(file);
-            let mut lines: Vec<String> = std::fs::read_to_string(&path)
+            let mut lines: Vec<String> = crate::input::read_to_string(&path)
                 .unwrap()
                 .lines()
                 .map(String::from)

@@ -20,7 +20,7 @@ pub(crate) struct ControlPoint {
 
 /// Read and check the control file at `path`.
 pub(crate) fn read_control_file(path: &Path) -> Result<Vec<ControlPoint>, ImportError> {
-    let text = std::fs::read_to_string(path).map_err(|error| ImportError::Read {
+    let text = crate::input::read_to_string(path).map_err(|error| ImportError::Read {
         path: path.display().to_string(),
         error,
     })?;

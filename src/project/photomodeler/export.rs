@@ -173,7 +173,7 @@ fn index(lines: &Lines<'_>, line: usize, field: &str, text: &str) -> Result<u64,
 
 /// Read and check the export at `path`.
 pub(crate) fn read_export(path: &Path) -> Result<Export, ImportError> {
-    let text = std::fs::read_to_string(path).map_err(|error| ImportError::Read {
+    let text = crate::input::read_to_string(path).map_err(|error| ImportError::Read {
         path: path.display().to_string(),
         error,
     })?;

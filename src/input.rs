@@ -1,0 +1,138 @@
+//! Reading a file where a file is expected: only a regular file, opened without blocking, and never
+//! more than a stated number of bytes.
+//!
+//! A FIFO in place of a photo or a model file would block `open` forever, and `/dev/zero` in place
+//! of a camera file would be read until memory runs out. Every reader of packmap's files goes through
+//! here (commands that read a stream by design, as `decode` from a serial port, document it). The
+//! errors are `std::io::Error`s with the reason in their text, so each reader keeps naming its file
+//! as it did ("camera.toml: is a FIFO, not a regular file; …").
+
+use std::io::{Error, ErrorKind, Read};
+use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+use std::path::Path;
+
+/// The largest file read whole: text tables, models and photos stay far below it (a 90,000-row
+/// measurements file is 5 MB, a 24-megapixel JPEG 15 MB).
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
+/// What a path is when it is not a regular file, in words.
+fn kind(ft: &std::fs::FileType) -> &'static str {
+    if ft.is_dir() {
+        "a directory"
+    } else if ft.is_fifo() {
+        "a FIFO"
+    } else if ft.is_char_device() {
+        "a character device"
+    } else if ft.is_block_device() {
+        "a block device"
+    } else if ft.is_socket() {
+        "a socket"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Open `path` for reading if it is a regular file. `O_NONBLOCK` makes opening a FIFO return at
+/// once instead of waiting for a writer; the type is then checked on the open file (no race with a
+/// rename between a check and the open).
+pub fn open_regular(path: impl AsRef<Path>) -> std::io::Result<std::fs::File> {
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(nix::fcntl::OFlag::O_NONBLOCK.bits())
+        .open(path.as_ref())?;
+    let ft = file.metadata()?.file_type();
+    if !ft.is_file() {
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!(
+                "is {}, not a regular file; packmap reads a file here",
+                kind(&ft)
+            ),
+        ));
+    }
+    Ok(file)
+}
+
+/// The bytes of a regular file of at most `max` bytes (checked before reading, and while reading,
+/// for a file that grows).
+pub fn read_at_most(path: impl AsRef<Path>, max: u64) -> std::io::Result<Vec<u8>> {
+    let file = open_regular(path)?;
+    let len = file.metadata()?.len();
+    let too_large = |n: u64| {
+        Error::new(
+            ErrorKind::InvalidData,
+            format!("is {n} bytes, more than the {max} bytes allowed for this file"),
+        )
+    };
+    if len > max {
+        return Err(too_large(len));
+    }
+    let mut bytes = Vec::with_capacity(len as usize);
+    file.take(max + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(too_large(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// `std::fs::read` for a regular file of at most [`MAX_FILE_BYTES`].
+pub fn read(path: impl AsRef<Path>) -> std::io::Result<Vec<u8>> {
+    read_at_most(path, MAX_FILE_BYTES)
+}
+
+/// `std::fs::read_to_string` for a regular file of at most [`MAX_FILE_BYTES`].
+pub fn read_to_string(path: impl AsRef<Path>) -> std::io::Result<String> {
+    String::from_utf8(read(path)?).map_err(|e| {
+        Error::new(
+            ErrorKind::InvalidData,
+            format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        )
+    })
+}
+
+/// A photo decoded from a regular file (format from its content), as `image::open` without its
+/// blocking open and unbounded read.
+pub fn decode_image(path: impl AsRef<Path>) -> Result<image::DynamicImage, image::ImageError> {
+    let bytes = read(path).map_err(image::ImageError::IoError)?;
+    image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(image::ImageError::IoError)?
+        .decode()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fifo_a_device_and_a_directory_are_refused_without_blocking() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let fifo = dir.path().join("points3D.bin");
+        nix::unistd::mkfifo(&fifo, nix::sys::stat::Mode::S_IRWXU).expect("mkfifo");
+        let e = read(&fifo).expect_err("a FIFO");
+        assert_eq!(
+            e.to_string(),
+            "is a FIFO, not a regular file; packmap reads a file here"
+        );
+        let e = read(Path::new("/dev/zero")).expect_err("a device");
+        assert!(e.to_string().starts_with("is a character device"), "{e}");
+        let e = read_to_string(dir.path()).expect_err("a directory");
+        assert!(e.to_string().starts_with("is a directory"), "{e}");
+    }
+
+    #[test]
+    fn a_file_larger_than_allowed_is_refused_and_text_must_be_utf8() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let f = dir.path().join("status.json");
+        std::fs::write(&f, vec![b'x'; 100]).expect("write");
+        assert_eq!(read_at_most(&f, 100).expect("fits").len(), 100);
+        let e = read_at_most(&f, 99).expect_err("too large");
+        assert_eq!(
+            e.to_string(),
+            "is 100 bytes, more than the 99 bytes allowed for this file"
+        );
+        std::fs::write(&f, b"ab\xffcd").expect("write");
+        let e = read_to_string(&f).expect_err("not UTF-8");
+        assert_eq!(e.to_string(), "is not UTF-8 text (byte 2)");
+    }
+}
