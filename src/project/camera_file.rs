@@ -14,6 +14,9 @@ use crate::bundle::camera::IO_NAMES;
 pub(crate) use crate::bundle::rotation::NOMINAL_BORESIGHT_DEG;
 
 /// A camera file that cannot be used; the message names the file and the key.
+/// The largest image side accepted in a camera file, px.
+pub(crate) const MAX_IMAGE_SIDE_PX: u32 = 65_535;
+
 #[derive(Debug, thiserror::Error)]
 pub enum CameraFileError {
     // The I/O error is part of the message and not a `#[source]`, so that `{:#}` at the CLI does not
@@ -247,12 +250,16 @@ impl CameraFile {
     }
 
     fn validate(&self, path: &Path) -> Result<(), CameraFileError> {
+        // Images of this size are decoded and rendered whole: the side is bounded before any raster
+        // is allocated from it.
         let c = &self.camera;
         for (key, v) in [("width_px", c.width_px), ("height_px", c.height_px)] {
-            if v == Some(0) {
+            if let Some(v) = v.filter(|v| !(1..=MAX_IMAGE_SIDE_PX).contains(v)) {
                 return Err(invalid(
                     path,
-                    format!("[camera] {key} = 0: expected a positive integer"),
+                    format!(
+                        "[camera] {key} = {v}: expected 1 … {MAX_IMAGE_SIDE_PX} px (the largest aerial sensors are about 26,500 px wide)"
+                    ),
                 ));
             }
         }

@@ -300,6 +300,11 @@ pub(crate) struct Receiver {
     pub(crate) reject_commands: Vec<String>,
 }
 
+/// The most stations a scenario simulates (a day's walk at a photo every few metres).
+pub(crate) const MAX_STATIONS: usize = 5_000;
+/// The longest survey simulated, s: one field day.
+pub(crate) const MAX_SURVEY_S: f64 = 86_400.0;
+
 /// The walk between stations.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -413,6 +418,46 @@ impl Scenario {
         Ok(())
     }
 
+    /// The survey is at most a field day: its records are simulated epoch by epoch, so a dwell of
+    /// 1e12 s (or a walk at 1e-9 m/s) would need memory no machine has.
+    fn validate_duration(&self, origin: &str) -> Result<(), ScenarioError> {
+        let bad = |field: &str, message: String| invalid(origin, field, message);
+        if self.stations.len() > MAX_STATIONS {
+            return Err(bad(
+                "stations",
+                format!(
+                    "{} stations: at most {MAX_STATIONS} are simulated",
+                    self.stations.len()
+                ),
+            ));
+        }
+        let path_m: f64 = self
+            .stations
+            .windows(2)
+            .map(|w| {
+                let d: f64 = (0..3)
+                    .map(|k| (w[1].enu_m[k] - w[0].enu_m[k]).powi(2))
+                    .sum();
+                d.sqrt()
+            })
+            .sum();
+        let w = &self.walk;
+        let total_s = w.lead_in_s + self.stations.len() as f64 * w.dwell_s + path_m / w.speed_m_s;
+        if !(total_s.is_finite() && total_s <= MAX_SURVEY_S) {
+            return Err(bad(
+                "walk",
+                format!(
+                    "the survey would last {total_s:.3e} s (lead_in_s {} + {} stations × dwell_s {} + {path_m:.0} m at speed_m_s {}): at most {MAX_SURVEY_S} s (24 h) is simulated",
+                    w.lead_in_s,
+                    self.stations.len(),
+                    w.dwell_s,
+                    w.speed_m_s
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         self.validate_names(origin)?;
@@ -460,6 +505,17 @@ impl Scenario {
             }
         }
         self.validate_noise(origin)?;
+        self.validate_duration(origin)?;
+        // The simulator renders photos of this size: bounded before a raster is allocated.
+        let max = crate::project::camera_file::MAX_IMAGE_SIDE_PX;
+        for (field, v) in [
+            ("camera.width_px", self.camera.width_px),
+            ("camera.height_px", self.camera.height_px),
+        ] {
+            if !(1..=max).contains(&v) {
+                return Err(bad(field, format!("{v}: expected 1 … {max} px")));
+            }
+        }
         if self.compass.rate_hz > 60.0 {
             return Err(bad(
                 "compass.rate_hz",

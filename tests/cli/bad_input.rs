@@ -578,6 +578,50 @@ fn every_misused_command_is_refused_with_what_happened() {
         expect: vec![p("scenario.toml"), "exactly 3".into()],
         reject: vec![],
     });
+    // Sizes that would be allocated from (issue 29 item 4): a survey of 1e12 s, a camera of 200,000 px.
+    for (k, (name, from, to, expect)) in [
+        (
+            "a dwell of 1e12 s in a scenario",
+            "dwell_s = 4.0 ",
+            "dwell_s = 1e12 ",
+            "at most 86400 s (24 h) is simulated",
+        ),
+        (
+            "a walk at 1e-9 m/s in a scenario",
+            "speed_m_s = 1.0",
+            "speed_m_s = 1e-9",
+            "at most 86400 s (24 h) is simulated",
+        ),
+        (
+            "a camera of 200,000 px in a scenario",
+            "width_px = 1536",
+            "width_px = 200000",
+            "width_px",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let file = format!("sized{k}.toml");
+        assert!(packmap::sim::scenario::DEMO_TOML.contains(from), "{from}");
+        std::fs::write(
+            d.join(&file),
+            packmap::sim::scenario::DEMO_TOML.replacen(from, to, 1),
+        )
+        .expect("scenario");
+        cases.push(CommandCase {
+            name,
+            args: vec![
+                "simulate".into(),
+                "--scenario".into(),
+                p(&file),
+                "-o".into(),
+                p(&format!("sized{k}")),
+            ],
+            expect: vec![p(&file), expect.into()],
+            reject: vec![],
+        });
+    }
     let mut failures = Vec::new();
     for case in &cases {
         let out = support::cli::command()
