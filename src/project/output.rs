@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use super::load::Loaded;
-use crate::bundle::adjust::{Adjustment, Datum};
+use crate::bundle::adjust::Adjustment;
 use crate::bundle::boresight::BoresightResult;
 use crate::bundle::problem::{Network, Role};
 use crate::bundle::rotation;
@@ -22,7 +22,14 @@ pub(crate) fn write(
     seconds: f64,
 ) -> std::io::Result<serde_json::Value> {
     std::fs::create_dir_all(dir)?;
-    let mut res = Results::new(net, adj, loaded.options.scale_covariance, boresights);
+    let start = std::time::Instant::now();
+    let mut res = Results::new(
+        net,
+        adj,
+        loaded.options.datum,
+        loaded.options.scale_covariance,
+        boresights,
+    );
     // Validated when the project was loaded; PROJ refusing it now is an I/O-time failure.
     res.grid = match &loaded.output_crs {
         Some(code) => {
@@ -31,30 +38,30 @@ pub(crate) fn write(
         }
         None => None,
     };
-    std::fs::write(dir.join("points.csv"), points_csv(net, &res))?;
-    std::fs::write(
-        dir.join("residuals.csv"),
-        super::residuals_csv::residuals_csv(net, &adj.solution),
-    )?;
+    // Each file's write time goes into summary.json, written last (issue 30: the outputs must not
+    // cost more than the solve; the benchmark benches/adjust_output.rs reads these), after the
+    // time of the results all files share ("results": covariances, rays, grid coordinates).
+    let mut times = WriteTimes::default();
+    times
+        .seconds
+        .push(("results", start.elapsed().as_secs_f64()));
+    times.write(dir, "points.csv", || points_csv(net, &res))?;
+    times.write(dir, "residuals.csv", || {
+        super::residuals_csv::residuals_csv(net, &adj.solution)
+    })?;
     // GeoJSON is WGS84: a frame = "local" project has no geodetic position to give it.
     if net.frame.is_geodetic() {
-        std::fs::write(
-            dir.join("points.geojson"),
-            serde_json::to_string_pretty(&points_geojson(net, &res))?,
-        )?;
+        times.try_write(dir, "points.geojson", || {
+            serde_json::to_string_pretty(&points_geojson(net, &res))
+        })?;
     }
-    std::fs::write(
-        dir.join("orientations.csv"),
-        orientations_csv(net, &adj.solution, res.scale),
-    )?;
+    times.write(dir, "orientations.csv", || {
+        orientations_csv(net, &adj.solution, res.scale)
+    })?;
     let mut summary = summary_json(loaded, net, adj, &res, seconds);
     if let Some(g) = &res.grid {
         summary["output_crs"] = super::grid::summary(g);
     }
-    std::fs::write(
-        dir.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
-    )?;
     let text_inputs = crate::report::text::TextInputs {
         name: &loaded.name,
         inputs: &loaded.inputs,
@@ -64,8 +71,9 @@ pub(crate) fn write(
         sources: &loaded.sources,
         warnings: &loaded.warnings,
     };
-    let report_text = crate::report::text::render(&text_inputs, net, adj, &res, seconds);
-    std::fs::write(dir.join("report.txt"), &report_text)?;
+    let report_text = times.write(dir, "report.txt", || {
+        crate::report::text::render(&text_inputs, net, adj, &res, seconds)
+    })?;
     let inputs = crate::report::ReportInputs {
         name: &loaded.name,
         exposure_times: &loaded.exposure_times,
@@ -74,8 +82,58 @@ pub(crate) fn write(
         warnings: &loaded.warnings,
         grid: res.grid.as_ref(),
     };
+    let start = std::time::Instant::now();
     crate::report::write_html(dir, &inputs, net, adj, &summary)?;
+    times
+        .seconds
+        .push(("report.html", start.elapsed().as_secs_f64()));
+    summary["write_seconds"] = times.json();
+    std::fs::write(
+        dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
     Ok(summary)
+}
+
+/// The seconds each output file took to render and write, in the order written.
+#[derive(Default)]
+struct WriteTimes {
+    seconds: Vec<(&'static str, f64)>,
+}
+
+impl WriteTimes {
+    /// Render `name` with `render`, write it into `dir` and record the time both took; returns the
+    /// text.
+    fn write(
+        &mut self,
+        dir: &Path,
+        name: &'static str,
+        render: impl FnOnce() -> String,
+    ) -> std::io::Result<String> {
+        self.try_write(dir, name, || Ok::<_, std::io::Error>(render()))
+    }
+
+    fn try_write<E: Into<std::io::Error>>(
+        &mut self,
+        dir: &Path,
+        name: &'static str,
+        render: impl FnOnce() -> Result<String, E>,
+    ) -> std::io::Result<String> {
+        let start = std::time::Instant::now();
+        let text = render().map_err(Into::into)?;
+        std::fs::write(dir.join(name), &text)?;
+        self.seconds.push((name, start.elapsed().as_secs_f64()));
+        Ok(text)
+    }
+
+    fn json(&self) -> serde_json::Value {
+        let map = self
+            .seconds
+            .iter()
+            .map(|&(name, s)| (name.to_string(), serde_json::json!(s)))
+            .collect();
+        serde_json::Value::Object(map)
+    }
 }
 
 /// `points.csv` (bundle.md §8), with the grid columns of `[project] output_crs` after them.
@@ -214,12 +272,6 @@ fn summary_json(
         .iter()
         .map(|r| serde_json::json!({"what": r.what, "reason": r.reason}))
         .collect();
-    let datum = match loaded.options.datum {
-        Datum::Auto => "auto".to_string(),
-        Datum::Inner(rows) => {
-            format!("inner ({rows:?}, {} constraints)", sol.defect).to_lowercase()
-        }
-    };
     let mut summary = serde_json::json!({
         "project": loaded.name,
         "sigma0": sol.sigma0,
@@ -233,7 +285,9 @@ fn summary_json(
         "dropped_points": dropped_points,
         "dropped_photos": dropped_photos,
         "dropped": dropped_list,
-        "datum": datum,
+        "datum": res.measured.datum,
+        "network": res.measured.network,
+        "datum_constraints": sol.defect,
         "linear_solver": sol.linear_solver.as_str(),
         "frame": loaded.frame_name,
         "seconds": seconds,
@@ -255,6 +309,7 @@ fn summary_json(
     let m = &res.measured;
     summary["method"] = serde_json::json!(m.method);
     summary["control_points"] = serde_json::json!(m.control_points);
+    summary["gnss_exposures"] = serde_json::json!(m.gnss_exposures);
     if let Some((h, v)) = m.predicted_rmse_m {
         summary["predicted_horizontal_rmse_m"] = serde_json::json!(h);
         summary["predicted_vertical_rmse_m"] = serde_json::json!(v);

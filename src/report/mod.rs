@@ -7,6 +7,7 @@ pub(crate) mod elevation;
 pub(crate) mod grid;
 pub(crate) mod html;
 pub(crate) mod labels;
+pub(crate) mod points_summary;
 pub(crate) mod points_table;
 pub(crate) mod precision;
 pub(crate) mod quality_plots;

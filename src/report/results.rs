@@ -5,7 +5,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::bundle::adjust::{Adjustment, Solution};
+use crate::bundle::adjust::{Adjustment, Datum, Solution};
 use crate::bundle::boresight::BoresightResult;
 use crate::bundle::observations::Kind;
 use crate::bundle::problem::{Network, Role};
@@ -25,6 +25,16 @@ pub(crate) struct PointResult {
 
 pub(crate) fn point_results(net: &Network, adj: &Adjustment, scale: f64) -> Vec<PointResult> {
     let sol = &adj.solution;
+    // Each point's image rows, in the rows' order, found in one pass (a scan of every row per point
+    // was quadratic: 26,000 points × 97,000 rows took seconds, issue 30).
+    let mut rows_of: Vec<Vec<usize>> = vec![Vec::new(); net.points.len()];
+    for (i, q) in sol.rows.iter().enumerate() {
+        if let Kind::Image(k) = q.kind
+            && let Some(list) = rows_of.get_mut(net.image[k].point)
+        {
+            list.push(i);
+        }
+    }
     let mut out = Vec::new();
     for (j, q) in sol.point_cofactors() {
         let p = &net.points[j];
@@ -33,10 +43,9 @@ pub(crate) fn point_results(net: &Network, adj: &Adjustment, scale: f64) -> Vec<
         let cov_enu = r.transpose() * cov * r;
         let mut dirs = Vec::new();
         let (mut ss, mut n) = (0.0, 0usize);
-        for q in &sol.rows {
-            if let Kind::Image(k) = q.kind
-                && net.image[k].point == j
-            {
+        for &i in &rows_of[j] {
+            let q = &sol.rows[i];
+            if let Kind::Image(k) = q.kind {
                 ss += q.v.x * q.v.x + q.v.y * q.v.y;
                 n += 1;
                 let ph = &net.photos[net.image[k].photo];
@@ -71,22 +80,64 @@ pub(crate) fn point_results(net: &Network, adj: &Adjustment, scale: f64) -> Vec<
     out
 }
 
-/// What the adjustment measured, said plainly: direct georeferencing when no control point
-/// is observed, with the check points' RMSE predicted by their own σ beside the achieved one.
+/// What the adjustment measured, said plainly: with control points, direct georeferencing (the
+/// backpack's GNSS and attitude without control) or a free network, with the check points' RMSE
+/// predicted by their own σ beside the achieved one.
 pub(crate) struct Measured {
     pub(crate) method: &'static str,
+    /// What defines the datum, in words (summary.json `datum`).
+    pub(crate) datum: String,
+    /// "control", "direct georeferencing" or "free network" (summary.json `network`).
+    pub(crate) network: &'static str,
     pub(crate) photos: usize,
     pub(crate) control_points: usize,
+    /// Active photos with an active GNSS component.
+    pub(crate) gnss_exposures: usize,
     pub(crate) check_points: usize,
     /// √mean(σE² + σN²) and √mean(σU²) over the check points.
     pub(crate) predicted_rmse_m: Option<(f64, f64)>,
 }
 
-fn measured(net: &Network, points: &[PointResult]) -> Measured {
+/// The kind of network and the words for its datum. A datum other than `Auto` is named by the
+/// engine's own description (`Datum::describe`), so that kinds added to the engine need nothing
+/// here; `Auto` takes its datum from the observations, which are named: the control points, the
+/// GNSS exposures or both. "direct georeferencing" only when the GNSS exposures define the datum
+/// without control (issue 30: a free network was called so).
+pub(crate) fn datum_and_network(
+    datum: Datum,
+    control_points: usize,
+    gnss_exposures: usize,
+) -> (String, &'static str) {
+    let network = if control_points > 0 {
+        "control"
+    } else if datum == Datum::Auto && gnss_exposures > 0 {
+        "direct georeferencing"
+    } else {
+        "free network"
+    };
+    let words = if datum != Datum::Auto {
+        datum.describe().to_string()
+    } else {
+        match (control_points > 0, gnss_exposures > 0) {
+            (true, true) => "control points and gnss exposures".to_string(),
+            (true, false) => "control points".to_string(),
+            (false, true) => "gnss exposures".to_string(),
+            (false, false) => datum.describe().to_string(),
+        }
+    };
+    (words, network)
+}
+
+fn measured(net: &Network, points: &[PointResult], datum: Datum) -> Measured {
     let control_points = net
         .points
         .iter()
         .filter(|p| p.active && p.role == Role::Control && p.prior.is_some())
+        .count();
+    let gnss_exposures = net
+        .photos
+        .iter()
+        .filter(|p| p.active && p.gps.as_ref().is_some_and(|g| g.active.iter().any(|&a| a)))
         .count();
     let checks: Vec<&PointResult> = points.iter().filter(|p| p.check.is_some()).collect();
     let n = checks.len() as f64;
@@ -98,14 +149,18 @@ fn measured(net: &Network, points: &[PointResult]) -> Measured {
         let v: f64 = checks.iter().map(|p| p.cov_enu[(2, 2)]).sum();
         ((h / n).max(0.0).sqrt(), (v / n).max(0.0).sqrt())
     });
+    let (datum, network) = datum_and_network(datum, control_points, gnss_exposures);
     Measured {
-        method: if control_points == 0 {
-            "direct georeferencing"
-        } else {
-            "adjustment with control points"
+        method: match network {
+            "control" => "adjustment with control points",
+            "direct georeferencing" => "direct georeferencing",
+            _ => "free network",
         },
+        datum,
+        network,
         photos: net.photos.iter().filter(|p| p.active).count(),
         control_points,
+        gnss_exposures,
         check_points: checks.len(),
         predicted_rmse_m,
     }
@@ -129,10 +184,12 @@ pub(crate) struct Results<'a> {
 }
 
 impl<'a> Results<'a> {
-    /// The results of `adj` on `net`, with the covariance scaled by σ̂0² when `scale_covariance`.
+    /// The results of `adj` on `net` under `datum`, with the covariance scaled by σ̂0² when
+    /// `scale_covariance`.
     pub(crate) fn new(
         net: &Network,
         adj: &Adjustment,
+        datum: Datum,
         scale_covariance: bool,
         boresights: &'a [BoresightResult],
     ) -> Results<'a> {
@@ -147,7 +204,7 @@ impl<'a> Results<'a> {
         Results {
             scale,
             check_stats: stats::check_statistics(&checks),
-            measured: measured(net, &points),
+            measured: measured(net, &points, datum),
             offsets: gnss_offsets_enu(net, sol, scale),
             points,
             boresights,
@@ -185,4 +242,42 @@ fn gnss_offsets_enu(net: &Network, sol: &Solution, scale: f64) -> Vec<OffsetEnu>
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bundle::datum::InnerRows;
+
+    #[test]
+    fn the_network_is_named_by_what_defines_its_datum() {
+        let auto = Datum::Auto;
+        assert_eq!(
+            datum_and_network(auto, 6, 60),
+            ("control points and gnss exposures".to_string(), "control")
+        );
+        assert_eq!(
+            datum_and_network(auto, 4, 0),
+            ("control points".to_string(), "control")
+        );
+        assert_eq!(
+            datum_and_network(auto, 0, 60),
+            ("gnss exposures".to_string(), "direct georeferencing")
+        );
+        // Inner constraints: the engine's own words, and never direct georeferencing, even with
+        // GNSS exposures in the network.
+        let inner = Datum::Inner(InnerRows::Points);
+        assert_eq!(
+            datum_and_network(inner, 0, 60),
+            (
+                "inner constraints on the points".to_string(),
+                "free network"
+            )
+        );
+        assert_eq!(datum_and_network(inner, 0, 0).0, inner.describe());
+        assert_eq!(
+            datum_and_network(auto, 0, 0),
+            ("from the observations".to_string(), "free network")
+        );
+    }
 }

@@ -258,7 +258,8 @@ impl Plot {
     }
 
     /// Labels for markers at data positions, placed by [`super::labels::place`] so that none
-    /// overlaps another label or a marker; a label moved away from its marker gets a leader line.
+    /// overlaps another label or a marker; a label moved away from its marker gets a leader line. On
+    /// a plot of many markers a label with no free place is left out.
     pub(crate) fn labels(&mut self, items: &[(f64, f64, &str)], style: &str) {
         let anchors: Vec<(f64, f64)> = items
             .iter()
@@ -267,10 +268,11 @@ impl Plot {
         let texts: Vec<&str> = items.iter().map(|(_, _, t)| *t).collect();
         let (l, r, t, b) = self.margin;
         let bounds = (l, t, self.width - r, self.height - b);
-        for ((&(x, y), text), q) in anchors
+        for (&(x, y), text, q) in anchors
             .iter()
             .zip(&texts)
             .zip(super::labels::place(&anchors, &texts, bounds))
+            .filter_map(|((a, t), q)| Some((a, t, q?)))
         {
             if q.leader {
                 // To the middle of the label's near edge, from the marker's rim.

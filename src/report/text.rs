@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 
 use nalgebra::{Vector3, Vector6};
 
+use super::points_summary;
 use super::precision::{LengthFormat, decimals_for};
 use super::results::{PointResult, Results, sd};
 use crate::bundle::adjust::{Adjustment, Options, Solution, describe};
@@ -53,7 +54,7 @@ pub(crate) fn render(
     let mut r = String::new();
     let _ = writeln!(r, "packmap adjust — {}\n", t.name);
     report_measured(&mut r, res);
-    report_inputs(&mut r, t, adj);
+    report_inputs(&mut r, t, adj, res);
     report_statistics(&mut r, net, sol, seconds);
     report_cameras(&mut r, net, sol, res);
     report_attitude_means(&mut r, net, sol);
@@ -87,7 +88,7 @@ fn report_measured(r: &mut String, res: &Results) {
 }
 
 /// Inputs, frame and datum, the cleaning cascade and the source of each approximation.
-fn report_inputs(r: &mut String, t: &TextInputs, adj: &Adjustment) {
+fn report_inputs(r: &mut String, t: &TextInputs, adj: &Adjustment, res: &Results) {
     let sol = &adj.solution;
     let _ = writeln!(r, "Inputs");
     for (f, h) in t.inputs {
@@ -97,7 +98,7 @@ fn report_inputs(r: &mut String, t: &TextInputs, adj: &Adjustment) {
         r,
         "\nFrame {}; datum {}; {} observation components, {} unknowns, {} datum constraints",
         t.frame_name,
-        t.options.datum.describe(),
+        datum_words(t.options.datum, &res.measured.datum),
         sol.observations,
         sol.unknowns,
         sol.defect
@@ -121,8 +122,38 @@ fn report_inputs(r: &mut String, t: &TextInputs, adj: &Adjustment) {
         let _ = writeln!(r, "  {} dropped: {}", rm.what, rm.reason);
     }
     let _ = writeln!(r, "\nApproximations");
+    let points = t
+        .sources
+        .iter()
+        .filter(|s| s.what.starts_with("point "))
+        .count();
+    let summarise = points > points_summary::FULL_LISTING_MAX_POINTS;
     for s in t.sources {
-        let _ = writeln!(r, "  {}: {}", s.what, s.source);
+        if !(summarise && s.what.starts_with("point ")) {
+            let _ = writeln!(r, "  {}: {}", s.what, s.source);
+        }
+    }
+    if summarise {
+        // By method, without the per-point detail in brackets (the angle of an intersection).
+        let mut by_method: std::collections::BTreeMap<&str, usize> = Default::default();
+        for s in t.sources.iter().filter(|s| s.what.starts_with("point ")) {
+            let method = s.source.split(" (").next().unwrap_or(&s.source);
+            *by_method.entry(method).or_default() += 1;
+        }
+        for (method, n) in by_method {
+            let _ = writeln!(r, "  {n} points: {method}");
+        }
+    }
+}
+
+/// The datum as the engine describes it; one from the observations names them ("from the
+/// observations (control points and gnss exposures)").
+fn datum_words(datum: crate::bundle::adjust::Datum, from: &str) -> String {
+    let engine = datum.describe();
+    if datum == crate::bundle::adjust::Datum::Auto && from != engine {
+        format!("{engine} ({from})")
+    } else {
+        engine.to_string()
     }
 }
 
@@ -352,36 +383,19 @@ fn report_points(r: &mut String, net: &Network, points: &[PointResult]) {
             .iter()
             .flat_map(|p| (0..3).map(|k| sd(&p.cov_enu, k)).collect::<Vec<_>>()),
     );
-    let _ = writeln!(
-        r,
-        "\nPoints [{}]\n  point        role     {:>14} {:>14} {:>14} {:>9} {:>9} {:>9}  rays  angle  rms_px",
-        f.unit(),
-        "x",
-        "y",
-        "z",
-        "se",
-        "sn",
-        "su"
-    );
+    if points.len() > points_summary::FULL_LISTING_MAX_POINTS {
+        points_summary::render(r, net, points, &f);
+        return;
+    }
+    let _ = writeln!(r, "\nPoints [{}]\n{}", f.unit(), points_summary::heading());
     for p in points {
-        let pt = &net.points[p.index];
-        let _ = writeln!(
-            r,
-            "  {:10} {:8} {} {} {} {} {} {} {:5} {:6.1} {:7.3}",
-            pt.id,
-            pt.role.name(),
-            f.cell(pt.position.x, 14),
-            f.cell(pt.position.y, 14),
-            f.cell(pt.position.z, 14),
-            f.cell(sd(&p.cov_enu, 0), 9),
-            f.cell(sd(&p.cov_enu, 1), 9),
-            f.cell(sd(&p.cov_enu, 2), 9),
-            p.rays,
-            p.max_angle_deg,
-            p.rms_px
-        );
+        points_summary::point_row(r, net, &f, p);
     }
 }
+
+/// Beyond this many uncontrolled observations the report of a large network names the first ones
+/// only.
+const UNCONTROLLED_LISTED_MAX: usize = 50;
 
 /// Data snooping, uncontrolled observations, check points and warnings.
 fn report_quality(
@@ -413,7 +427,16 @@ fn report_quality(
         .filter(|q| (0..q.m).any(|a| q.redundancy[a] < 0.1))
         .map(|q| describe(net, q.kind))
         .collect();
-    if !uncontrolled.is_empty() {
+    let large = net.points.len() > points_summary::FULL_LISTING_MAX_POINTS;
+    if large && uncontrolled.len() > UNCONTROLLED_LISTED_MAX {
+        let _ = writeln!(
+            r,
+            "Uncontrolled observations (r_i < 0.1): {}, the first {UNCONTROLLED_LISTED_MAX}: {}; \
+             every image residual with its r_i is in residuals.csv",
+            uncontrolled.len(),
+            uncontrolled[..UNCONTROLLED_LISTED_MAX].join("; ")
+        );
+    } else if !uncontrolled.is_empty() {
         let _ = writeln!(
             r,
             "Uncontrolled observations (r_i < 0.1): {}",

@@ -1,5 +1,5 @@
 //! The bundle adjustment's test binary: the engine on simulated networks with known truth (datum,
-//! statistics, sparse path, DLT start, terrestrial and attitude observations, refusals) and the
+//! statistics, sparse path, DLT start, terrestrial and attitude observations, refusals, the report of a large network) and the
 //! `adjust` and `bal` commands run as processes. One module per topic; one binary, so `cargo test`
 //! links it once.
 
@@ -10,6 +10,7 @@ mod adjust_cli;
 mod attitude;
 mod dlt;
 mod inner;
+mod large_report;
 mod refusals;
 mod sparse;
 mod terrestrial;

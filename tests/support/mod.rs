@@ -2,7 +2,8 @@
 //! merged ones in `tests/AREA/main.rs` with `#[path = "../support/mod.rs"]`): the one runner of the
 //! `packmap` binary ([`cli`]), temporary directories, the shared data folder and external tools
 //! ([`external`]), the daemon and fake-receiver harness ([`daemon`]), the point picker's fixtures and
-//! HTTP client ([`pick`]) and the synthetic bundle networks ([`bundle_sim`]).
+//! HTTP client ([`pick`]), the synthetic bundle networks ([`bundle_sim`]) and large simulated
+//! projects on disk ([`facade_project`]).
 
 #![allow(dead_code)] // each test binary uses a different subset
 
@@ -10,4 +11,5 @@ pub mod bundle_sim;
 pub mod cli;
 pub mod daemon;
 pub mod external;
+pub mod facade_project;
 pub mod pick;
