@@ -81,7 +81,8 @@ pub(crate) const DRAW_EVERY_LABEL_MAX: usize = 200;
 
 /// Place one label per marker (pixel positions `anchors`, texts `texts`), inside `bounds`
 /// (x0, y0, x1, y1) where possible. Labels are placed in the given order. `None`: the label has no
-/// free place and there are more than [`DRAW_EVERY_LABEL_MAX`] markers, so it is not drawn.
+/// free place and there are more than [`DRAW_EVERY_LABEL_MAX`] markers, so it is not drawn; there a
+/// label is tried on the first ring only (next to its marker, no leader line).
 ///
 /// The boxes placed and the markers are kept in a uniform grid of [`CELL_PX`] cells, so that a
 /// candidate is tested against the boxes near it only: near-linear in the number of labels instead of
@@ -116,7 +117,14 @@ pub(crate) fn place(
     for (&(x, y), text) in anchors.iter().zip(texts) {
         let w = text_width_px(text);
         let first = candidate(x, y, w, RINGS_PX[0], directions[0]);
-        let free = RINGS_PX
+        // On a crowded plot only the first ring: a label far out on a leader line among thousands
+        // reads as clutter, and the outer rings' candidates were 5/6 of the placement's time.
+        let rings = if draw_all {
+            &RINGS_PX[..]
+        } else {
+            &RINGS_PX[..1]
+        };
+        let free = rings
             .iter()
             .flat_map(|&r| directions.iter().map(move |&u| (r, u)))
             .map(|(r, u)| candidate(x, y, w, r, u))
@@ -325,10 +333,15 @@ mod tests {
         let texts: Vec<&str> = names.iter().map(String::as_str).collect();
         let p = place(&anchors, &texts, (50.0, 20.0, 740.0, 500.0));
         let drawn: Vec<usize> = (0..p.len()).filter(|&i| p[i].is_some()).collect();
+        // Markers (10 px boxes) cover most of the band: a few labels find room, most do not.
         assert!(
-            drawn.len() > 100 && drawn.len() < 2500,
+            !drawn.is_empty() && drawn.len() < anchors.len() / 10,
             "{} drawn",
             drawn.len()
+        );
+        assert!(
+            p.iter().flatten().all(|q| !q.leader),
+            "a crowded plot's labels sit next to their markers"
         );
         let kept: Vec<(f64, f64)> = drawn.iter().map(|&i| anchors[i]).collect();
         let kept_texts: Vec<&str> = drawn.iter().map(|&i| texts[i]).collect();
@@ -341,6 +354,20 @@ mod tests {
                     "labels {} and {} overlap",
                     drawn[i],
                     drawn[j]
+                );
+            }
+            // And none covers a marker: every drawn label can be read.
+            for &(x, y) in &anchors {
+                let m = Box2 {
+                    x0: x - MARKER_PX,
+                    y0: y - MARKER_PX,
+                    x1: x + MARKER_PX,
+                    y1: y + MARKER_PX,
+                };
+                assert!(
+                    !b[i].hits(&m),
+                    "label {} covers the marker at ({x}, {y})",
+                    drawn[i]
                 );
             }
         }
