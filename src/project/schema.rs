@@ -418,7 +418,12 @@ pub(crate) struct DomainError {
 }
 
 /// `Err` naming `key` unless `ok(v)`.
-fn check(key: &'static str, v: f64, ok: bool, rule: &'static str) -> Result<(), DomainError> {
+pub(crate) fn check(
+    key: &'static str,
+    v: f64,
+    ok: bool,
+    rule: &'static str,
+) -> Result<(), DomainError> {
     if ok && v.is_finite() {
         Ok(())
     } else {
@@ -605,6 +610,12 @@ impl ProjectFile {
                     });
                 }
             }
+        }
+        if let Some(pp) = &self.postprocess {
+            pp.validate()?;
+        }
+        if let Some(a) = &self.attitude {
+            a.validate()?;
         }
         self.validate_output_crs()
     }

@@ -5,6 +5,8 @@
 
 use serde::Deserialize;
 
+use super::schema::{DomainError, check};
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(untagged)]
 pub(crate) enum NumberOrWord {
@@ -400,4 +402,143 @@ pub(crate) struct SigmaMap {
 pub(crate) struct QualityMap {
     pub(crate) col: String,
     pub(crate) accept: Vec<String>,
+}
+
+impl PostprocessSection {
+    /// The domain of every number of `[postprocess]` (postprocess.md §1.5), checked once on reading.
+    pub(crate) fn validate(&self) -> Result<(), DomainError> {
+        check(
+            "[postprocess] match_tolerance_s",
+            self.match_tolerance_s,
+            self.match_tolerance_s > 0.0 && self.match_tolerance_s <= 3600.0,
+            "expected 0 < s ≤ 3600",
+        )?;
+        check(
+            "[postprocess] min_mark_interval_s",
+            self.min_mark_interval_s,
+            (0.0..=60.0).contains(&self.min_mark_interval_s),
+            "expected 0 … 60 s",
+        )?;
+        check(
+            "[postprocess] camera_delay_s",
+            self.camera_delay_s,
+            self.camera_delay_s.abs() <= 10.0,
+            "expected −10 … 10 s",
+        )?;
+        if let NumberOrWord::Number(v) = self.exposure_offset {
+            check(
+                "[postprocess] exposure_offset",
+                v,
+                v.abs() <= 10.0,
+                "expected −10 … 10 s, \"exif\" or \"recorded\"",
+            )?;
+        }
+        if let NumberOrWord::Number(v) = self.camera_clock_offset_s {
+            check(
+                "[postprocess] camera_clock_offset_s",
+                v,
+                v.abs() <= 366.0 * 86_400.0,
+                "expected at most a year in seconds, or \"auto\"",
+            )?;
+        }
+        let ip = &self.interpolation;
+        for (key, v) in [
+            ("[postprocess.interpolation] max_gap_s", ip.max_gap_s),
+            (
+                "[postprocess.interpolation] max_speed_m_s",
+                ip.max_speed_m_s,
+            ),
+        ] {
+            check(key, v, v > 0.0, "expected a positive number")?;
+        }
+        let pa = &self.attitude;
+        check(
+            "[postprocess.attitude] window_s",
+            pa.window_s,
+            pa.window_s > 0.0 && pa.window_s <= 3600.0,
+            "expected 0 < s ≤ 3600",
+        )?;
+        for v in pa.sigma_floor_deg {
+            check(
+                "[postprocess.attitude] sigma_floor_deg",
+                v,
+                (0.0..=180.0).contains(&v),
+                "expected 0 … 180°",
+            )?;
+        }
+        for v in pa.max_spread_deg {
+            check(
+                "[postprocess.attitude] max_spread_deg",
+                v,
+                v > 0.0 && v <= 360.0,
+                "expected 0 < ° ≤ 360",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl AttitudeTable {
+    /// The domain of every number of `[attitude]` (attitude.md), checked once on reading.
+    pub(crate) fn validate(&self) -> Result<(), DomainError> {
+        check(
+            "[attitude] warmup_s",
+            self.warmup_s,
+            (0.0..=86_400.0).contains(&self.warmup_s),
+            "expected 0 … 86400 s",
+        )?;
+        check(
+            "[attitude] sensor_latency_s",
+            self.sensor_latency_s,
+            self.sensor_latency_s.abs() <= 10.0,
+            "expected −10 … 10 s",
+        )?;
+        let d = &self.declination;
+        if let Some(v) = d.deg {
+            check(
+                "[attitude.declination] deg",
+                v,
+                (-180.0..=180.0).contains(&v),
+                "expected −180 … 180°",
+            )?;
+        }
+        if let Some(v) = d.sigma_deg {
+            check(
+                "[attitude.declination] sigma_deg",
+                v,
+                (0.0..=180.0).contains(&v),
+                "expected 0 … 180°",
+            )?;
+        }
+        if let Some(s) = &self.signs {
+            for (key, v) in [
+                ("[attitude.signs] azimuth", s.azimuth),
+                ("[attitude.signs] elevation", s.elevation),
+                ("[attitude.signs] bank", s.bank),
+            ] {
+                check(key, v, v == 1.0 || v == -1.0, "expected 1 or −1")?;
+            }
+        }
+        if let Some(a) = &self.accelerometer {
+            for v in a.bias_mgal.iter().chain(&a.scale_ppm) {
+                check(
+                    "[attitude.accelerometer]",
+                    *v,
+                    true,
+                    "expected finite numbers",
+                )?;
+            }
+        }
+        if let Some(m) = &self.magnetometer {
+            for v in m.offset_nt.iter().chain(m.matrix.iter().flatten()) {
+                check(
+                    "[attitude.magnetometer]",
+                    *v,
+                    true,
+                    "expected finite numbers",
+                )?;
+            }
+        }
+        Ok(())
+    }
 }

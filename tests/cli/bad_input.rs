@@ -190,6 +190,41 @@ const FIELD_CASES: &[(&str, &str, &str, &str)] = &[
 /// One value replaced in a file: (case, file, from, to, the key the message must name with the file).
 const REPLACE_CASES: &[(&str, &str, &str, &str, &str)] = &[
     (
+        "postprocess exposure_offset = nan",
+        "project.toml",
+        "exposure_offset = 0.125",
+        "exposure_offset = nan",
+        "[postprocess] exposure_offset = NaN",
+    ),
+    (
+        "postprocess min_mark_interval_s < 0",
+        "project.toml",
+        "mark_input = \"MARK1\"",
+        "mark_input = \"MARK1\"\nmin_mark_interval_s = -1.0",
+        "[postprocess] min_mark_interval_s = -1",
+    ),
+    (
+        "attitude warmup_s < 0",
+        "project.toml",
+        "warmup_s = 0.0",
+        "warmup_s = -1.0",
+        "[attitude] warmup_s = -1",
+    ),
+    (
+        "declination sigma_deg < 0",
+        "project.toml",
+        "sigma_deg = 0.422",
+        "sigma_deg = -1.0",
+        "[attitude.declination] sigma_deg = -1",
+    ),
+    (
+        "attitude max_spread_deg NaN",
+        "project.toml",
+        "[postprocess.interpolation]",
+        "[postprocess.attitude]\nmax_spread_deg = [1.0, nan, 3.0]\n\n[postprocess.interpolation]",
+        "[postprocess.attitude] max_spread_deg = NaN",
+    ),
+    (
         "camera k1 = inf",
         "camera.toml",
         "k1 = 0.0000000374",
