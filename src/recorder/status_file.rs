@@ -228,10 +228,36 @@ fn fix_text(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
     }
 }
 
+/// `text` with every control character escaped (`\u{1b}`), so that a file's text cannot drive the
+/// terminal it is printed on.
+pub(crate) fn escape_control(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_unicode().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// A rate as read from the file: a damaged one (negative, huge, not finite) is shown as such, not as
+/// 300 digits.
+fn rate_text(hz: f64) -> String {
+    if hz.is_finite() && (0.0..=1e6).contains(&hz) {
+        format!("{hz:.1}")
+    } else {
+        format!("{hz:e} (not a rate: the status file is damaged)")
+    }
+}
+
 /// The human form of `packmap status`; `now_ns` dates the last fix.
 pub(crate) fn render(status: &StatusFile, shown_state: &str, now_ns: u64) -> String {
     let mut out = String::new();
-    let mut line = |k: &str, v: String| out.push_str(&format!("{k:<10} {v}\n"));
+    // Text from the file (a session name, a port, a warning) reaches a terminal: its control
+    // characters are shown escaped, never sent (an escape sequence in a session name).
+    let mut line = |k: &str, v: String| out.push_str(&format!("{k:<10} {}\n", escape_control(&v)));
     line("state", format!("{shown_state} (pid {})", status.pid));
     line(
         "session",
@@ -272,8 +298,8 @@ pub(crate) fn render(status: &StatusFile, shown_state: &str, now_ns: u64) -> Str
     line(
         "compass",
         format!(
-            "{:.1} Hz over the last {:.0} s of receiver time ({} records)",
-            status.attitude_hz,
+            "{} Hz over the last {:.0} s of receiver time ({} records)",
+            rate_text(status.attitude_hz),
             super::live::RATE_WINDOW_S,
             status.attitude_records
         ),
@@ -304,4 +330,17 @@ pub(crate) fn render(status: &StatusFile, shown_state: &str, now_ns: u64) -> Str
     }
     line("updated", status.updated_utc.clone());
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_from_the_file_is_shown_with_its_control_characters_escaped() {
+        assert_eq!(escape_control("survey\u{1b}[2Jday"), "survey\\u{1b}[2Jday");
+        assert_eq!(escape_control("plain 0001.mcap"), "plain 0001.mcap");
+        assert_eq!(rate_text(5.04), "5.0");
+        assert!(rate_text(-1e308).starts_with("-1e308 (not a rate"));
+    }
 }
