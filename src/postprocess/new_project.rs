@@ -210,7 +210,13 @@ fn check_inputs(request: &NewProject) -> Result<()> {
     if let TrajectoryInput::Rtklib(t) = &request.trajectory
         && !t.is_file()
     {
-        return Err(missing("--trajectory", t));
+        if !t.exists() {
+            return Err(missing("--trajectory", t));
+        }
+        return Err(PostError::Refused(format!(
+            "--trajectory {}: not a regular file (a .pos file of RTKLIB is expected)",
+            t.display()
+        )));
     }
     Ok(())
 }

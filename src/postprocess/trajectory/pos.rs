@@ -265,6 +265,8 @@ pub fn parse_pos(text: &str, path: &Path, leap_s: Option<i64>) -> Result<Traject
     let mut with_velocity = 0;
     let mut warnings = Vec::new();
     let mut warned_leap = false;
+    // A byte-order mark (an editor on Windows) is not part of the first line, as in the CSV files.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (index, line) in text.lines().enumerate() {
         let line_no = index as u64 + 1;
         let trimmed = line.trim();
@@ -644,5 +646,24 @@ fn parse_time(
         let naive = GpsTime::from_week_seconds(week, tow).ok_or_else(|| bad("not a valid time"))?;
         let l = leap(naive);
         Ok(GpsTime(naive.0 + l * 1_000_000_000))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const POS: &str = "% (lat/lon/height=WGS84/ellipsoidal,Q=1:fix,2:float,3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)\n%  GPST          latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  sdeu(m)  sdun(m) age(s)  ratio\n2421 147602.000   51.079998080 -114.130235273  1102.1120   1  14   0.0500   0.0500   0.0800   0.0000   0.0000   0.0000   0.00  999.9\n2421 147603.000   51.079998149 -114.130235806  1102.0664   1  14   0.0500   0.0500   0.0800   0.0000   0.0000   0.0000   0.00  999.9\n";
+
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_the_first_line() {
+        let path = Path::new("trajectory.pos");
+        let plain = parse_pos(POS, path, Some(18)).expect("plain");
+        let marked = parse_pos(&format!("\u{feff}{POS}"), path, Some(18)).expect("with a BOM");
+        assert_eq!(plain.epochs.len(), 2);
+        assert_eq!(
+            format!("{:?}", plain.epochs),
+            format!("{:?}", marked.epochs)
+        );
     }
 }
