@@ -546,6 +546,18 @@ fn check_receiver(receiver: &Receiver) -> Result<(), Invalid> {
     if receiver.command_timeout_ms == 0 {
         return Err(("receiver.command_timeout_ms", "must be above 0".into()));
     }
+    // An extra command is sent as a line of its own: an empty one, or one with a control character
+    // (a second line hidden in it), is no command the receiver can acknowledge.
+    for (i, c) in receiver.extra_commands.iter().enumerate() {
+        if c.trim().is_empty() || c.chars().any(char::is_control) || c.len() > 256 {
+            return Err((
+                "receiver.extra_commands",
+                format!(
+                    "entry {i} {c:?}: expected one receiver command of 1 … 256 printable characters"
+                ),
+            ));
+        }
+    }
     if receiver.gps_week_era != "auto" && receiver.gps_week_era.parse::<u32>().is_err() {
         return Err((
             "receiver.gps_week_era",

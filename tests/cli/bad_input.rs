@@ -510,6 +510,11 @@ const CONFIGS: &[(&str, &str, &str)] = &[
         "recording.min_free_mib",
     ),
     ("baud 0", "[serial]\nbaud = 0\n", "serial.baud"),
+    (
+        "an empty extra command",
+        "[receiver]\nextra_commands = [\"\"]\n",
+        "receiver.extra_commands",
+    ),
 ];
 
 #[test]
