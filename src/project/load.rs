@@ -181,7 +181,18 @@ fn load_cameras(
     let mut cameras = Vec::new();
     let mut frames = Vec::new();
     for c in &pf.inputs.cameras {
-        let (camera, frame) = load_camera(&dir.join(c), inputs)?;
+        let path = dir.join(c);
+        let (camera, frame) = load_camera(&path, inputs)?;
+        // Exposures name their camera by id: two files of one id would make that ambiguous.
+        if let Some(k) = cameras.iter().position(|o: &Camera| o.id == camera.id) {
+            return Err(invalid(
+                pp,
+                format!(
+                    "[inputs] cameras: {c} has [camera] id = {:?}, which is also the id of {}; each camera needs its own id",
+                    camera.id, pf.inputs.cameras[k]
+                ),
+            ));
+        }
         cameras.push(camera);
         frames.push(frame);
     }

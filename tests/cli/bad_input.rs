@@ -190,6 +190,13 @@ const FIELD_CASES: &[(&str, &str, &str, &str)] = &[
 /// One value replaced in a file: (case, file, from, to, the key the message must name with the file).
 const REPLACE_CASES: &[(&str, &str, &str, &str, &str)] = &[
     (
+        "two camera files of one id",
+        "project.toml",
+        "cameras = [\"camera.toml\"]",
+        "cameras = [\"camera.toml\", \"camera.toml\"]",
+        "is also the id of camera.toml",
+    ),
+    (
         "postprocess exposure_offset = nan",
         "project.toml",
         "exposure_offset = 0.125",
