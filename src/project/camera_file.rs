@@ -263,10 +263,18 @@ impl CameraFile {
                 ));
             }
         }
-        if let Some(p) = c.pixel_size_um.filter(|p| !(p.is_finite() && *p > 0.0)) {
+        // Sensor pixels are 0.5 … 25 µm, scanned film 5 … 50 µm: outside 0.01 … 1000 µm the value is
+        // a unit slip, and 1e300 µm overflows the conversion to mm (an "rms NaN px" refit).
+        if let Some(p) = c
+            .pixel_size_um
+            .filter(|p| !(p.is_finite() && (0.01..=1000.0).contains(p)))
+        {
             return Err(invalid(
                 path,
-                format!("[camera] pixel_size_um = {p}: expected a positive size in µm"),
+                format!(
+                    "[camera] pixel_size_um = {}: expected 0.01 … 1000 µm",
+                    super::schema::compact(p)
+                ),
             ));
         }
         let values = self.interior.values();

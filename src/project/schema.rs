@@ -417,6 +417,15 @@ pub(crate) struct DomainError {
     pub(crate) rule: std::borrow::Cow<'static, str>,
 }
 
+/// A number as a message shows it: 1e300 as `1e300`, not as its 301 digits.
+pub(crate) fn compact(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
 /// `Err` naming `key` unless `ok(v)`.
 pub(crate) fn check(
     key: &'static str,
@@ -429,7 +438,7 @@ pub(crate) fn check(
     } else {
         Err(DomainError {
             key: key.into(),
-            value: v.to_string(),
+            value: compact(v),
             rule: rule.into(),
         })
     }

@@ -190,6 +190,13 @@ const FIELD_CASES: &[(&str, &str, &str, &str)] = &[
 /// One value replaced in a file: (case, file, from, to, the key the message must name with the file).
 const REPLACE_CASES: &[(&str, &str, &str, &str, &str)] = &[
     (
+        "camera pixel_size_um = 1e300",
+        "camera.toml",
+        "pixel_size_um = 4.85",
+        "pixel_size_um = 1e300",
+        "pixel_size_um = 1e300: expected 0.01 … 1000 µm",
+    ),
+    (
         "two camera files of one id",
         "project.toml",
         "cameras = [\"camera.toml\"]",
