@@ -104,6 +104,15 @@ pub(crate) fn tracks(
                 "--prefix {prefix:?}: point id {point:?} is not a valid name (no commas, quotes, spaces or control characters)"
             )));
         }
+        // COLMAP's ERROR is a mean reprojection error in px: a negative one, or one beyond any image
+        // (1e308 would give σ = inf rows), is a damaged model, not a precision.
+        if !(0.0..=MAX_POINT_ERROR_PX).contains(&p.error) {
+            return Err(err(format!(
+                "point {}: ERROR = {}: expected a reprojection error of 0 … {MAX_POINT_ERROR_PX} px",
+                p.id,
+                crate::project::schema::compact(p.error)
+            )));
+        }
         // Per photo, the observations of this point (COLMAP allows two in one image; packmap does not).
         let mut by_photo: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
         for t in &p.track {
@@ -170,6 +179,9 @@ fn usable_id(id: &str) -> bool {
 }
 
 /// The σ [px] of the imported rows (module doc), or `given`.
+/// The largest mean reprojection error of a COLMAP point accepted, px.
+pub(crate) const MAX_POINT_ERROR_PX: f64 = 1000.0;
+
 pub(crate) fn sigma_px(tracks: &Tracks, given: Option<f64>) -> f64 {
     given.unwrap_or_else(|| {
         ((2.0 / std::f64::consts::PI).sqrt() * tracks.mean_error_px).max(SIGMA_FLOOR_PX)
@@ -183,6 +195,30 @@ mod tests {
 
     fn photos(names: &[&str]) -> Vec<String> {
         names.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn a_point_error_that_is_no_reprojection_error_is_refused() {
+        for (bad, shown) in [(1e308, "1e308"), (-0.5, "-0.5")] {
+            let mut model = sample();
+            model.points[0].error = bad;
+            let e = tracks(
+                &model,
+                "m",
+                &photos(&["IMG_0001", "IMG_0002"]),
+                &HashSet::new(),
+                "colmap_",
+                false,
+            )
+            .expect_err("a damaged error");
+            let text = e.to_string();
+            assert!(
+                text.contains(&format!(
+                    "ERROR = {shown}: expected a reprojection error of 0 … 1000 px"
+                )),
+                "{text}"
+            );
+        }
     }
 
     #[test]
