@@ -18,7 +18,7 @@ use crate::bundle::camera::{IO_NAMES, Interior};
 use crate::bundle::cascade::{CascadeLimits, Removal};
 use crate::bundle::datum::InnerRows;
 use crate::bundle::frames::MappingFrame;
-use crate::bundle::initial::{Source, dlt, homography, intersection, navigation, resection};
+use crate::bundle::initial::{Source, incremental, navigation};
 use crate::bundle::problem::{
     AttitudeModel, AttitudeObservation, Camera, GnssOffset, GpsObservation, ImageObservation,
     Network, Photo, Point, Role,
@@ -634,88 +634,10 @@ fn options_from(pf: &ProjectFile, pp: &Path) -> Result<Options, LoadError> {
     })
 }
 
-/// Why a photo got no initial orientation from the DLT; the message names what was missing.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub(crate) struct InitFailure(String);
-
-/// §6 step 2 for photo i: the DLT from the active observations of points with approximations
-/// (`known[j]`), in distortion-corrected coordinates of the camera file's IO (the DLT is a pinhole model,
-/// and the correction is cheap). Returns the antenna position `p = C + R_c^M a` (§3), `R_M^c` and the DLT,
-/// or what was missing.
-fn dlt_orientation(net: &Network, i: usize, known: &[bool]) -> Result<DltStart, InitFailure> {
-    let cam = &net.cameras[net.photos[i].camera];
-    let io = &cam.interior;
-    let (obs, names, control) = super::planar_start::correspondences(net, i, known);
-    let other = obs.len() - control;
-    let what = if other == 0 {
-        format!("{control} control points")
-    } else {
-        format!(
-            "{} known points ({control} control, {other} intersected)",
-            control + other
-        )
-    };
-    if obs.len() < dlt::MIN_POINTS {
-        return Err(InitFailure(format!(
-            "{what} (DLT needs {}, non-coplanar); no attitude for space resection (it needs 3 initialised points and an attitude)",
-            dlt::MIN_POINTS
-        )));
-    }
-    let (d, left_out) = match dlt::dlt_rejecting_blunders(&obs) {
-        Ok(fit) => fit,
-        // A planar target field (a calibration wall): the plane's homography gives the pose the
-        // DLT cannot, with the camera file's c, x_o, y_o.
-        Err(dlt::DltFailure::Coplanar { .. }) => {
-            let v = &io.values;
-            let p = homography::planar_pose(&obs, v[0], (v[1], v[2]))
-                .map_err(|e| InitFailure(format!("{what} on a plane: {e}")))?;
-            return Ok(DltStart {
-                position: p.centre + p.rotation.transpose() * cam.lever_arm,
-                rotation: p.rotation,
-                how: format!(
-                    "planar homography ({} points, c {:.1} px from the camera file, rms {:.1} px)",
-                    p.points, v[0], p.rms_px
-                ),
-            });
-        }
-        Err(e) => return Err(InitFailure(format!("{what}: {e}"))),
-    };
-    let position = d.centre + d.rotation.transpose() * cam.lever_arm;
-    // The DLT's c, x_o, y_o approximate the IO of an uncalibrated camera (§6); camera files
-    // always give the IO, so they are only reported.
-    let how = format!(
-        "DLT ({} points, c ≈ {:.1} px, x_o ≈ {:.1}, y_o ≈ {:.1}, rms {:.1} px{})",
-        d.points,
-        d.c,
-        d.xo,
-        d.yo,
-        d.rms_px,
-        if left_out.is_empty() {
-            String::new()
-        } else {
-            let names: Vec<&str> = left_out.iter().map(|&k| names[k].as_str()).collect();
-            format!("; left out as blunders: {}", names.join(", "))
-        }
-    );
-    Ok(DltStart {
-        position,
-        rotation: d.rotation,
-        how,
-    })
-}
-
-/// A photo's approximation from the DLT or a planar homography: antenna position, `R_M^c`, and
-/// how it was found (the fit, the points left out as blunders).
-struct DltStart {
-    position: Vector3<f64>,
-    rotation: Matrix3<f64>,
-    how: String,
-}
-
-/// §6: navigation data, then the DLT, resection and intersection, repeated until nothing changes; whatever
-/// stays uninitialised is dropped with the reason. Points intersected from DLT-oriented photos count as
-/// known in the next round, so they can orient further photos.
+/// §6: navigation data (already in the photos), then the incremental orientation of the engine
+/// (`bundle::initial::incremental`): the DLT, P3P or the plane's homography in LO-RANSAC, resection and
+/// intersection, the photo with the most initialised points first, and a relative orientation of the
+/// best pair where no photo has known points; whatever stays uninitialised is dropped with the reason.
 fn initialise(
     net: &mut Network,
     oriented: &mut [bool],
@@ -724,94 +646,15 @@ fn initialise(
     sources: &mut Vec<Source>,
     removals: &mut Vec<Removal>,
 ) {
-    let mut point_failure: HashMap<usize, String> = HashMap::new();
-    let mut photo_failure: HashMap<usize, String> = HashMap::new();
     super::planar_start::principal_distance_from_planes(net, oriented, known, sources);
-    loop {
-        let mut changed = false;
-        for j in 0..net.points.len() {
-            if known[j] {
-                continue;
-            }
-            match intersection::intersect(net, j, oriented, min_angle) {
-                Ok((x, angle)) => {
-                    net.points[j].position = x;
-                    known[j] = true;
-                    changed = true;
-                    sources.push(Source {
-                        what: format!("point {}", net.points[j].id),
-                        source: format!("linear intersection (max angle {angle:.1}°)"),
-                    });
-                }
-                Err(e) => {
-                    point_failure.insert(j, e.to_string());
-                }
-            }
-        }
-        for i in 0..net.photos.len() {
-            if oriented[i] {
-                continue;
-            }
-            // Resection needs an approximate attitude: from ω φ κ in the file (kept in the rotation), or
-            // else from the DLT, which needs none (§6 step 2).
-            let has_rotation = net.photos[i].rotation != Matrix3::identity();
-            let mut from_dlt = None;
-            let start = (net.photos[i].position, net.photos[i].rotation);
-            if !has_rotation {
-                let missing = if net.photos[i].gps.is_some() {
-                    "no compass record or ω φ κ (GPS position only)"
-                } else {
-                    "no GPS/compass record or ω φ κ"
-                };
-                match dlt_orientation(net, i, known) {
-                    Ok(start) => {
-                        net.photos[i].position = start.position;
-                        net.photos[i].rotation = start.rotation;
-                        from_dlt = Some(start.how);
-                    }
-                    Err(e) => {
-                        photo_failure.insert(i, format!("no initial orientation — {missing}; {e}"));
-                        continue;
-                    }
-                }
-            }
-            match resection::resect(net, i, known) {
-                Ok((p, r)) => {
-                    net.photos[i].position = p;
-                    net.photos[i].rotation = r;
-                    oriented[i] = true;
-                    changed = true;
-                    sources.push(Source {
-                        what: format!("photo {}", net.photos[i].id),
-                        source: match &from_dlt {
-                            Some(how) => format!("{how} refined by space resection"),
-                            None => "space resection".into(),
-                        },
-                    });
-                }
-                Err(e) => {
-                    let reason = match &from_dlt {
-                        Some(how) => format!(
-                            "no initial orientation — {how}, then space resection failed: {e}"
-                        ),
-                        None => format!("no initial orientation — {e}"),
-                    };
-                    // Back to no attitude, so that the next round tries the DLT again with more points.
-                    (net.photos[i].position, net.photos[i].rotation) = start;
-                    photo_failure.insert(i, reason);
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
+    let mut failures = incremental::orient(net, oriented, known, min_angle, sources);
     for i in 0..net.photos.len() {
         if !oriented[i] {
             net.photos[i].active = false;
             removals.push(Removal {
                 what: format!("photo {}", net.photos[i].id),
-                reason: photo_failure
+                reason: failures
+                    .photos
                     .remove(&i)
                     .unwrap_or_else(|| "not initialised".into()),
             });
@@ -824,7 +667,7 @@ fn initialise(
                 what: format!("point {}", net.points[j].id),
                 reason: format!(
                     "not initialised: {}",
-                    point_failure.remove(&j).unwrap_or_default()
+                    failures.points.remove(&j).unwrap_or_default()
                 ),
             });
         }

@@ -22,8 +22,9 @@ struct Variant<'a> {
     no_navigation: &'a [&'a str],
     /// Photo whose control-point measurements are cut to the first n.
     few_control: Option<(&'a str, usize)>,
-    /// An extra photo IMG_0099 without navigation data that measures only 4 control points.
-    four_point_photo: bool,
+    /// An extra photo IMG_0099 without navigation data that measures only 3 control points (P3P
+    /// needs a fourth to choose among its roots).
+    three_point_photo: bool,
     /// A photo whose n-th control measurement is 60 px off in x (the wrong target).
     blunder: Option<(&'a str, usize)>,
 }
@@ -45,7 +46,7 @@ fn write_project(dir: &Path, v: &Variant) -> Network {
         }
         ex.push_str(&support::bundle_sim::exposures_row(&net, ph));
     }
-    if v.four_point_photo {
+    if v.three_point_photo {
         let _ = writeln!(ex, "IMG_0099,dc260,,,,,,,,,,,,,true,");
     }
     std::fs::write(dir.join("exposures.csv"), ex).expect("write");
@@ -63,8 +64,8 @@ fn write_project(dir: &Path, v: &Variant) -> Network {
             {
                 continue;
             }
-            // IMG_0099 repeats the first 4 control measurements of IMG_0005.
-            if v.four_point_photo && pid == "IMG_0005" && *n <= 4 {
+            // IMG_0099 repeats the first 3 control measurements of IMG_0005.
+            if v.three_point_photo && pid == "IMG_0005" && *n <= 3 {
                 extra.push(format!("IMG_0099,{},{:.4},{:.4}", pt.id, o.uv.x, o.uv.y));
             }
         }
@@ -162,7 +163,7 @@ fn photos_without_navigation_data_are_oriented_by_the_dlt() {
         &dir,
         &Variant {
             no_navigation: &no_nav,
-            four_point_photo: true,
+            three_point_photo: true,
             ..Variant::default()
         },
     );
@@ -187,7 +188,7 @@ fn photos_without_navigation_data_are_oriented_by_the_dlt() {
         assert!(e < 2.0, "photo {id}: approximation {e} m from the truth");
         eprintln!("photo {id}: {s}; approximation {e:.3} m from the truth");
     }
-    // IMG_0099: 4 control points, no navigation data: dropped, naming what the DLT needs.
+    // IMG_0099: 3 control points, no navigation data: dropped, naming what the DLT and P3P need.
     let r = loaded
         .removals
         .iter()
@@ -196,7 +197,8 @@ fn photos_without_navigation_data_are_oriented_by_the_dlt() {
     assert!(
         r.reason.contains("no GPS/compass record")
             && r.reason
-                .contains("4 control points (DLT needs 6, non-coplanar)")
+                .contains("3 control points (DLT needs 6, non-coplanar)")
+            && r.reason.contains("P3P needs 4")
             && r.reason.contains("resection"),
         "{}",
         r.reason

@@ -8,6 +8,7 @@ mod support;
 
 mod adjust_cli;
 mod attitude;
+mod cold_building;
 mod dlt;
 mod inner;
 mod refusals;

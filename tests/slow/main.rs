@@ -11,6 +11,8 @@ mod support;
 mod bal;
 mod bundle_network;
 mod calibration_rendered;
+mod cold_building;
+mod cold_sheet;
 mod measure_rendered;
 mod pick_adjusted;
 mod pick_browser;

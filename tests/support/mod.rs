@@ -6,6 +6,7 @@
 
 #![allow(dead_code)] // each test binary uses a different subset
 
+pub mod building;
 pub mod bundle_sim;
 pub mod cli;
 pub mod daemon;

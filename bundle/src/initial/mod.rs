@@ -5,11 +5,18 @@
 //! where the DLT is undetermined, by the plane's homography (≥ 4 points, `homography`).
 
 pub mod dlt;
+pub mod dlt_start;
+pub mod five_point;
 pub mod homography;
+pub mod incremental;
 pub mod intersection;
 pub mod navigation;
+pub mod p3p;
 pub mod planar;
+pub mod pose;
+pub mod ransac;
 pub mod resection;
+pub mod similarity;
 
 /// Where an approximation came from (reported, §6).
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]

@@ -1,0 +1,65 @@
+//! The 60-photo building of `tests/bundle/cold_building.rs` (tie points only, no control, no exterior
+//! orientation) oriented from nothing and adjusted with `[datum] kind = "inner"`: the adjusted points
+//! and perspective centres match the truth up to a similarity (Helmert fit), within 2 cm.
+
+use crate::support;
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use crate::support::building::{building, helmert, write_project};
+use nalgebra::Vector3;
+use packmap::bundle::adjust;
+use packmap::project::load;
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "slow unoptimised: run optimised by .ci/run, cargo test --release --test slow"
+)]
+fn a_building_from_nothing_adjusts_with_inner_constraints_to_the_truth() {
+    let b = building(60, 60, 600);
+    let tmp = support::external::temp_dir("cold-building-inner");
+    let dir = tmp.path();
+    write_project(dir, &b, 0.5, 1);
+    let t0 = Instant::now();
+    let loaded = load::load(&dir.join("project.toml")).expect("loads");
+    let t_init = t0.elapsed();
+    assert!(
+        loaded.removals.iter().all(|r| r.what.starts_with("point ")),
+        "a photo was dropped"
+    );
+    let truth_points: HashMap<String, Vector3<f64>> = b.points.iter().cloned().collect();
+    let truth_centres: HashMap<String, Vector3<f64>> =
+        b.photos.iter().map(|(id, c, _)| (id.clone(), *c)).collect();
+    // The adjustment with inner constraints: to the truth within 2 cm after the fit.
+    eprintln!("initial values in {t_init:.2?}");
+    let mut net = loaded.net.clone();
+    let t1 = Instant::now();
+    let adj = adjust::adjust(&mut net, &loaded.options).expect("adjusts");
+    let t_adj = t1.elapsed();
+    assert_eq!(adj.solution.termination, adjust::Termination::Converged);
+    let adjusted: HashMap<String, Vector3<f64>> = net
+        .points
+        .iter()
+        .filter(|p| p.active)
+        .map(|p| (p.id.clone(), p.position))
+        .collect();
+    let (s, max, rms) = helmert(&adjusted, &truth_points);
+    let centres: HashMap<String, Vector3<f64>> = net
+        .photos
+        .iter()
+        .map(|p| (p.id.clone(), p.position))
+        .collect();
+    let worst_centre = centres
+        .iter()
+        .map(|(id, c)| (s.apply(c) - truth_centres[id]).norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "adjusted (sigma0 {:.4}, {} rejections) vs truth after a Helmert fit: max {max:.4} m, rms {rms:.4} m, worst centre {worst_centre:.4} m; adjustment {t_adj:.2?}",
+        adj.solution.sigma0,
+        adj.rejections.len()
+    );
+    assert!(max < 0.02 && rms < 0.005, "max {max} m, rms {rms} m");
+    assert!(worst_centre < 0.02, "{worst_centre} m");
+}
