@@ -27,7 +27,11 @@ const SIGMA_PX: f64 = 0.3;
 const WRONG_RATE: f64 = 0.02;
 
 /// The sheet in the plane y = 3 m: 10 × 10 targets 0.25 m apart, and the 4 coded corners C1–C4.
-fn targets() -> (Vec<(String, Vector3<f64>)>, Vec<(String, Vector3<f64>)>) {
+/// Named points: (id, position).
+type Named = Vec<(String, Vector3<f64>)>;
+
+/// The unknown targets and the control corners.
+fn targets() -> (Named, Named) {
     let mut t = Vec::new();
     for i in 0..10 {
         for k in 0..10 {
