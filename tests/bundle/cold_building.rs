@@ -9,7 +9,7 @@ use crate::support;
 use std::collections::HashMap;
 use std::time::Instant;
 
-use crate::support::building::{building, helmert, write_project};
+use crate::support::building::{building, helmert, write_project, write_project_with_control};
 use crate::support::bundle_sim::source_of;
 use nalgebra::Vector3;
 use packmap::project::load;
@@ -92,4 +92,58 @@ fn a_building_with_tie_points_only_orients_every_photo() {
         s.scale
     );
     assert!(max < 0.5 && rms < 0.1, "max {max} m, rms {rms} m");
+}
+
+/// The same kind of block with 4 of its points as control (1 cm), no photo seeing 4 of them: it is
+/// oriented relatively, grown, and placed on the control points it intersected (3 here: one is seen
+/// by a single photo) by the similarity; its approximations are then in the control's frame, within
+/// 0.5 m of the truth without any fit, and the control points keep their coordinates.
+#[test]
+fn a_relatively_oriented_block_is_placed_on_three_or_more_intersected_control_points() {
+    let b = building(61, 40, 300);
+    // Four points on different facades, far apart.
+    let control: Vec<usize> = [0usize, 75, 150, 225].to_vec();
+    let tmp = support::external::temp_dir("cold-building-control");
+    let dir = tmp.path();
+    write_project_with_control(dir, &b, 0.5, 2, &control);
+    let loaded = load::load(&dir.join("project.toml")).expect("loads");
+    let placed = loaded
+        .sources
+        .iter()
+        .find(|s| s.what == "network")
+        .map(|s| s.source.clone())
+        .unwrap_or_default();
+    eprintln!("network: {placed}");
+    assert!(
+        placed.contains("placed on 3 intersected control points by a 7-parameter similarity"),
+        "{placed}"
+    );
+    assert!(loaded.removals.iter().all(|r| r.what.starts_with("point ")));
+    let truth: HashMap<String, Vector3<f64>> = b.points.iter().cloned().collect();
+    let worst = loaded
+        .net
+        .points
+        .iter()
+        .filter(|p| p.active)
+        .map(|p| (p.position - truth[&p.id]).norm())
+        .fold(0.0, f64::max);
+    eprintln!("worst approximation in the control's frame: {worst:.3} m");
+    assert!(worst < 0.5, "{worst} m");
+    let kept: Vec<_> = control
+        .iter()
+        .filter_map(|&j| {
+            loaded
+                .net
+                .points
+                .iter()
+                .find(|p| p.id == b.points[j].0 && p.active)
+                .map(|p| (p, j))
+        })
+        .collect();
+    // All four, the one not intersected too: once the block is in the control's frame, its
+    // coordinates are an approximation like any control point's.
+    assert_eq!(kept.len(), 4);
+    for (p, j) in kept {
+        assert_eq!(p.position, b.points[j].1, "control keeps its coordinates");
+    }
 }

@@ -75,6 +75,18 @@ fn faces(x: &Vector3<f64>, c: &Vector3<f64>) -> bool {
 
 /// Write the project (σ `sigma_px` noise, seeded) to `dir`; returns the number of marks.
 pub fn write_project(dir: &Path, b: &Building, sigma_px: f64, seed: u64) -> usize {
+    write_project_with_control(dir, b, sigma_px, seed, &[])
+}
+
+/// As [`write_project`], with the points `control` (indices into `b.points`) as control at 1 cm in
+/// control.csv and the datum from them (`[datum] kind = "auto"`).
+pub fn write_project_with_control(
+    dir: &Path,
+    b: &Building,
+    sigma_px: f64,
+    seed: u64,
+    control: &[usize],
+) -> usize {
     let mut rng = Rng::new(seed ^ 0xB1D);
     let io = interior();
     let mut ex =
@@ -99,6 +111,17 @@ pub fn write_project(dir: &Path, b: &Building, sigma_px: f64, seed: u64) -> usiz
         }
     }
     let v = io.values;
+    let (control_input, datum) = if control.is_empty() {
+        ("", "[datum]\nkind = \"inner\"\n")
+    } else {
+        let mut c = String::from("point,role,x,y,z,sx,sy,sz\n");
+        for &j in control {
+            let (id, x) = &b.points[j];
+            let _ = writeln!(c, "{id},control,{},{},{},0.01,0.01,0.01", x.x, x.y, x.z);
+        }
+        std::fs::write(dir.join("control.csv"), c).expect("write");
+        ("control = \"control.csv\"\n", "")
+    };
     let files = [
         ("exposures.csv", ex),
         ("measurements.csv", m),
@@ -112,7 +135,7 @@ pub fn write_project(dir: &Path, b: &Building, sigma_px: f64, seed: u64) -> usiz
         (
             "project.toml",
             format!(
-                "[project]\nname = \"building\"\nframe = \"local\"\n\n[inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"measurements.csv\"\ncameras = [\"cam.toml\"]\n\n[observations]\nimage.sigma_px = {sigma_px}\n\n[datum]\nkind = \"inner\"\n"
+                "[project]\nname = \"building\"\nframe = \"local\"\n\n[inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"measurements.csv\"\n{control_input}cameras = [\"cam.toml\"]\n\n[observations]\nimage.sigma_px = {sigma_px}\n\n{datum}"
             ),
         ),
     ];
