@@ -9,9 +9,12 @@ use crate::support;
 use std::collections::HashMap;
 use std::time::Instant;
 
-use crate::support::building::{building, helmert, write_project, write_project_with_control};
+use crate::support::building::{
+    building, helmert, write_project, write_project_with_control, write_project_with_gps,
+};
 use crate::support::bundle_sim::source_of;
 use nalgebra::Vector3;
+use packmap::bundle::adjust;
 use packmap::project::load;
 
 #[test]
@@ -146,4 +149,47 @@ fn a_relatively_oriented_block_is_placed_on_three_or_more_intersected_control_po
     for (p, j) in kept {
         assert_eq!(p.position, b.points[j].1, "control keeps its coordinates");
     }
+}
+
+/// Photos with a GPS position (5 cm) but no attitude, no control: the relatively oriented block is
+/// placed on the photos' GPS positions by the similarity, and the adjustment (datum from the GPS)
+/// converges from there to the truth: the points' median error within 1 cm, the worst within 20 cm.
+#[test]
+fn a_relatively_oriented_block_is_placed_on_the_gps_positions_of_its_photos() {
+    let b = building(62, 40, 300);
+    let tmp = support::external::temp_dir("cold-building-gps");
+    let dir = tmp.path();
+    write_project_with_gps(dir, &b, 0.5, 3);
+    let loaded = load::load(&dir.join("project.toml")).expect("loads");
+    let placed = loaded
+        .sources
+        .iter()
+        .find(|s| s.what == "network")
+        .map(|s| s.source.clone())
+        .unwrap_or_default();
+    eprintln!("network: {placed}");
+    assert!(
+        placed.contains("placed on 0 intersected control points and 40 GPS positions"),
+        "{placed}"
+    );
+    assert!(loaded.removals.iter().all(|r| r.what.starts_with("point ")));
+    let truth: HashMap<String, Vector3<f64>> = b.points.iter().cloned().collect();
+    let mut net = loaded.net.clone();
+    let adj = adjust::adjust(&mut net, &loaded.options).expect("adjusts");
+    assert_eq!(adj.solution.termination, adjust::Termination::Converged);
+    let mut errors: Vec<f64> = net
+        .points
+        .iter()
+        .filter(|p| p.active)
+        .map(|p| (p.position - truth[&p.id]).norm())
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    let median = errors[errors.len() / 2];
+    eprintln!(
+        "adjusted from the GPS-placed block: sigma0 {:.4}, median point error {median:.4} m, worst {:.3} m",
+        adj.solution.sigma0,
+        errors[errors.len() - 1]
+    );
+    assert!(median < 0.01, "{median} m");
+    assert!(errors[errors.len() - 1] < 0.2, "{errors:?}");
 }

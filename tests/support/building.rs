@@ -87,6 +87,23 @@ pub fn write_project_with_control(
     seed: u64,
     control: &[usize],
 ) -> usize {
+    write_project_full(dir, b, sigma_px, seed, control, false)
+}
+
+/// As [`write_project`], with each exposure's true position as a GPS observation (x_m, y_m, z_m at
+/// 5 cm) but no attitude, and the datum from them (`kind = "auto"`).
+pub fn write_project_with_gps(dir: &Path, b: &Building, sigma_px: f64, seed: u64) -> usize {
+    write_project_full(dir, b, sigma_px, seed, &[], true)
+}
+
+fn write_project_full(
+    dir: &Path,
+    b: &Building,
+    sigma_px: f64,
+    seed: u64,
+    control: &[usize],
+    gps: bool,
+) -> usize {
     let mut rng = Rng::new(seed ^ 0xB1D);
     let io = interior();
     let mut ex =
@@ -94,7 +111,11 @@ pub fn write_project_with_control(
     let mut m = String::from("photo,point,x_px,y_px\n");
     let mut marks = 0;
     for (id, c, r) in &b.photos {
-        let _ = writeln!(ex, "{id},cam,,,,,,,,,");
+        if gps {
+            let _ = writeln!(ex, "{id},cam,{},{},{},0.05,0.05,0.05,,,", c.x, c.y, c.z);
+        } else {
+            let _ = writeln!(ex, "{id},cam,,,,,,,,,");
+        }
         for (p, x) in &b.points {
             if !faces(x, c) {
                 continue;
@@ -111,7 +132,9 @@ pub fn write_project_with_control(
         }
     }
     let v = io.values;
-    let (control_input, datum) = if control.is_empty() {
+    let (control_input, datum) = if control.is_empty() && gps {
+        ("", "")
+    } else if control.is_empty() {
         ("", "[datum]\nkind = \"inner\"\n")
     } else {
         let mut c = String::from("point,role,x,y,z,sx,sy,sz\n");

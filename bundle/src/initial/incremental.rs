@@ -541,8 +541,9 @@ impl State<'_> {
         self.place_on_control(net, oriented, known, &control);
     }
 
-    /// The 7-parameter similarity from the block's frame onto the control points it intersected, or a
-    /// note that the block stays in an arbitrary frame.
+    /// The 7-parameter similarity from the block's frame onto the control points it intersected and the
+    /// GPS positions of its photos (≥ 3 in all, not on one line), or a note that the block stays in an
+    /// arbitrary frame.
     fn place_on_control(
         &mut self,
         net: &mut Network,
@@ -551,8 +552,20 @@ impl State<'_> {
         control: &[(usize, Vector3<f64>)],
     ) {
         let seen: Vec<&(usize, Vector3<f64>)> = control.iter().filter(|(j, _)| known[*j]).collect();
-        let local: Vec<Vector3<f64>> = seen.iter().map(|(j, _)| net.points[*j].position).collect();
-        let given: Vec<Vector3<f64>> = seen.iter().map(|(_, x)| *x).collect();
+        let mut local: Vec<Vector3<f64>> =
+            seen.iter().map(|(j, _)| net.points[*j].position).collect();
+        let mut given: Vec<Vector3<f64>> = seen.iter().map(|(_, x)| *x).collect();
+        // Photos with a GPS position but no attitude also place the block: their perspective
+        // centres on their antenna positions (the lever arm, centimetres, is left to the adjustment).
+        let gps: Vec<usize> = (0..net.photos.len())
+            .filter(|&i| oriented[i] && net.photos[i].gps.is_some())
+            .collect();
+        for &i in &gps {
+            if let Some(g) = &net.photos[i].gps {
+                local.push(pose_of(net, i).centre);
+                given.push(g.position);
+            }
+        }
         let block = oriented.iter().filter(|o| **o).count();
         let fit = similarity::fit(&local, &given, true);
         let Ok(s) = fit else {
@@ -560,8 +573,9 @@ impl State<'_> {
             self.sources.push(Source {
                 what: "network".into(),
                 source: format!(
-                    "{block} photos relatively oriented, left in the arbitrary frame of the first pair ({} control points intersected; {why}): the datum must be inner constraints or a fixed photo",
-                    seen.len()
+                    "{block} photos relatively oriented, left in the arbitrary frame of the first pair ({} control points intersected, {} GPS positions; {why}): the datum must be inner constraints or a fixed photo",
+                    seen.len(),
+                    gps.len()
                 ),
             });
             return;
@@ -594,8 +608,13 @@ impl State<'_> {
         self.sources.push(Source {
             what: "network".into(),
             source: format!(
-                "{block} relatively oriented photos placed on {} intersected control points by a 7-parameter similarity (Umeyama 1991): scale {:.6}, rms {rms:.4} m",
+                "{block} relatively oriented photos placed on {} intersected control points{} by a 7-parameter similarity (Umeyama 1991): scale {:.6}, rms {rms:.4} m",
                 seen.len(),
+                if gps.is_empty() {
+                    String::new()
+                } else {
+                    format!(" and {} GPS positions", gps.len())
+                },
                 s.scale
             ),
         });
