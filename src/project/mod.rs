@@ -9,6 +9,7 @@ pub mod camera_file;
 pub mod colmap;
 pub(crate) mod control;
 pub(crate) mod csv;
+pub(crate) mod domain;
 pub(crate) mod error;
 pub(crate) mod exposures;
 pub mod exposures_columns;

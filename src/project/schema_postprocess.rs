@@ -5,7 +5,7 @@
 
 use serde::Deserialize;
 
-use super::schema::{DomainError, check};
+use super::domain::{DomainError, check};
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(untagged)]
