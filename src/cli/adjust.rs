@@ -73,6 +73,12 @@ fn exposures_override(
 
 pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
     let exposures = args.exposures.file(&args.project)?;
+    // The results go beside nothing the project reads: no result file may be one of its inputs.
+    let mut inputs = super::overwrite::project_inputs(&args.project);
+    inputs.extend(exposures.clone());
+    for name in crate::project::output::FILES {
+        super::overwrite::refuse_output_over_input(&args.output.join(name), &inputs)?;
+    }
     let (loaded, adj, summary) = project::adjust_project(
         &args.project,
         exposures.as_deref(),

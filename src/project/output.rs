@@ -12,6 +12,18 @@ use crate::bundle::rotation;
 use crate::geodesy::ecef_to_geodetic_rad;
 use crate::report::results::{Results, sd};
 
+/// The files [`write`] puts into its directory (`report.html` by `report::write_html`): what a
+/// command checks against its inputs before it writes.
+pub(crate) const FILES: [&str; 7] = [
+    "points.csv",
+    "residuals.csv",
+    "points.geojson",
+    "orientations.csv",
+    "report.txt",
+    "report.html",
+    "summary.json",
+];
+
 /// Write all outputs into `dir`; returns the summary JSON.
 pub(crate) fn write(
     dir: &Path,

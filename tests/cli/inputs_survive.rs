@@ -33,6 +33,14 @@ fn no_command_writes_over_an_input_or_a_file_its_project_names() {
     packmap::sim::output::simulate_to_dir(&scenario, dir).expect("simulate");
     std::fs::hard_link(dir.join("control.csv"), dir.join("link.csv")).expect("link");
     std::fs::copy(dir.join("measurements.csv"), dir.join("manual.csv")).expect("copy");
+    // A project whose control file has the name of a result file.
+    std::fs::copy(dir.join("control.csv"), dir.join("summary.json")).expect("copy");
+    let project = std::fs::read_to_string(dir.join("project.toml")).expect("project");
+    std::fs::write(
+        dir.join("renamed.toml"),
+        project.replace("control = \"control.csv\"", "control = \"summary.json\""),
+    )
+    .expect("renamed project");
     let destroy = "writing it would destroy the input";
     let new = |o: &str, extra: &[&str]| -> Vec<String> {
         let mut a: Vec<String> = [
@@ -114,6 +122,13 @@ fn no_command_writes_over_an_input_or_a_file_its_project_names() {
         (
             "project new over its session",
             new("session.mcap", &[]),
+            destroy,
+        ),
+        (
+            "adjust into the folder of a project whose control is named summary.json",
+            ["adjust", "--project", "renamed.toml", "-o", "."]
+                .map(String::from)
+                .to_vec(),
             destroy,
         ),
     ];
