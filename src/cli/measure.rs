@@ -71,15 +71,16 @@ fn hidden_beside(output: &Path, suffix: &str) -> PathBuf {
     output.with_file_name(format!(".{name}.{suffix}"))
 }
 
-/// The measurements file `-o` names, or the project's `[inputs] measurements`.
-fn output_path(args: &MeasureArgs) -> anyhow::Result<PathBuf> {
-    if let Some(o) = &args.output {
-        return Ok(o.clone());
-    }
+/// The file `-o` names, or the project's `[inputs] measurements` (else `measurements.csv` beside the
+/// project); and the project's measurements file when it names one.
+fn output_paths(args: &MeasureArgs) -> anyhow::Result<(PathBuf, Option<PathBuf>)> {
     let project = crate::project::read::Project::load(&args.project)?;
-    Ok(project
-        .measurements
-        .unwrap_or_else(|| project.dir.join("measurements.csv")))
+    let output = match (&args.output, &project.measurements) {
+        (Some(o), _) => o.clone(),
+        (None, Some(m)) => m.clone(),
+        (None, None) => project.dir.join("measurements.csv"),
+    };
+    Ok((output, project.measurements))
 }
 
 pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
@@ -102,13 +103,11 @@ pub fn run(args: MeasureArgs) -> anyhow::Result<()> {
         None => cores,
     };
     let exposures = args.exposures.file(&args.project)?;
-    let output = output_path(&args)?;
+    let (output, own) = output_paths(&args)?;
     let report = report_path(&output);
     // Every file the project names (and the exposures given) must survive, but for the project's
     // measurements file, which is rewritten with every row it had that measure did not make.
-    let own = crate::project::read::Project::load(&args.project)?
-        .measurements
-        .filter(|m| m.exists());
+    let own = own.filter(|m| m.exists());
     let mut inputs = super::overwrite::project_inputs(&args.project);
     inputs.extend(exposures.clone());
     inputs.retain(|p| {
