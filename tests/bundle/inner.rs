@@ -1,11 +1,10 @@
 //! Inner constraints = pseudo-inverse on a free network (bundle.md §10.4, §5.6, §7.2).
 
-use crate::support::bundle_sim::{Config, Rng, observe, truth};
-use nalgebra::{DMatrix, DVector, Vector3};
+use crate::support::bundle_sim::{Config, Rng, observe, perturb, truth};
+use nalgebra::{DMatrix, DVector};
 use packmap::bundle::adjust::{self, Datum, Options};
 use packmap::bundle::datum::{self, InnerRows};
 use packmap::bundle::params::Layout;
-use packmap::bundle::rotation;
 use packmap::bundle::solver::normals;
 use packmap::bundle::solver::sparse::SymbolicCache;
 
@@ -14,15 +13,7 @@ pub(crate) fn free_network(seed: u64) -> packmap::bundle::problem::Network {
     let cfg = Config::free_network();
     let mut t = truth(21, &cfg);
     let mut net = observe(&mut t, seed, &cfg);
-    let mut rng = Rng::new(seed + 99);
-    for (i, ph) in net.photos.iter_mut().enumerate() {
-        ph.position = t.photos[i].position + rng.normal3(&Vector3::repeat(0.05));
-        ph.rotation = t.photos[i].rotation * rotation::exp(&rng.normal3(&Vector3::repeat(0.002)));
-    }
-    for (j, p) in net.points.iter_mut().enumerate() {
-        p.position = t.points[j].position + rng.normal3(&Vector3::repeat(0.05));
-        p.active = true;
-    }
+    perturb(&mut net, &t, &mut Rng::new(seed + 99));
     net
 }
 

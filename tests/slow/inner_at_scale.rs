@@ -5,12 +5,11 @@
 //! checked against the simulator's truth up to the similarity the datum leaves free, and the
 //! inner-constraint σ by a Monte Carlo.
 
-use crate::support::bundle_sim::{Config, Rng, look_at, observe, truth};
+use crate::support::bundle_sim::{Config, Rng, look_at, observe, perturb, truth};
 use nalgebra::{Matrix3, Vector3};
 use packmap::bundle::adjust::{self, Datum, Options, Solution};
 use packmap::bundle::datum::InnerRows;
 use packmap::bundle::problem::Network;
-use packmap::bundle::rotation;
 
 /// Peak resident memory of this process [MB] (Linux `VmHWM`), for the log.
 fn peak_mb() -> Option<f64> {
@@ -18,18 +17,6 @@ fn peak_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
-}
-
-/// Approximations near the truth, 5 cm and 2 mrad: a free network has no navigation to start from.
-fn perturb(net: &mut Network, t: &Network, rng: &mut Rng) {
-    for (i, ph) in net.photos.iter_mut().enumerate() {
-        ph.position = t.photos[i].position + rng.normal3(&Vector3::repeat(0.05));
-        ph.rotation = t.photos[i].rotation * rotation::exp(&rng.normal3(&Vector3::repeat(0.002)));
-    }
-    for (j, p) in net.points.iter_mut().enumerate() {
-        p.position = t.points[j].position + rng.normal3(&Vector3::repeat(0.05));
-        p.active = true;
-    }
 }
 
 /// Σ eᵀQ⁻¹e over the unknown points, e the error left after the similarity (Umeyama 1991) that best

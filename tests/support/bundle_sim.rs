@@ -408,3 +408,16 @@ pub fn strip(photos: usize, seed: u64) -> (Network, Network) {
     let net = observe(&mut t, seed + 1, &cfg);
     (t, net)
 }
+
+/// Approximations near the truth `t`, 5 cm and 2 mrad, for a free network, which has no navigation
+/// to start from.
+pub fn perturb(net: &mut Network, t: &Network, rng: &mut Rng) {
+    for (i, ph) in net.photos.iter_mut().enumerate() {
+        ph.position = t.photos[i].position + rng.normal3(&Vector3::repeat(0.05));
+        ph.rotation = t.photos[i].rotation * rotation::exp(&rng.normal3(&Vector3::repeat(0.002)));
+    }
+    for (j, p) in net.points.iter_mut().enumerate() {
+        p.position = t.points[j].position + rng.normal3(&Vector3::repeat(0.05));
+        p.active = true;
+    }
+}
