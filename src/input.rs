@@ -15,6 +15,14 @@ use std::path::Path;
 /// measurements file is 5 MB, a 24-megapixel JPEG 15 MB).
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
+/// Whether two paths name the same existing file, by device and inode (any name, any hard link):
+/// the one test of "no output over an input" for every writer.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    let id = |p: &Path| std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()));
+    matches!((id(a), id(b)), (Some(x), Some(y)) if x == y)
+}
+
 /// What a path is when it is not a regular file, in words.
 fn kind(ft: &std::fs::FileType) -> &'static str {
     if ft.is_dir() {

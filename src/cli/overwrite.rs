@@ -1,18 +1,9 @@
 //! An output path that names one of the command's inputs is refused before anything is written
 //! (`packmap replay stream.gps -o stream.gps` would replace the capture with an MCAP file).
 
-use std::os::unix::fs::MetadataExt;
 use std::path::Path;
 
-/// The file's device and inode, when it exists: the same file under any name or hard link.
-fn identity(path: &Path) -> Option<(u64, u64)> {
-    std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
-}
-
-/// Whether two paths are the same existing file (device and inode).
-pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
-    matches!((identity(a), identity(b)), (Some(x), Some(y)) if x == y)
-}
+pub(crate) use crate::input::same_file;
 
 /// A project file and every file or folder it names (`ProjectFile::named_files`): the inputs no
 /// command may write over. A project that does not parse still protects itself.
@@ -33,12 +24,12 @@ pub(crate) fn refuse_output_over_input<P: AsRef<Path>>(
     output: &Path,
     inputs: impl IntoIterator<Item = P>,
 ) -> anyhow::Result<()> {
-    let Some(out) = identity(output) else {
+    if !output.exists() {
         return Ok(());
-    };
+    }
     for input in inputs {
         let input = input.as_ref();
-        if identity(input) == Some(out) {
+        if same_file(input, output) {
             anyhow::bail!(
                 "{}: the output is the input {}; writing it would destroy the input. Give -o another path",
                 output.display(),
@@ -50,7 +41,7 @@ pub(crate) fn refuse_output_over_input<P: AsRef<Path>>(
             && let Ok(entries) = std::fs::read_dir(input)
         {
             for entry in entries.flatten() {
-                if identity(&entry.path()) == Some(out) {
+                if same_file(&entry.path(), output) {
                     anyhow::bail!(
                         "{}: the output is {}, a segment of the input session {}; writing it would \
                          destroy the input. Give -o another path",

@@ -12,7 +12,6 @@ pub(crate) mod model;
 pub(crate) mod text;
 
 use std::collections::HashSet;
-use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
 use super::load::{self, LoadError};
@@ -45,13 +44,11 @@ fn output_error(path: &Path, message: impl std::fmt::Display) -> ColmapError {
 /// Refuses to write `path` when it is one of `inputs` (by device and inode: any name, any link), and
 /// when it exists unless `force`.
 fn check_output(path: &Path, inputs: &[PathBuf], force: bool) -> Result<(), ColmapError> {
-    let Ok(meta) = std::fs::metadata(path) else {
+    if !path.exists() {
         return Ok(());
-    };
+    }
     for input in inputs {
-        if let Ok(m) = std::fs::metadata(input)
-            && (m.dev(), m.ino()) == (meta.dev(), meta.ino())
-        {
+        if crate::input::same_file(input, path) {
             return Err(output_error(
                 path,
                 format!(
