@@ -43,7 +43,23 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // args_os: a file name that is not UTF-8 is clap's to refuse, not a panic here.
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let cli = match Cli::try_parse_from(&args) {
+        Ok(cli) => cli,
+        Err(error) => {
+            let words: Vec<String> = args
+                .iter()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect();
+            let hint = packmap::cli::bare_project_hint(&error, &Cli::command(), &words);
+            let _ = error.print();
+            if let Some(hint) = hint {
+                eprintln!("\n{hint}");
+            }
+            return ExitCode::from(u8::try_from(error.exit_code()).unwrap_or(2));
+        }
+    };
     let result: anyhow::Result<()> = match cli.command {
         Command::Adjust(args) => packmap::cli::adjust::run(args),
         Command::Bal(args) => packmap::cli::bal::run(args),

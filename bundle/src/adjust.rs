@@ -754,9 +754,13 @@ pub fn adjust(net: &mut Network, opt: &Options) -> Result<Adjustment, AdjustErro
                 .filter(|q| (0..q.m).any(|a| q.redundancy[a] < 0.1))
                 .count();
             if uncontrolled > 0 {
-                warnings.push(format!(
-                    "{uncontrolled} observations have redundancy numbers below 0.1: blunders in them are undetectable"
-                ));
+                warnings.push(if uncontrolled == 1 {
+                    "1 observation has a redundancy number below 0.1: a blunder in it is undetectable".into()
+                } else {
+                    format!(
+                        "{uncontrolled} observations have redundancy numbers below 0.1: blunders in them are undetectable"
+                    )
+                });
             }
             return Ok(Adjustment {
                 solution,

@@ -89,15 +89,17 @@ pub fn run(args: AdjustArgs) -> anyhow::Result<()> {
     for w in loaded.warnings.iter().chain(&adj.warnings) {
         eprintln!("packmap: warning: {w}");
     }
+    let count = crate::report::words::count;
+    let as_count = |k: &str| summary[k].as_u64().map_or(0, |n| n as usize);
     println!(
-        "{}: σ0 = {:.4}, r = {}, {} iterations, {} photos, {} points, {} rejections; results in {}",
+        "project {:?}: σ0 = {:.4}, redundancy {}, {}, {}, {}, {}; results in {}",
         loaded.name,
         adj.solution.sigma0,
         adj.solution.redundancy,
-        adj.solution.iterations.len(),
-        summary["photos"],
-        summary["points"],
-        adj.rejections.len(),
+        count(adj.solution.iterations.len(), "iteration", "iterations"),
+        count(as_count("photos"), "photo", "photos"),
+        count(as_count("points"), "point", "points"),
+        count(adj.rejections.len(), "rejection", "rejections"),
         args.output.display()
     );
     super::print_verdicts(&summary);

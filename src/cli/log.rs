@@ -29,6 +29,10 @@ pub struct LogArgs {
     /// Validate the configuration, print the set-up sequence and the bandwidth estimate, and exit.
     #[arg(long)]
     pub(crate) check: bool,
+    /// End the session and exit once the receiver has sent nothing for this many seconds (a
+    /// one-off recording; the service records until stopped).
+    #[arg(long, value_name = "SECONDS")]
+    pub(crate) stop_after_idle: Option<f64>,
 }
 
 /// Bytes per second of a log at 1 Hz (novatel.md §4.5; OEM3 frame sizes §6.2 with 24 observations
@@ -104,10 +108,18 @@ pub fn run(args: LogArgs) -> anyhow::Result<()> {
     if args.check {
         return check(&config, &origin);
     }
+    let stop_after_idle = match args.stop_after_idle {
+        None => None,
+        Some(s) if s.is_finite() && (0.5..=86_400.0).contains(&s) => {
+            Some(std::time::Duration::from_secs_f64(s))
+        }
+        Some(s) => anyhow::bail!("--stop-after-idle {s}: expected 0.5 … 86400 seconds"),
+    };
     daemon::run(DaemonOptions {
         config,
         config_text: text,
         config_origin: origin,
+        stop_after_idle,
     })?;
     Ok(())
 }

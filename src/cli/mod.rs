@@ -14,6 +14,7 @@ pub mod log;
 pub mod measure;
 pub(crate) mod overwrite;
 pub mod pick;
+mod pick_discover;
 pub mod plan;
 pub mod postprocess;
 pub mod project;
@@ -21,6 +22,8 @@ pub mod recover;
 pub mod replay;
 pub mod simulate;
 pub mod status;
+mod usage_hint;
+pub use usage_hint::bare_project_hint;
 
 /// The adjustment's tests as one line each: what `report.html` shows beside them, so a
 /// check-point RMSE that "meets" its target is never read without the global test.

@@ -26,9 +26,11 @@ pub struct PickArgs {
     /// The photos: a directory or a list file (default: the project's `[postprocess] images`).
     #[arg(long)]
     pub(crate) images: Option<PathBuf>,
-    /// Exterior orientations for epipolar lines and back-projection (default: `[inputs] exposures`).
-    #[arg(long)]
-    pub(crate) exposures: Option<PathBuf>,
+    /// Exterior orientations for epipolar lines and back-projection: `--from DIR` (a `packmap
+    /// postprocess -o DIR`) or `--exposures FILE`; default `[inputs] exposures`, else the newest
+    /// post-processing output beside the project.
+    #[command(flatten)]
+    pub(crate) exposures: super::adjust::ExposuresSource,
     /// Adjusted orientations, e.g. `packmap adjust`'s `orientations.csv` (replace the exposures').
     #[arg(long)]
     pub(crate) orientations: Option<PathBuf>,
@@ -37,9 +39,13 @@ pub struct PickArgs {
     pub(crate) points: Option<PathBuf>,
     /// An adjustment's output directory (`packmap adjust -o DIR`): the page shows each measurement's
     /// residual and each point's σ from its residuals.csv and points.csv, and back-projects with its
-    /// orientations.csv and points.csv (unless --orientations or --points name others).
+    /// orientations.csv and points.csv (unless --orientations or --points name others). Default:
+    /// the newest adjustment of this project beside it (`--no-adjusted` opens none).
     #[arg(long, value_name = "DIR")]
     pub(crate) adjusted: Option<PathBuf>,
+    /// Open no adjustment, though one lies beside the project.
+    #[arg(long, conflicts_with = "adjusted")]
+    pub(crate) no_adjusted: bool,
     /// The database (default: beside the project file).
     #[arg(long)]
     pub(crate) database: Option<PathBuf>,
@@ -55,14 +61,15 @@ pub fn run(args: PickArgs) -> anyhow::Result<()> {
             args.sigma_floor_px
         );
     }
+    let (exposures, adjusted) = defaults(&args)?;
     let settings = Settings {
         project: args.project.clone(),
         images: args.images,
-        exposures: args.exposures,
+        exposures,
         orientations: args.orientations,
         points: args.points,
         database: args.database,
-        adjusted: args.adjusted,
+        adjusted,
         sigma_floor_px: args.sigma_floor_px,
     };
     let state = AppState::load(&settings)
@@ -101,4 +108,53 @@ pub fn run(args: PickArgs) -> anyhow::Result<()> {
         database.display()
     );
     Ok(())
+}
+
+/// The exposures and adjustment to open: the flags', else the project's exposures, else the newest
+/// of each beside the project (said on stdout, with the flag that chooses another).
+fn defaults(args: &PickArgs) -> anyhow::Result<(Option<PathBuf>, Option<PathBuf>)> {
+    use super::pick_discover::{latest_adjustment, latest_exposures};
+    let text = crate::input::read_to_string(&args.project)
+        .with_context(|| format!("{}: cannot read", args.project.display()))?;
+    let file = crate::project::schema::ProjectFile::parse(&text)
+        .with_context(|| format!("{}", args.project.display()))?;
+    let dir = args.project.parent().unwrap_or(std::path::Path::new("."));
+    let mut exposures = args.exposures.file(&args.project)?;
+    let project_has_exposures = file
+        .inputs
+        .exposures
+        .as_ref()
+        .is_some_and(|e| dir.join(e).is_file());
+    if exposures.is_none()
+        && !project_has_exposures
+        && let Some(found) = latest_exposures(&args.project)
+    {
+        println!(
+            "exposures from {} ({} beside the project; --from DIR chooses another)",
+            found.dir.display(),
+            which(found.of, "post-processing outputs")
+        );
+        exposures = Some(found.dir.join("exposures.csv"));
+    }
+    let mut adjusted = args.adjusted.clone();
+    if adjusted.is_none()
+        && !args.no_adjusted
+        && let Some(found) = latest_adjustment(&args.project, &file.name(&args.project))
+    {
+        println!(
+            "adjustment from {} ({} beside the project; --adjusted DIR chooses another, --no-adjusted none)",
+            found.dir.display(),
+            which(found.of, "adjustments")
+        );
+        adjusted = Some(found.dir);
+    }
+    Ok((exposures, adjusted))
+}
+
+fn which(of: usize, kind: &str) -> String {
+    if of == 1 {
+        "the only one".into()
+    } else {
+        format!("the newest of {of} {kind}")
+    }
 }

@@ -33,7 +33,50 @@ pub struct PostprocessArgs {
     pub(crate) allow_drop: bool,
 }
 
+/// What postprocess writes into `-o`: the exposures and their report, and with the adjustment its
+/// results and a copy of the exposures.
+fn outputs(no_adjust: bool) -> Vec<String> {
+    let mut files: Vec<String> = ["exposures.csv", "report.txt", "summary.json"]
+        .iter()
+        .map(|f| {
+            if no_adjust {
+                (*f).to_string()
+            } else {
+                format!("postprocess/{f}")
+            }
+        })
+        .collect();
+    if !no_adjust {
+        files.push("exposures.csv".into());
+        files.extend(crate::project::output::FILES.iter().map(|f| f.to_string()));
+    }
+    files
+}
+
+/// No file postprocess writes may be one the project reads. The project's `[inputs] exposures` is
+/// the exception: it is where a project made by `project new` expects postprocess' exposures.
+fn refuse_outputs_over_inputs(args: &PostprocessArgs) -> anyhow::Result<()> {
+    let dir = args.project.parent().unwrap_or(std::path::Path::new("."));
+    let own_exposures = crate::input::read_to_string(&args.project)
+        .ok()
+        .and_then(|t| crate::project::schema::ProjectFile::parse(&t).ok())
+        .and_then(|pf| pf.inputs.exposures.map(|e| dir.join(e)));
+    let inputs: Vec<PathBuf> = super::overwrite::project_inputs(&args.project)
+        .into_iter()
+        .filter(|p| {
+            own_exposures
+                .as_ref()
+                .is_none_or(|e| !super::overwrite::same_file(p, e))
+        })
+        .collect();
+    for name in outputs(args.no_adjust) {
+        super::overwrite::refuse_output_over_input(&args.output.join(name), &inputs)?;
+    }
+    Ok(())
+}
+
 pub fn run(args: PostprocessArgs) -> anyhow::Result<()> {
+    refuse_outputs_over_inputs(&args)?;
     // indicatif hides the bar when stderr is not a terminal.
     let bar = if args.quiet {
         ProgressBar::hidden()

@@ -30,7 +30,7 @@ pub struct NewArgs {
     /// Session directories (all their segments) or `.mcap` segments, in order.
     #[arg(required = true)]
     pub(crate) sessions: Vec<PathBuf>,
-    /// The photos: a folder of JPEG/TIFF images (name order) or a list file in capture order.
+    /// The photos: a folder of images (JPEG, PNG or TIFF; name order) or a list file in capture order.
     /// Without it, one photo per mark.
     #[arg(long)]
     pub(crate) images: Option<PathBuf>,

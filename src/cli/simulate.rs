@@ -45,6 +45,14 @@ pub struct SimulateArgs {
     /// `reappear-after=S`, `pause=S+D`, `stall-after=S`, `corrupt=RATE`.
     #[arg(long = "fault", requires = "serve")]
     pub(crate) faults: Vec<String>,
+    /// With --serve: close the line and exit this many seconds after the scenario is sent (else the
+    /// line idles until SIGTERM or Ctrl-C).
+    #[arg(long, requires = "serve", value_name = "SECONDS")]
+    pub(crate) exit_after_end: Option<f64>,
+    /// File mode: replace the files of a folder that is not empty (an earlier simulation); without
+    /// it such a folder is refused, as it may hold files a project points to.
+    #[arg(long, conflicts_with = "serve")]
+    pub(crate) force: bool,
     /// File mode: also render the photos (circular targets; blur, noise, uneven exposure) as
     /// DIR/images/PHOTO.png, with their exact target centres in DIR/images/targets.csv.
     #[arg(long, conflicts_with = "serve")]
@@ -82,6 +90,11 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             bail!("--speed {}: expected a positive number", args.speed);
         }
         let faults = crate::sim::serve::Faults::parse(&args.faults)?;
+        if let Some(s) = args.exit_after_end
+            && !(s.is_finite() && (0.0..=86_400.0).contains(&s))
+        {
+            bail!("--exit-after-end {s}: expected 0 … 86400 seconds");
+        }
         let options = crate::sim::serve::ServeOptions {
             link: args.link.clone(),
             speed: args.speed,
@@ -96,6 +109,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             },
             baud: args.baud,
             faults,
+            exit_after_end: args.exit_after_end,
         };
         crate::sim::serve::serve(&scenario, &options)?;
         return Ok(());
@@ -103,6 +117,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
     let Some(dir) = args.output else {
         bail!("simulate: -o DIR is required without --serve");
     };
+    refuse_non_empty(&dir, args.force)?;
     let done = crate::sim::output::simulate_to_dir(&scenario, &dir).with_context(|| {
         format!(
             "simulating scenario {:?} into {}",
@@ -159,6 +174,33 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<()> {
             },
         )?;
         println!("rendered {n} photos → {}", images.display());
+    }
+    Ok(())
+}
+
+/// An earlier simulation's folder holds files a project may point to (its trajectory, photos,
+/// measurements): replacing them takes `--force`.
+fn refuse_non_empty(dir: &std::path::Path, force: bool) -> anyhow::Result<()> {
+    if force {
+        return Ok(());
+    }
+    let meta = match std::fs::symlink_metadata(dir) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => bail!("{}: {e}", dir.display()),
+    };
+    if !meta.is_dir() {
+        bail!("-o {}: exists and is not a folder", dir.display());
+    }
+    let mut entries = std::fs::read_dir(dir).with_context(|| format!("{}", dir.display()))?;
+    if let Some(first) = entries.next() {
+        let first = first.with_context(|| format!("{}", dir.display()))?;
+        bail!(
+            "-o {}: not empty (it holds {}, …); simulate does not write over it without --force, \
+             as a project may point to its files",
+            dir.display(),
+            first.file_name().to_string_lossy()
+        );
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
-//! The images of a survey (postprocess.md §1.3): a directory (JPEG/TIFF, name-sorted) or a list file in
-//! capture order; `photo` is the file stem. EXIF through `kamadak-exif`.
+//! The images of a survey (postprocess.md §1.3): a directory (every image type `measure` and `pick`
+//! read, name-sorted) or a list file in capture order; `photo` is the file stem. EXIF through
+//! `kamadak-exif`.
 
 use std::path::{Path, PathBuf};
 
@@ -7,6 +8,7 @@ use exif::{In, Tag, Value};
 
 use super::error::{PostError, Result};
 use crate::geodesy::gpstime::{GPS_EPOCH_UNIX_S, days_from_civil};
+use crate::project::read::IMAGE_EXTENSIONS;
 
 /// What an image's EXIF gives post-processing.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,16 +42,12 @@ impl Image {
     }
 }
 
+/// One list of image types for the whole program: a folder `simulate --images` wrote (PNG) is read
+/// here as `measure` and `pick` read it.
 fn is_image(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
-        .map(|e| {
-            matches!(
-                e.to_ascii_lowercase().as_str(),
-                "jpg" | "jpeg" | "tif" | "tiff"
-            )
-        })
-        .unwrap_or(false)
+        .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
 fn stem(path: &Path) -> String {
@@ -67,14 +65,37 @@ pub(crate) fn list_images(images: &Path) -> Result<Vec<Image>> {
             .filter(|p| is_image(p))
             .collect();
         files.sort();
-        return Ok(files
-            .into_iter()
-            .map(|file| Image {
-                photo: stem(&file),
+        if files.is_empty() {
+            return Err(PostError::in_file(
+                images,
+                format!(
+                    "no image files in this folder (looked for .{})",
+                    IMAGE_EXTENSIONS.join(", .")
+                ),
+            ));
+        }
+        let mut out: Vec<Image> = Vec::with_capacity(files.len());
+        for file in files {
+            let photo = stem(&file);
+            // IMG_0001.jpg beside IMG_0001.png would be one photo twice; which one is meant is the
+            // user's choice, not ours.
+            if let Some(other) = out.iter().find(|o| o.photo == photo) {
+                return Err(PostError::in_file(
+                    images,
+                    format!(
+                        "photo {photo:?} has two files, {} and {}; keep one, or list the photos in a file",
+                        other.file.display(),
+                        file.display()
+                    ),
+                ));
+            }
+            out.push(Image {
+                photo,
                 file,
                 listed_at: None,
-            })
-            .collect());
+            });
+        }
+        return Ok(out);
     }
     let text = crate::input::read_to_string(images).map_err(|e| PostError::read(images, e))?;
     let dir = images.parent().unwrap_or(Path::new("."));
@@ -116,19 +137,24 @@ fn rational(exif: &exif::Exif, tag: Tag) -> Option<f64> {
     }
 }
 
-/// Read the EXIF fields of one image.
-pub(crate) fn read_exif(image: &Image) -> Result<ExifInfo> {
+/// Read the EXIF fields of one image: `None` for an image without EXIF (a PNG from `simulate
+/// --images`), an error for one that cannot be opened.
+pub(crate) fn read_exif(image: &Image) -> Result<Option<ExifInfo>> {
     let file = crate::input::open_regular(&image.file).map_err(|e| PostError::InFile {
         path: image.location(),
         message: format!("cannot open the image: {e}"),
     })?;
     let mut reader = std::io::BufReader::new(file);
-    let exif = exif::Reader::new()
-        .read_from_container(&mut reader)
-        .map_err(|e| PostError::InFile {
-            path: image.location(),
-            message: format!("no readable EXIF: {e}"),
-        })?;
+    let exif = match exif::Reader::new().read_from_container(&mut reader) {
+        Ok(exif) => exif,
+        Err(exif::Error::NotFound(_)) => return Ok(None),
+        Err(e) => {
+            return Err(PostError::InFile {
+                path: image.location(),
+                message: format!("no readable EXIF: {e}"),
+            });
+        }
+    };
     let mut has_subseconds = false;
     let camera_time_s = ascii(&exif, Tag::DateTimeOriginal).and_then(|raw| {
         let mut dt = exif::DateTime::from_ascii(&raw).ok()?;
@@ -149,11 +175,11 @@ pub(crate) fn read_exif(image: &Image) -> Result<ExifInfo> {
                 + f64::from(dt.nanosecond.unwrap_or(0)) * 1e-9,
         )
     });
-    Ok(ExifInfo {
+    Ok(Some(ExifInfo {
         camera_time_s,
         has_subseconds,
         exposure_s: rational(&exif, Tag::ExposureTime),
         model: ascii(&exif, Tag::Model).map(|m| String::from_utf8_lossy(&m).trim().to_string()),
         focal_length_mm: rational(&exif, Tag::FocalLength),
-    })
+    }))
 }

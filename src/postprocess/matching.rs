@@ -31,6 +31,12 @@ pub(crate) fn by_order(
     tolerance_s: f64,
 ) -> Result<Pairing, MatchError> {
     let n = image_names.len().min(mark_times.len());
+    // match = "exif" needs camera times: without them the advice would send the user nowhere.
+    let advice = if image_times.iter().any(Option::is_some) {
+        "try match = \"exif\""
+    } else {
+        "the images carry no EXIF time, so match = \"exif\" cannot pair them: list only the photos that have a mark"
+    };
     for i in 1..n {
         if let (Some(a), Some(b)) = (image_times[i - 1], image_times[i]) {
             let di = b - a;
@@ -39,7 +45,7 @@ pub(crate) fn by_order(
                 return Err(MatchError(format!(
                     "pairing by order fails at index {i}: image interval {} → {} is {di:.3} s but mark \
                      interval {} → {} is {dm:.3} s (tolerance {tolerance_s} s); mark {} has no image, or {} \
-                     no mark; try match = \"exif\"",
+                     no mark; {advice}",
                     image_names[i - 1],
                     image_names[i],
                     mark_numbers[i - 1],
@@ -58,7 +64,7 @@ pub(crate) fn by_order(
         };
         return Err(MatchError(format!(
             "pairing by order: {} images but {} marks; the first unpaired {what} is {which} (index {n}); \
-             try match = \"exif\"",
+             {advice}",
             image_names.len(),
             mark_times.len()
         )));

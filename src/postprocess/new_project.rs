@@ -24,7 +24,7 @@ pub enum TrajectoryInput {
 #[derive(Debug, Clone)]
 pub struct NewProject {
     pub sessions: Vec<PathBuf>,
-    /// A folder of JPEG/TIFF images, or a list file in capture order; `None`: one photo per mark.
+    /// A folder of images (JPEG, PNG, TIFF), or a list file in capture order; `None`: one photo per mark.
     pub images: Option<PathBuf>,
     pub trajectory: TrajectoryInput,
     /// A camera file; `None` writes a template beside the project.
@@ -58,13 +58,24 @@ pub struct Created {
 /// Build, check and write the project.
 pub fn create(request: &NewProject) -> Result<Created> {
     check_inputs(request)?;
-    let dir = project_dir(&request.output)?;
     if request.output.exists() && !request.force {
         return Err(PostError::Refused(format!(
             "{}: exists; packmap project new does not replace a project (--force does)",
             request.output.display()
         )));
     }
+    let (dir, created) = project_dir(&request.output)?;
+    let result = create_in(request, &dir);
+    if result.is_err() {
+        // remove_dir removes only empty folders: anything the user put there meanwhile stays.
+        for d in &created {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+    result
+}
+
+fn create_in(request: &NewProject, dir: &Path) -> Result<Created> {
     let mut warnings = Vec::new();
     let mut written = Vec::new();
     let template = match &request.like {
@@ -107,7 +118,7 @@ pub fn create(request: &NewProject) -> Result<Created> {
         .clone()
         .or_else(|| template.as_ref().and_then(|t| t.control.clone()));
     let paths = Paths {
-        dir: dir.clone(),
+        dir: dir.to_path_buf(),
         camera,
         measurements,
         control,
@@ -193,6 +204,12 @@ fn check_inputs(request: &NewProject) -> Result<()> {
             return Err(missing("session", s));
         }
     }
+    // As the user named them: a state folder in place of a session is refused here, with the
+    // sessions in it, before the project's own (relative) paths take over the messages.
+    crate::record::session::expand_session_paths(&request.sessions)?;
+    if let Some(images) = request.images.as_ref().filter(|p| p.is_dir()) {
+        super::images::list_images(images)?;
+    }
     let optional = [
         ("--images", &request.images),
         ("--camera", &request.camera),
@@ -221,13 +238,20 @@ fn check_inputs(request: &NewProject) -> Result<()> {
     Ok(())
 }
 
-fn project_dir(output: &Path) -> Result<PathBuf> {
+/// The project's folder, created where missing; the folders it created, deepest first, so that a
+/// project that is not written leaves none of them behind.
+fn project_dir(output: &Path) -> Result<(PathBuf, Vec<PathBuf>)> {
     let dir = match output.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    let created: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
     std::fs::create_dir_all(&dir).map_err(|e| PostError::write(&dir, e))?;
-    Ok(dir)
+    Ok((dir, created))
 }
 
 /// A file of the new project, written only where none exists (an existing one is used as it is).
@@ -243,8 +267,8 @@ fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| PostError::write(path, e))
 }
 
-/// `path` as the project file will name it: relative to the project's folder when inside it, else
-/// absolute.
+/// `path` as the project file names it: relative to the project's folder (with `..` where it lies
+/// outside), as the file's own comment says, so that the project and its data move together.
 pub(crate) fn relative(path: &Path, dir: &Path) -> String {
     let abs = |p: &Path| {
         p.canonicalize().unwrap_or_else(|_| {
@@ -254,9 +278,23 @@ pub(crate) fn relative(path: &Path, dir: &Path) -> String {
         })
     };
     let (p, d) = (abs(path), abs(dir));
-    match p.strip_prefix(&d) {
-        Ok(r) if !r.as_os_str().is_empty() => r.display().to_string(),
-        _ => p.display().to_string(),
+    let (pc, dc): (Vec<_>, Vec<_>) = (p.components().collect(), d.components().collect());
+    let common = pc.iter().zip(&dc).take_while(|(a, b)| a == b).count();
+    // Only the root in common (another disk, or /): an absolute path says more than ../../..
+    if common <= 1 {
+        return p.display().to_string();
+    }
+    let mut r = PathBuf::new();
+    for _ in common..dc.len() {
+        r.push("..");
+    }
+    for c in &pc[common..] {
+        r.push(c);
+    }
+    if r.as_os_str().is_empty() {
+        ".".into()
+    } else {
+        r.display().to_string()
     }
 }
 
@@ -273,8 +311,16 @@ fn exposure_offset(
     if let Some(o) = template.and_then(|t| t.exposure_offset.clone()) {
         return o;
     }
-    if request.images.as_ref().is_some_and(|p| p.is_dir()) {
-        return "\"exif\"".into();
+    if let Some(dir) = request.images.as_ref().filter(|p| p.is_dir()) {
+        if images_have_exposure_time(dir) {
+            return "\"exif\"".into();
+        }
+        warnings.push(format!(
+            "the images in {} carry no EXIF exposure time: the exposure offset is the recorder's \
+             (packmap.toml [mark]); give --exposure-offset SECONDS if the shutter speed is known",
+            dir.display()
+        ));
+        return "\"recorded\"".into();
     }
     warnings.push(
         "no image files to read EXIF exposure times from: the exposure offset is the recorder's \
@@ -282,6 +328,18 @@ fn exposure_offset(
             .into(),
     );
     "\"recorded\"".into()
+}
+
+/// Whether the folder's first image has an EXIF exposure time (a camera's JPEG), which the exposure
+/// offset `"exif"` needs; rendered PNGs have none. A folder that cannot be listed says so later,
+/// in post-processing's own words.
+fn images_have_exposure_time(dir: &Path) -> bool {
+    let Ok(images) = super::images::list_images(dir) else {
+        return false;
+    };
+    images.first().is_some_and(|first| {
+        super::images::read_exif(first).is_ok_and(|e| e.is_some_and(|e| e.exposure_s.is_some()))
+    })
 }
 
 /// The mean antenna position of the exposures, rounded (1e-7°, 1 mm): the local-level origin.

@@ -148,7 +148,14 @@ fn read_exifs(
     let mut exif: Vec<Option<ExifInfo>> = Vec::with_capacity(images.len());
     for image in images {
         exif.push(if need_exif || image.file.is_file() {
-            Some(read_exif(image)?)
+            let info = read_exif(image)?;
+            if info.is_none() && need_exif {
+                return Err(PostError::InFile {
+                    path: image.location(),
+                    message: "the image has no EXIF, which match = \"exif\" or exposure \"exif\" needs; use match = \"order\"".into(),
+                });
+            }
+            info
         } else {
             None
         });

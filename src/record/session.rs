@@ -82,10 +82,7 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
                 }
             }
             if segments.is_empty() {
-                return Err(SessionError::in_file(
-                    input,
-                    "no segments (NNNN.mcap or NNNN.mcap.part) in this session directory",
-                ));
+                return Err(SessionError::in_file(input, no_segments_hint(input)));
             }
             segments.sort();
             out.extend(segments.into_iter().map(|(_, p)| p));
@@ -99,6 +96,41 @@ pub fn expand_session_paths(inputs: &[PathBuf]) -> Result<Vec<PathBuf>> {
         }
     }
     Ok(out)
+}
+
+/// Why a folder without segments is not a session, with the sessions to name when it is the
+/// recorder's state folder (it holds `sessions/<ID>/`) or its `sessions/` folder.
+fn no_segments_hint(input: &Path) -> String {
+    let plain = "no segments (NNNN.mcap or NNNN.mcap.part) in this session directory".to_string();
+    let sessions_dir = if input.join("sessions").is_dir() {
+        input.join("sessions")
+    } else {
+        input.to_path_buf()
+    };
+    let Ok(entries) = std::fs::read_dir(&sessions_dir) else {
+        return plain;
+    };
+    let mut ids: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir())
+        .filter_map(|e| e.file_name().to_str().map(str::to_string))
+        .collect();
+    if ids.is_empty() {
+        return plain;
+    }
+    ids.sort();
+    let shown: Vec<String> = ids
+        .iter()
+        .rev()
+        .take(3)
+        .map(|id| sessions_dir.join(id).display().to_string())
+        .collect();
+    format!(
+        "{plain}; name a session in it, {}/<ID> ({} there, the latest: {})",
+        sessions_dir.display(),
+        ids.len(),
+        shown.join(", ")
+    )
 }
 
 /// Stream every message of one segment in file order. The end magic is not required, so finished and

@@ -53,6 +53,10 @@ pub(crate) struct DaemonOptions {
     pub(crate) config: Config,
     pub(crate) config_text: String,
     pub(crate) config_origin: String,
+    /// `packmap log --stop-after-idle S`: end the session and exit once no byte has come from the
+    /// receiver for S, whether the line stays open or is gone (a one-off recording, the tutorial's
+    /// fake receiver). `None`: record until stopped, as the service does.
+    pub(crate) stop_after_idle: Option<Duration>,
 }
 
 /// Recover every `.part` under `STATE_DIR/sessions` (§2.4 "At start"); one report line each.
@@ -175,6 +179,8 @@ pub(crate) fn run(options: DaemonOptions) -> Result<(), DaemonError> {
         log_target,
         progress: Rc::new(Cell::new(now_unix_ns() / 1_000_000)),
         config,
+        stop_after_idle: options.stop_after_idle,
+        last_byte: tokio::time::Instant::now(),
     };
     let result = runtime.block_on(daemon.main(signals));
     drop(lock);
@@ -196,6 +202,9 @@ struct Daemon {
     log_target: McapLogTarget,
     /// Unix ms of the last sign of progress: bytes, a reopen attempt, a set-up step (§3.3).
     progress: Rc<Cell<u64>>,
+    stop_after_idle: Option<Duration>,
+    /// When the receiver last sent a byte (or the set-up finished), for `stop_after_idle`.
+    last_byte: tokio::time::Instant,
 }
 
 /// A started session: its files, the writer thread and the reader's pipeline.
@@ -535,6 +544,24 @@ impl Daemon {
         }
     }
 
+    /// `--stop-after-idle`: true (once said in the journal) when the receiver has been silent for
+    /// longer than asked.
+    fn idle_too_long(&self) -> bool {
+        let Some(limit) = self.stop_after_idle else {
+            return false;
+        };
+        let idle = self.last_byte.elapsed();
+        if idle < limit {
+            return false;
+        }
+        tracing::info!(
+            "no byte from the receiver for {:.1} s (--stop-after-idle {:.1} s): ending the session",
+            idle.as_secs_f64(),
+            limit.as_secs_f64()
+        );
+        true
+    }
+
     /// The recording loop. Returns on a stop signal or a fatal condition.
     async fn record(
         &mut self,
@@ -544,6 +571,7 @@ impl Daemon {
     ) -> Ended {
         let mut port: SerialStream = connected.port;
         let mut buf = vec![0u8; self.config.serial.read_buffer_bytes];
+        self.last_byte = tokio::time::Instant::now();
         let mut ticker = tokio::time::interval(self.tick_interval());
         ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
         loop {
@@ -552,6 +580,7 @@ impl Daemon {
                     Ok(0) => Some("read returned 0 bytes".to_string()),
                     Ok(n) => {
                         use super::handshake::LinkSink;
+                        self.last_byte = tokio::time::Instant::now();
                         running.pipeline.block(&buf[..n], now_unix_ns());
                         if let Some(fatal) = running.pipeline.fatal.take() {
                             return Ended::Fatal(fatal);
@@ -562,6 +591,9 @@ impl Daemon {
                 },
                 _ = ticker.tick() => {
                     self.tick(running);
+                    if self.idle_too_long() {
+                        return Ended::Stop;
+                    }
                     None
                 }
                 _ = signals.term.recv() => return Ended::Stop,
@@ -614,7 +646,12 @@ impl Daemon {
             loop {
                 tokio::select! {
                     _ = tokio::time::sleep_until(wake) => break,
-                    _ = ticker.tick() => self.tick(running),
+                    _ = ticker.tick() => {
+                        self.tick(running);
+                        if self.idle_too_long() {
+                            return None;
+                        }
+                    }
                     _ = signals.stop() => return None,
                 }
             }

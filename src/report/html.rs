@@ -9,7 +9,7 @@ const CSS: &str = "body{font-family:sans-serif;margin:1.5em;max-width:72em;color
 h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}\
 table{border-collapse:collapse;font-size:.9em}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}\
 th{background:#f4f4f4}td.l,th.l{text-align:left}.small{display:inline-block;margin:4px;vertical-align:top}\
-.cap{font-size:.85em;color:#555}.bad{color:#b00;font-weight:bold}.good{color:#070}";
+.cap{font-size:.85em;color:#555}.bad{color:#b00;font-weight:bold}.good{color:#070}.caution{color:#a60;font-weight:bold}.lead{font-size:1.1em}";
 
 /// The page's closing tags; [`super::append_section`] inserts before them.
 pub(crate) const END: &str = "</body></html>\n";
@@ -293,6 +293,27 @@ pub(crate) fn text_section(title: &str, text: &str) -> String {
     )
 }
 
+/// What was measured and where, in one sentence: the first thing a reader of the page needs.
+fn measured(d: &ReportData) -> String {
+    let s = &d.summary;
+    let count = |k: &str| s[k].as_u64().unwrap_or(0);
+    let plural = |n: u64, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let method = s["method"].as_str().unwrap_or("bundle adjustment");
+    let mut first = method.chars();
+    let method: String = first
+        .next()
+        .map(|c| c.to_uppercase().chain(first).collect())
+        .unwrap_or_default();
+    format!(
+        "{method}: {} and {} ({} control, {} check); coordinates in {}.",
+        plural(count("photos"), "photo", "photos"),
+        plural(count("points"), "point", "points"),
+        count("control_points"),
+        count("check_points"),
+        d.frame_text
+    )
+}
+
 /// The whole page; `text` is the adjustment's report.txt, appended in full.
 pub(crate) fn page(d: &ReportData, text: Option<&str>) -> String {
     let mut h = String::new();
@@ -302,6 +323,7 @@ pub(crate) fn page(d: &ReportData, text: Option<&str>) -> String {
          <style>{CSS}</style></head><body>\n<h1>packmap report — {0}</h1>\n",
         esc(&d.name)
     );
+    let _ = writeln!(h, "<p class=\"lead\">{}</p>", esc(&measured(d)));
     adjustment_table(&mut h, &d.summary);
     if !d.warnings.is_empty() {
         h.push_str("<h2>Warnings</h2>\n<ul>\n");
@@ -387,6 +409,7 @@ fn adjustment_table(h: &mut String, s: &serde_json::Value) {
 /// Each test with its result and one line of what it means and what to do, so that a red "failed"
 /// beside a green "meets" is explained.
 fn tests_table(h: &mut String, s: &serde_json::Value) {
+    use super::verdicts::Tone;
     let verdicts = super::verdicts::verdicts(s);
     if verdicts.is_empty() {
         return;
@@ -395,7 +418,11 @@ fn tests_table(h: &mut String, s: &serde_json::Value) {
         "<h2>Tests</h2>\n<table class=\"tests\"><tr><th class=\"l\">test</th><th class=\"l\">result</th><th class=\"l\">what it means</th></tr>\n",
     );
     for v in verdicts {
-        let class = if v.passed { "good" } else { "bad" };
+        let class = match v.tone {
+            Tone::Good => "good",
+            Tone::Caution => "caution",
+            Tone::Bad => "bad",
+        };
         let _ = writeln!(
             h,
             "<tr><th class=\"l\">{}</th><td class=\"l\"><span class=\"{class}\">{}</span></td><td class=\"l\">{}</td></tr>",

@@ -15,6 +15,9 @@ pub(crate) struct Placement {
 /// Approximate box of a sans-serif label: width per character and height at 11 px.
 const CHAR_W_PX: f64 = 6.6;
 const TEXT_H_PX: f64 = 11.0;
+/// The clear space kept between two labels [px]: boxes that merely do not overlap still read as one
+/// word ("12" for the labels 1 and 2 side by side).
+const LABEL_GAP_PX: f64 = 4.0;
 /// Half size of the box a marker keeps clear.
 const MARKER_PX: f64 = 5.0;
 // The first ring clears the marker box diagonally (8 cos 45° > MARKER_PX).
@@ -36,6 +39,16 @@ struct Box2 {
 impl Box2 {
     fn hits(&self, o: &Box2) -> bool {
         self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+
+    /// The box grown by `gap` on every side.
+    fn padded(&self, gap: f64) -> Box2 {
+        Box2 {
+            x0: self.x0 - gap,
+            y0: self.y0 - gap,
+            x1: self.x1 + gap,
+            y1: self.y1 + gap,
+        }
     }
 }
 
@@ -135,7 +148,7 @@ pub(crate) fn place(
             None => None,
         };
         if let Some((b, p)) = choice {
-            placed.insert(b);
+            placed.insert(b.padded(LABEL_GAP_PX));
             out.push(Some(p));
         } else {
             out.push(None);
@@ -281,7 +294,7 @@ mod tests {
                         && !markers.iter().any(|m| m.hits(b))
                 })
                 .unwrap_or(first);
-            placed.push(choice.0);
+            placed.push(choice.0.padded(LABEL_GAP_PX));
             out.push(choice.1);
         }
         out

@@ -16,6 +16,7 @@ pub(crate) mod results;
 pub mod svg;
 pub(crate) mod text;
 pub(crate) mod verdicts;
+pub(crate) mod words;
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -93,6 +94,28 @@ pub(crate) struct ReportData {
     pub(crate) north_up: bool,
     /// The points in `[project] output_crs`, when the project names one.
     pub(crate) grid: Option<grid::GridListing>,
+    /// Where the coordinates are: the frame and its origin, in words (the page's opening line).
+    pub(crate) frame_text: String,
+}
+
+/// The mapping frame and its origin as a reader wants it at the top of the report.
+fn frame_text(frame: &MappingFrame) -> String {
+    match frame {
+        MappingFrame::Ecef => "ECEF (WGS 84 X, Y, Z)".into(),
+        MappingFrame::LocalLevel { lat, lon, h } => {
+            let (lat, lon) = (lat.to_degrees(), lon.to_degrees());
+            format!(
+                "a local level frame (east, north, up) with its origin at {:.7}° {}, {:.7}° {}, h {h:.3} m",
+                lat.abs(),
+                if lat >= 0.0 { "N" } else { "S" },
+                lon.abs(),
+                if lon >= 0.0 { "E" } else { "W" },
+            )
+        }
+        MappingFrame::Local => {
+            "the project's own frame (x, y, z), with no geodetic position".into()
+        }
+    }
 }
 
 /// What the project hands the report besides the network and the adjustment: the report renders
@@ -271,6 +294,7 @@ pub(crate) fn gather(
         plan_axes,
         north_up: net.frame.is_geodetic(),
         grid: inputs.grid.cloned(),
+        frame_text: frame_text(&net.frame),
     }
 }
 

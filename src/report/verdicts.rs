@@ -2,11 +2,21 @@
 //! passed, and one line of what it means and what to do. `report.html` shows them beside the numbers;
 //! `demo`, `postprocess` and `adjust` print the same lines, one per test.
 
+/// How a verdict is shown: a test that fails because the σ are too large (the precisions are
+/// conservative) is a caution, not the alarm of one whose σ are too small.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Tone {
+    Good,
+    Caution,
+    Bad,
+}
+
 /// One test of the adjustment, read from `summary.json`.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Verdict {
     pub(crate) test: &'static str,
     pub(crate) passed: bool,
+    pub(crate) tone: Tone,
     /// The numbers and the outcome, e.g. `vᵀPv = 219.6 outside [229.1, 320.7]: fails low`.
     pub(crate) result: String,
     /// What it means and what to do.
@@ -36,15 +46,17 @@ fn global_test(s: &serde_json::Value) -> Option<Verdict> {
         g["upper"].as_f64()?,
     );
     let passed = g["passed"].as_bool()?;
-    let (outcome, meaning) = if passed {
+    let (outcome, tone, meaning) = if passed {
         (
             "passes",
+            Tone::Good,
             "the residuals agree with the σ given for the observations, so the precisions \
              reported are the data's",
         )
     } else if v < lo {
         (
-            "fails low",
+            "fails low: σ conservative",
+            Tone::Caution,
             "the residuals are smaller than the σ expect: the σ given for the observations \
              (image.sigma_px, the trajectory's and the compass' σ) may be too large, and the \
              precisions reported are then pessimistic; rerun with smaller σ, or accept",
@@ -52,6 +64,7 @@ fn global_test(s: &serde_json::Value) -> Option<Verdict> {
     } else {
         (
             "fails high",
+            Tone::Bad,
             "the residuals are larger than the σ expect: a blunder data snooping did not remove, \
              σ that are too small, or a model error (lever arm, boresight); look at the largest |w| \
              and the rejected observations, re-measure in the picker or loosen the σ",
@@ -61,6 +74,7 @@ fn global_test(s: &serde_json::Value) -> Option<Verdict> {
     Some(Verdict {
         test: "global test",
         passed,
+        tone,
         result: format!("vᵀPv = {v:.1} {bounds} [{lo:.1}, {hi:.1}]: {outcome}"),
         meaning,
     })
@@ -111,9 +125,11 @@ fn check_rmse(
     };
     let beyond_prediction = agreement == Agreement::Larger;
     let predicted_text = predicted.map_or_else(String::new, |p| format!(", σ predict {p:.3} m"));
+    let passed = meets && !beyond_prediction;
     Some(Verdict {
         test,
-        passed: meets && !beyond_prediction,
+        passed,
+        tone: if passed { Tone::Good } else { Tone::Bad },
         result: format!(
             "RMSE {rmse:.3} m{predicted_text}: {} the {target} m target",
             if meets { "meets" } else { "misses" }
@@ -128,6 +144,7 @@ fn data_snooping(s: &serde_json::Value) -> Option<Verdict> {
         Verdict {
             test: "data snooping",
             passed: true,
+            tone: Tone::Good,
             result: "no observation rejected".into(),
             meaning: "no blunder was found among the observations",
         }
@@ -135,6 +152,7 @@ fn data_snooping(s: &serde_json::Value) -> Option<Verdict> {
         Verdict {
             test: "data snooping",
             passed: false,
+            tone: Tone::Bad,
             result: format!("{n} observation{} rejected", if n == 1 { "" } else { "s" }),
             meaning: "they are listed in report.txt (\"Rejected observations\") and left out of \
                       the coordinates; re-measure them in the picker, or accept",
@@ -186,15 +204,17 @@ mod tests {
         assert_eq!(v.len(), 4);
         assert_eq!(
             v[0].result,
-            "vᵀPv = 219.6 outside [229.1, 320.7]: fails low"
+            "vᵀPv = 219.6 outside [229.1, 320.7]: fails low: σ conservative"
         );
         assert!(v[0].meaning.contains("too large"));
         assert!(!v[0].passed);
+        assert_eq!(v[0].tone, Tone::Caution);
         assert!(v[1].passed && v[1].result.contains("meets the 0.2 m target"));
         assert!(v[2].passed && v[2].meaning.contains("pessimistic"));
         assert!(v[3].passed);
         let high = verdicts(&summary(400.0, false, 0.35));
         assert!(high[0].result.ends_with("fails high"));
+        assert_eq!(high[0].tone, Tone::Bad);
         assert!(high[1].result.contains("misses"));
         assert!(high[1].meaning.contains("exceed what the σ predict"));
         let ok = verdicts(&summary(250.0, true, 0.1));

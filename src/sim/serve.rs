@@ -115,6 +115,9 @@ pub(crate) struct ServeOptions {
     /// are ignored (recording.md §5 "Baud check"). Default: the scenario's `receiver.baud`.
     pub(crate) baud: Option<u32>,
     pub(crate) faults: Faults,
+    /// `--exit-after-end S`: close the line and exit S seconds after everything is sent, so that a
+    /// tutorial or script needs no Ctrl-C. `None`: idle until stopped.
+    pub(crate) exit_after_end: Option<f64>,
 }
 
 /// One open pseudo-terminal: our master end, and a slave fd kept open so that a client closing its
@@ -194,6 +197,8 @@ struct Session<'a> {
     corrupt_rng: Rng,
     /// The end of the scenario has been announced.
     ended: bool,
+    /// When it was announced (for `exit_after_end`).
+    ended_at: Option<std::time::Instant>,
 }
 
 impl Session<'_> {
@@ -344,14 +349,21 @@ impl Session<'_> {
             return;
         }
         self.ended = true;
+        self.ended_at = Some(std::time::Instant::now());
         let sim_s = self
             .clock_start
             .map_or(0.0, |c| c.elapsed().as_secs_f64() * self.options.speed);
-        eprintln!(
-            "scenario ended: {} bytes sent over {sim_s:.1} s of receiver time; the line stays open, \
-             idle (SIGTERM or Ctrl-C stops the fake receiver)",
-            self.written
-        );
+        match self.options.exit_after_end {
+            Some(s) => eprintln!(
+                "scenario ended: {} bytes sent over {sim_s:.1} s of receiver time; the line closes in {s} s",
+                self.written
+            ),
+            None => eprintln!(
+                "scenario ended: {} bytes sent over {sim_s:.1} s of receiver time; the line stays open, \
+                 idle (SIGTERM or Ctrl-C stops the fake receiver)",
+                self.written
+            ),
+        }
     }
 
     fn baud(&self) -> u32 {
@@ -427,6 +439,7 @@ async fn serve_async(survey: &Survey, options: &ServeOptions) -> Result<(), Serv
         stream_sent: 0,
         corrupt_rng: Rng::new(survey.scenario.scenario.seed, rng::STREAM_CORRUPT),
         ended: false,
+        ended_at: None,
     };
     let mut pty = Some(open_pty(options.link.as_deref(), session.baud())?);
     announce(pty.as_ref(), options.link.as_deref());
@@ -448,11 +461,21 @@ async fn serve_async(survey: &Survey, options: &ServeOptions) -> Result<(), Serv
         }
         session.due()?;
         session.announce_end();
+        let exit_in = match (options.exit_after_end, session.ended_at) {
+            (Some(s), Some(at)) => Some(s - at.elapsed().as_secs_f64()),
+            _ => None,
+        };
+        if exit_in.is_some_and(|left| left <= 0.0) {
+            break;
+        }
         if pty.is_none() {
             // Unplugged: whatever the receiver sends meanwhile goes nowhere.
             session.pending.clear();
         }
-        let wake = session.next_wakeup();
+        let wake = match exit_in {
+            Some(left) => session.next_wakeup().min(Duration::from_secs_f64(left)),
+            None => session.next_wakeup(),
+        };
         let writable = !session.pending.is_empty() && !session.paused();
         let Some(p) = pty.as_ref() else {
             tokio::select! {

@@ -238,6 +238,27 @@ fn debug_text(page: &str) -> Option<String> {
     })
 }
 
+/// The DOM after Chromium has loaded `page` (written to `scratch.html`, its profile in `scratch`)
+/// and run its scripts, in a 1400 px wide window.
+fn dump_dom_with(chromium: &std::path::Path, page: &str, scratch: &std::path::Path) -> String {
+    let copy = scratch.with_extension("html");
+    std::fs::write(&copy, page).unwrap();
+    let dom = Command::new(chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--window-size=1400,2400",
+            "--dump-dom",
+        ])
+        .arg(format!("--user-data-dir={}", scratch.display()))
+        .arg(format!("file://{}", copy.display()))
+        .output()
+        .expect("run chromium --dump-dom");
+    String::from_utf8_lossy(&dom.stdout).into_owned()
+}
+
 /// The order of the points table's first column after the page's own script has sorted it by a
 /// click on header `column` (once: ascending), as Chromium renders it.
 fn sorted_point_ids(
@@ -250,24 +271,11 @@ fn sorted_point_ids(
     let click = format!(
         "<script>document.querySelectorAll('table.sortable th')[{column}].click();</script></body>"
     );
-    let copy = scratch.join(format!("sorted-{column}.html"));
-    std::fs::write(&copy, page.replace("</body>", &click)).unwrap();
-    let dom = Command::new(chromium)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--no-first-run",
-            "--dump-dom",
-        ])
-        .arg(format!(
-            "--user-data-dir={}",
-            scratch.join(format!("chromium-sort-{column}")).display()
-        ))
-        .arg(format!("file://{}", copy.display()))
-        .output()
-        .expect("run chromium --dump-dom");
-    let dom = String::from_utf8_lossy(&dom.stdout);
+    let dom = dump_dom_with(
+        chromium,
+        &page.replace("</body>", &click),
+        &scratch.join(format!("sorted-{column}")),
+    );
     let table = &dom[dom.find("<h2>Points</h2>").expect("the points table")..];
     let table = &table[..table.find("</table>").unwrap()];
     table
@@ -275,6 +283,46 @@ fn sorted_point_ids(
         .skip(1)
         .map(|r| r[..r.find("</td>").unwrap()].to_string())
         .collect()
+}
+
+/// For every pair of point labels in one of the first two plots (plan and elevation view), the
+/// clear space between their boxes as Chromium renders the text [px] (negative: they overlap),
+/// with the two labels.
+fn label_gaps(
+    chromium: &std::path::Path,
+    report: &std::path::Path,
+    scratch: &std::path::Path,
+) -> Vec<(f64, String, String)> {
+    let page = std::fs::read_to_string(report).unwrap();
+    let script = "<script>const out = [];\
+        document.querySelectorAll('svg').forEach((svg, k) => { if (k > 1) return;\
+        svg.querySelectorAll('text[style*=\"font-size:11px\"]').forEach(t => {\
+        const b = t.getBoundingClientRect();\
+        out.push([k, t.textContent, b.left, b.top, b.right, b.bottom]); }); });\
+        const pre = document.createElement('pre'); pre.id = 'label-boxes';\
+        pre.textContent = JSON.stringify(out); document.body.appendChild(pre);</script></body>";
+    let dom = dump_dom_with(
+        chromium,
+        &page.replace("</body>", script),
+        &scratch.join("label-boxes"),
+    );
+    let open = "<pre id=\"label-boxes\">";
+    let start = dom.find(open).expect("the label boxes") + open.len();
+    let json = dom[start..start + dom[start..].find("</pre>").unwrap()].replace("&quot;", "\"");
+    let boxes: Vec<(u32, String, f64, f64, f64, f64)> =
+        serde_json::from_str(&json).expect("label boxes JSON");
+    let mut gaps = Vec::new();
+    for (i, a) in boxes.iter().enumerate() {
+        for b in &boxes[i + 1..] {
+            if a.0 != b.0 {
+                continue;
+            }
+            let gx = (b.2 - a.4).max(a.2 - b.4);
+            let gy = (b.3 - a.5).max(a.3 - b.5);
+            gaps.push((gx.max(gy), a.1.clone(), b.1.clone()));
+        }
+    }
+    gaps
 }
 
 /// The report as a surveyor opens it: headless Chromium renders it (no network: the page needs none),
@@ -335,6 +383,28 @@ fn report_renders_in_chromium(report: &std::path::Path, scratch: &std::path::Pat
     assert!(
         rendered.contains("<table class=\"sortable\">"),
         "the points table is missing from the rendered page"
+    );
+    // The page opens with what was measured and where (issue 31).
+    assert!(
+        rendered.contains(
+            "<p class=\"lead\">Direct georeferencing: 12 photos and 13 points (0 control, 13 check); \
+             coordinates in a local level frame (east, north, up) with its origin at "
+        ),
+        "the opening line is missing"
+    );
+    // The labels of the plan and elevation views, as Chromium lays the text out: no two touch.
+    let gaps = label_gaps(chromium, report, scratch);
+    assert!(gaps.len() > 20, "labels measured: {}", gaps.len());
+    let (gap, a, b) =
+        gaps.iter()
+            .cloned()
+            .fold((f64::INFINITY, String::new(), String::new()), |m, g| {
+                if g.0 < m.0 { g } else { m }
+            });
+    println!("closest labels: {a} and {b}, {gap:.2} px apart");
+    assert!(
+        gap >= 2.0,
+        "labels {a} and {b} are {gap:.2} px apart (at least 2 px)"
     );
     // A click on "point" sorts the ids as a person reads them; one on σU [m] by value.
     let ids = sorted_point_ids(chromium, report, scratch, 0);

@@ -125,6 +125,27 @@ fn no_command_writes_over_an_input_or_a_file_its_project_names() {
             destroy,
         ),
         (
+            "postprocess into the folder of a project whose control is named summary.json",
+            ["postprocess", "--project", "renamed.toml", "-o", "."]
+                .map(String::from)
+                .to_vec(),
+            destroy,
+        ),
+        (
+            "postprocess --no-adjust into the folder of a project whose control is named summary.json",
+            [
+                "postprocess",
+                "--project",
+                "renamed.toml",
+                "-o",
+                ".",
+                "--no-adjust",
+            ]
+            .map(String::from)
+            .to_vec(),
+            destroy,
+        ),
+        (
             "adjust into the folder of a project whose control is named summary.json",
             ["adjust", "--project", "renamed.toml", "-o", "."]
                 .map(String::from)

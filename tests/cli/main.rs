@@ -9,6 +9,7 @@ mod bad_input;
 mod decode;
 mod demo;
 mod docs_refs;
+mod first_user;
 mod generate_docs;
 mod help;
 mod inputs_survive;

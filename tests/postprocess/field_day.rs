@@ -5,7 +5,6 @@
 //! says which inputs it used.
 
 use crate::support::daemon::*;
-use nix::sys::signal::Signal;
 
 const CONFIG: &str = "[daemon]\nstatus_interval_ms = 200\n";
 
@@ -16,15 +15,32 @@ fn recorded_session_to_coordinates_without_hand_editing() {
     let out = run_in(["simulate", "-o", "sim"], &dir);
     assert!(out.status.success(), "{}", text(&out));
 
-    // Record the survey from the fake receiver.
-    let fake = Fake::start(&dir, 20.0, &[]);
-    let mut daemon = Daemon::start(&dir, CONFIG, &fake.link);
-    daemon.wait_status("recording", |s| s["state"] == "recording");
-    wait_for_end_of_scenario(&fake, &daemon);
-    let term = std::time::Instant::now();
-    daemon.signal(Signal::SIGTERM);
-    let (status, _) = daemon.wait_exit(term);
+    // Record the survey from the fake receiver, as the README's tutorial does: both processes
+    // stop by themselves (the fake 3 s after its scenario, the recorder after 1 s without a byte).
+    let mut fake = Fake::start(&dir, 20.0, &["--exit-after-end", "3"]);
+    let mut daemon = Daemon::start_with(&dir, CONFIG, &fake.link, &["--stop-after-idle", "1"]);
+    let (status, _) = daemon.wait_exit(std::time::Instant::now());
     assert!(status.success(), "{}", daemon.stderr_text());
+    assert!(
+        daemon
+            .stderr_text()
+            .contains("(--stop-after-idle 1.0 s): ending the session"),
+        "{}",
+        daemon.stderr_text()
+    );
+    let fake_status = fake.wait_exit();
+    assert!(fake_status.success(), "the fake receiver: {fake_status}");
+    assert!(
+        fake.stderr_text().contains("the line closes in 3 s"),
+        "{}",
+        fake.stderr_text()
+    );
+    // Every byte the fake sent is in the recording.
+    assert_eq!(
+        daemon.status().expect("status.json")["bytes"].as_u64(),
+        Some(fake.tee_len()),
+        "bytes recorded"
+    );
     let session = daemon.session_dir();
     let session_arg = session.display().to_string();
 
@@ -77,8 +93,10 @@ fn recorded_session_to_coordinates_without_hand_editing() {
     );
     let said = text(&out);
     assert!(out.status.success(), "{said}");
+    // The project names its files relative to itself, so it says where they are from there.
+    let id = session.file_name().expect("session id").to_string_lossy();
     assert!(
-        said.contains(&format!("sessions: {session_arg}")),
+        said.contains(&format!("sessions: survey/../state/sessions/{id}")),
         "postprocess names the recorded session: {said}"
     );
     assert!(
@@ -177,10 +195,6 @@ fn project_new_names_a_missing_input_and_writes_nothing() {
         said.contains("p/project.toml: pairing by order: 11 images but 12 marks"),
         "{said}"
     );
-    let left: Vec<_> = std::fs::read_dir(dir.join("p"))
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name())
-        .collect();
-    assert!(left.is_empty(), "nothing left behind: {left:?}");
+    // Nothing left behind, not even the folder it made for the project.
+    assert!(!dir.join("p").exists(), "p/ was left behind");
 }

@@ -130,6 +130,22 @@ impl Fake {
     pub fn tee_len(&self) -> u64 {
         std::fs::metadata(&self.tee).map_or(0, |m| m.len())
     }
+
+    /// Wait for the fake to exit by itself (`--exit-after-end`).
+    pub fn wait_exit(&mut self) -> ExitStatus {
+        let start = Instant::now();
+        loop {
+            if let Some(status) = self.child.try_wait().expect("try_wait") {
+                return status;
+            }
+            assert!(
+                start.elapsed() < DEADLINE,
+                "the fake receiver did not exit; stderr:\n{}",
+                self.stderr_text()
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
 }
 
 impl Drop for Fake {
@@ -150,6 +166,11 @@ pub struct Daemon {
 impl Daemon {
     /// `packmap log --config CONFIG --port LINK --state-dir DIR/state`.
     pub fn start(dir: &Path, config_toml: &str, port: &Path) -> Daemon {
+        Daemon::start_with(dir, config_toml, port, &[])
+    }
+
+    /// [`Daemon::start`] with more arguments (`--stop-after-idle S`).
+    pub fn start_with(dir: &Path, config_toml: &str, port: &Path, extra: &[&str]) -> Daemon {
         let config = dir.join("packmap.toml");
         std::fs::write(&config, config_toml).expect("write the config");
         let state_dir = dir.join("state");
@@ -162,6 +183,7 @@ impl Daemon {
             .arg(port)
             .arg("--state-dir")
             .arg(&state_dir)
+            .args(extra)
             .env_remove("NOTIFY_SOCKET")
             .env_remove("JOURNAL_STREAM")
             .env("RUST_LOG", "info")
