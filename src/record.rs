@@ -3,6 +3,7 @@
 //! post-processing all read and write these types; nothing else defines a topic or a schema.
 
 pub(crate) mod clock;
+pub(crate) mod framing;
 pub mod latch;
 pub(crate) mod metadata;
 pub(crate) mod schemas;

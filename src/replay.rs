@@ -203,7 +203,7 @@ pub fn replay_file(
     let blocks: Vec<(Vec<u8>, u64)> = if data.starts_with(b"\x89MCAP") {
         raw_blocks_of_mcap(&data).map_err(|message| ReplayError::Mcap {
             path: input.display().to_string(),
-            message: message.to_string(),
+            message,
         })?
     } else {
         let times = synthetic_host_times(&data, BLOCK_BYTES);
@@ -269,14 +269,21 @@ fn session_metadata(
 }
 
 /// The `/novatel/raw` payloads of an MCAP file with their host times, in file order.
-pub(crate) fn raw_blocks_of_mcap(data: &[u8]) -> Result<Vec<(Vec<u8>, u64)>, mcap::McapError> {
-    let stream = mcap::MessageStream::new(data)?;
+/// A damaged file is refused with the place and the cause (`packmap recover` keeps what precedes
+/// it), and nothing is allocated from a damaged length (record/framing.rs).
+pub(crate) fn raw_blocks_of_mcap(data: &[u8]) -> Result<Vec<(Vec<u8>, u64)>, String> {
     let mut out = Vec::new();
-    for m in stream {
-        let m = m?;
+    let cut = crate::record::framing::for_each_message(data, |m| {
         if m.channel.topic == RAW.topic {
-            out.push((m.data.into_owned(), m.log_time));
+            out.push((m.data.to_vec(), m.log_time));
         }
+        Ok::<(), String>(())
+    })?;
+    match cut {
+        Some(why) => Err(format!(
+            "{why} (after {} raw blocks; packmap recover keeps what precedes the damage)",
+            out.len()
+        )),
+        None => Ok(out),
     }
-    Ok(out)
 }

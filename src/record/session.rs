@@ -6,7 +6,6 @@
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use mcap::read::Options;
 use serde::Deserialize;
 
 use crate::geodesy::gpstime::GpsTime;
@@ -142,21 +141,15 @@ where
     F: FnMut(SegmentMessage<'_>) -> Result<(), E>,
 {
     let bytes = crate::input::read(path).map_err(|e| SessionError::read(path, e))?;
-    let stream = mcap::MessageStream::new_with_options(&bytes, Options::IgnoreEndMagic.into())
-        .map_err(|e| SessionError::in_file(path, format!("not an MCAP file: {e}")))?;
-    for message in stream {
-        match message {
-            Ok(m) => visit(SegmentMessage {
-                topic: &m.channel.topic,
-                channel_id: m.channel.id,
-                sequence: m.sequence,
-                log_time: m.log_time,
-                data: &m.data,
-            })?,
-            Err(e) => return Ok(Some(e.to_string())),
-        }
-    }
-    Ok(None)
+    super::framing::for_each_message(&bytes, |m| {
+        visit(SegmentMessage {
+            topic: &m.channel.topic,
+            channel_id: m.channel.id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            data: &m.data,
+        })
+    })
 }
 
 /// One compass record reduced to what post-processing uses: a projection of

@@ -49,6 +49,26 @@ fn refusal_problem(
         })
 }
 
+/// A simulated session whose first chunk's `uncompressed_size` has its top byte's low bit flipped
+/// (MCAP specification, "Chunk": the third u64 of the body).
+fn damaged_chunk_size(dir: &std::path::Path) -> String {
+    let scenario =
+        packmap::sim::scenario::Scenario::parse(packmap::sim::scenario::DEMO_TOML, "demo.toml")
+            .expect("demo scenario");
+    let sim = dir.join("flipped-sim");
+    packmap::sim::output::simulate_to_dir(&scenario, &sim).expect("simulate");
+    let mut b = std::fs::read(sim.join("session.mcap")).expect("session");
+    let mut pos = 8;
+    while b[pos] != 0x06 {
+        let len = u64::from_le_bytes(b[pos + 1..pos + 9].try_into().expect("8 bytes"));
+        pos += 9 + len as usize;
+    }
+    b[pos + 9 + 16 + 7] ^= 0x01;
+    let out = dir.join("flipped.mcap");
+    std::fs::write(&out, b).expect("write");
+    out.display().to_string()
+}
+
 /// All problems of a suite, or nothing.
 fn assert_all_refused(failures: &[String], cases: usize) {
     assert!(
@@ -600,6 +620,41 @@ fn every_misused_command_is_refused_with_what_happened() {
             ],
             expect: vec![p("noise.bin"), "not a readable MCAP recording".into()],
             reject: vec!["everything before it exported".into()],
+        });
+    }
+    // A flipped bit in a chunk's uncompressed size (a pulled card, a bad sector): the mcap crate
+    // would allocate exabytes and abort; the file is read up to the damage, which is named.
+    let flipped = damaged_chunk_size(d);
+    for (name, args) in [
+        (
+            "export raw of an MCAP whose first chunk claims 2^56 bytes",
+            vec![
+                "export".into(),
+                "raw".into(),
+                flipped.clone(),
+                "-o".into(),
+                p("flipped.gps"),
+            ],
+        ),
+        (
+            "replay of an MCAP whose first chunk claims 2^56 bytes",
+            vec![
+                "replay".into(),
+                flipped.clone(),
+                "-o".into(),
+                p("flipped_replay.mcap"),
+            ],
+        ),
+    ] {
+        cases.push(CommandCase {
+            name,
+            args,
+            expect: vec![
+                flipped.clone(),
+                "claims".into(),
+                "bytes uncompressed (at most 268435456 are read)".into(),
+            ],
+            reject: vec!["memory allocation".into()],
         });
     }
     cases.push(CommandCase {

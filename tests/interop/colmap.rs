@@ -138,12 +138,14 @@ fn analyzer_count(text: &str, label: &str) -> f64 {
 fn survey(dir: &Path, scenario: &str) {
     let s = dir.join("scenario.toml");
     std::fs::write(&s, scenario).expect("write scenario");
+    // The folder holds only the scenario, which simulate does not write: --force lets it in.
     support::cli::ok([
         "simulate",
         "--scenario",
         s.to_str().unwrap(),
         "-o",
         dir.to_str().unwrap(),
+        "--force",
     ]);
     let project = dir.join("project.toml");
     let out = dir.join("out");
