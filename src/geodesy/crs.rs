@@ -406,7 +406,9 @@ impl ProjectedCrs {
     /// projection is conformal everywhere; Cassini–Soldner is locally conformal on its central
     /// meridian only, hence the edges).
     fn is_conformal(&self) -> bool {
-        let (w, s, mut e, n) = self.area_of_use().unwrap_or((-1.0, -1.0, 1.0, 1.0));
+        let Some((w, s, mut e, n)) = self.area_of_use() else {
+            return self.is_conformal_where_usable();
+        };
         if e < w {
             e += 360.0; // across the antimeridian
         }
@@ -426,6 +428,31 @@ impl ProjectedCrs {
                     && f.angular_distortion.abs() < 1e-6
             })
         })
+    }
+
+    /// For a CRS without an area of use (a PROJ string such as `+proj=utm +zone=11 +datum=WGS84
+    /// +type=crs`): conformal at every point of a 10° × 30° world grid where the projection is in
+    /// use (it transforms, and its scale is within 0.9 … 1.2), and at three such points at least.
+    fn is_conformal_where_usable(&self) -> bool {
+        let mut usable = 0;
+        for lat in [-60.0, -30.0, 0.0, 30.0, 60.0] {
+            for k in 0..36 {
+                let lon = -180.0 + 10.0 * f64::from(k);
+                let Ok(f) = self.factors(lon, lat) else {
+                    continue;
+                };
+                if !(0.9..1.2).contains(&f.parallel_scale) {
+                    continue;
+                }
+                usable += 1;
+                if (f.meridional_scale / f.parallel_scale - 1.0).abs() >= 1e-7
+                    || f.angular_distortion.abs() >= 1e-6
+                {
+                    return false;
+                }
+            }
+        }
+        usable >= 3
     }
 
     /// Easting, northing, γ and k of a WGS 84 position.
@@ -642,11 +669,39 @@ mod tests {
             ("EPSG:2230", "US survey foot"),
             ("EPSG:3031", "has the axes"),
             ("EPSG:3068", "not conformal"),
+            // Without an area of use, as a PROJ string: still not conformal (Cassini–Soldner).
+            (
+                "+proj=cass +lat_0=52 +lon_0=13 +datum=WGS84 +units=m +type=crs",
+                "not conformal",
+            ),
         ] {
             let e = ProjectedCrs::new(code).expect_err(code);
             let text = e.to_string();
             assert!(text.starts_with(&format!("{code}: ")), "{text}");
             assert!(text.contains(says), "{code}: {text}");
         }
+    }
+
+    #[test]
+    fn a_proj_string_utm_is_the_epsg_one() {
+        let g = Geodetic {
+            lat_deg: 51.08,
+            lon_deg: -114.13,
+            h_m: 1100.0,
+        };
+        let text = ProjectedCrs::new("+proj=utm +zone=11 +datum=WGS84 +type=crs")
+            .expect("a PROJ string UTM is conformal")
+            .project(g)
+            .expect("zone 11");
+        let epsg = ProjectedCrs::new("EPSG:32611")
+            .expect("UTM 11N")
+            .project(g)
+            .expect("zone 11");
+        assert!(
+            (text.easting_m - epsg.easting_m).abs() < 1e-6,
+            "{text:?} {epsg:?}"
+        );
+        assert!((text.northing_m - epsg.northing_m).abs() < 1e-6);
+        assert!((text.scale - epsg.scale).abs() < 1e-12);
     }
 }

@@ -184,6 +184,17 @@ fn write_checked(
         ))
     })?;
     warnings.extend(run.warnings.iter().cloned());
+    // A segment cut short loses what follows the cut (compass records, marks): said here, where
+    // the user decides whether the project is complete.
+    for seg in &run.session.segments {
+        if let Some(why) = &seg.truncated {
+            warnings.push(format!(
+                "{}: read up to a cut after {} messages ({why}); what followed it is not in the project",
+                seg.path.display(),
+                seg.messages
+            ));
+        }
+    }
     let origin = centroid(&run);
     write(&request.output, &text(origin)?)?;
     Ok(found(&run))

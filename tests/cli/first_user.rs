@@ -241,3 +241,20 @@ fn a_bare_project_path_is_answered_with_the_flag_and_the_summary_reads_as_englis
     );
     assert!(!err.contains("1 observations"), "{err}");
 }
+
+#[test]
+fn project_new_names_a_segment_cut_short() {
+    let tmp = support::external::temp_dir("first_user_cut");
+    let dir = tmp.path();
+    simulate(dir);
+    // A card pulled after the last mark: the summary and the footer are missing.
+    let b = std::fs::read(dir.join("sim/session.mcap")).expect("session");
+    std::fs::write(dir.join("cut.mcap"), &b[..b.len() - 3000]).expect("cut");
+    let (ok, out, err) = project_new(dir, "cut.mcap", "sim/images.txt", "survey/project.toml");
+    assert!(ok, "{out}\n{err}");
+    assert!(
+        err.contains("cut.mcap: read up to a cut after ")
+            && err.contains("what followed it is not in the project"),
+        "{err}"
+    );
+}
