@@ -475,6 +475,30 @@ fn export_to_binary_and_import_gives_back_every_track_exactly() {
     let e = run(&dir.join("measurements.csv"), &["--force"]);
     assert!(e.contains("is the input"), "{e}");
     assert_eq!(std::fs::read(dir.join("measurements.csv")).unwrap(), before);
+    // A model of the photos at another size (resized before COLMAP saw them) is refused by name.
+    let resized = dir.join("resized");
+    std::fs::create_dir(&resized).unwrap();
+    for f in ["images.txt", "points3D.txt"] {
+        std::fs::copy(model.join(f), resized.join(f)).unwrap();
+    }
+    let cameras = std::fs::read_to_string(model.join("cameras.txt")).unwrap();
+    assert!(cameras.contains(" 1536 1024 "), "{cameras}");
+    std::fs::write(
+        resized.join("cameras.txt"),
+        cameras.replace(" 1536 1024 ", " 3072 2048 "),
+    )
+    .unwrap();
+    let args = import_args(dir, &resized, &dir.join("resized.csv"), &[]);
+    let o = support::cli::run(args.iter().map(String::as_str).collect::<Vec<_>>());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("px in camera")
+            && e.contains("3072 × 2048")
+            && e.contains("says 1536 × 1024 px"),
+        "{e}"
+    );
+    assert!(!dir.join("resized.csv").exists());
 }
 
 #[test]

@@ -48,6 +48,50 @@ pub struct ImportError {
     pub(crate) message: String,
 }
 
+/// The photo of the project a model image is: its NAME, or its file stem (`IMG_0001.JPG`).
+fn photo_of_image<'a>(name: &str, known: &HashSet<&'a str>) -> Option<&'a str> {
+    let stem = std::path::Path::new(name)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned());
+    known
+        .get(name)
+        .or_else(|| stem.and_then(|s| known.get(s.as_str())))
+        .copied()
+}
+
+/// Every model image of a project photo has the photo's image size (`sizes`: photo → width ×
+/// height of its camera file): coordinates of another size would be imported as they are.
+pub(crate) fn check_sizes(
+    model: &Model,
+    dir: &str,
+    sizes: &HashMap<String, (u32, u32)>,
+) -> Result<(), ImportError> {
+    let known: HashSet<&str> = sizes.keys().map(String::as_str).collect();
+    let cameras: HashMap<u32, (u64, u64)> = model
+        .cameras
+        .iter()
+        .map(|c| (c.id, (c.width, c.height)))
+        .collect();
+    for im in &model.images {
+        let Some(photo) = photo_of_image(&im.name, &known) else {
+            continue;
+        };
+        let (w, h) = sizes[photo];
+        if let Some(&(cw, ch)) = cameras.get(&im.camera)
+            && (cw, ch) != (u64::from(w), u64::from(h))
+        {
+            return Err(ImportError {
+                dir: dir.to_string(),
+                message: format!(
+                    "image {} ({}) is {cw} × {ch} px in camera {}, but photo {photo}'s camera file says {w} × {h} px: the model was made from other images (resized?)",
+                    im.id, im.name, im.camera
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// The tracks of `model` for the project's `photos`, with point ids `prefix` + POINT3D_ID that none
 /// of `taken` (the project's point ids) may be.
 pub(crate) fn tracks(

@@ -164,6 +164,26 @@ pub(crate) fn read_model(dir: &Path) -> Result<(model::Model, &'static str), Col
     }
 }
 
+/// Each photo's image size from its camera file.
+fn photo_sizes(
+    project: &Path,
+    loaded: &load::Loaded,
+) -> Result<std::collections::HashMap<String, (u32, u32)>, ColmapError> {
+    let files = crate::project::read::Project::load(project)
+        .map_err(|e| output_error(project, e.to_string()))?
+        .cameras;
+    Ok(loaded
+        .net
+        .photos
+        .iter()
+        .filter_map(|p| {
+            let id = &loaded.net.cameras[p.camera].id;
+            let f = files.iter().find(|f| &f.id == id)?;
+            Some((p.id.clone(), (f.width, f.height)))
+        })
+        .collect())
+}
+
 /// How an import went, for the terminal and `--json`.
 #[derive(Debug, Clone)]
 pub struct Imported {
@@ -203,6 +223,8 @@ pub fn import_tracks(req: &ImportRequest) -> Result<Imported, ColmapError> {
     let photos: Vec<String> = loaded.net.photos.iter().map(|p| p.id.clone()).collect();
     let taken: HashSet<String> = loaded.net.points.iter().map(|p| p.id.clone()).collect();
     let dir = req.model_dir.display().to_string();
+    let sizes = photo_sizes(req.project, &loaded)?;
+    import::check_sizes(&model, &dir, &sizes)?;
     let tracks = import::tracks(
         &model,
         &dir,

@@ -114,6 +114,9 @@ pub enum ModelError {
     Model { dir: String, message: String },
 }
 
+/// The largest image side [px] packmap reads (camera files and COLMAP models alike).
+pub(crate) const MAX_SIDE_PX: u64 = 65_535;
+
 impl Model {
     /// Checks what the readers cannot check line by line: every reference resolves, and a 2-D point's
     /// 3-D point lists it in its track (COLMAP's own invariant).
@@ -122,12 +125,44 @@ impl Model {
             dir: dir.to_string(),
             message,
         };
-        let cameras: std::collections::HashSet<u32> = self.cameras.iter().map(|c| c.id).collect();
+        let mut cameras: std::collections::HashMap<u32, (u64, u64)> =
+            std::collections::HashMap::new();
+        for c in &self.cameras {
+            // The image sides packmap reads anywhere (the camera file's limit).
+            if !(1..=MAX_SIDE_PX).contains(&c.width) || !(1..=MAX_SIDE_PX).contains(&c.height) {
+                return Err(bad(format!(
+                    "camera {} is {} × {} px: expected 1 … {MAX_SIDE_PX} px a side",
+                    c.id, c.width, c.height
+                )));
+            }
+            cameras.insert(c.id, (c.width, c.height));
+        }
+        let mut names: std::collections::HashMap<&str, u32> = std::collections::HashMap::new();
         for im in &self.images {
-            if !cameras.contains(&im.camera) {
+            let Some(&(w, h)) = cameras.get(&im.camera) else {
                 return Err(bad(format!(
                     "image {} ({}) names camera {}, which cameras.* does not hold",
                     im.id, im.name, im.camera
+                )));
+            };
+            if let Some(first) = names.insert(&im.name, im.id) {
+                return Err(bad(format!(
+                    "images {first} and {} are both named {:?}: one photo's rows would be lost",
+                    im.id, im.name
+                )));
+            }
+            // COLMAP's pixel coordinates run over 0 … width, 0 … height (bundle.md §1).
+            if let Some((k, q)) =
+                im.points.iter().enumerate().find(|(_, q)| {
+                    !(0.0..=w as f64).contains(&q.x) || !(0.0..=h as f64).contains(&q.y)
+                })
+            {
+                return Err(bad(format!(
+                    "image {} ({}): 2-D point {k} at ({}, {}) lies outside its camera's {w} × {h} px frame",
+                    im.id,
+                    im.name,
+                    crate::project::schema::compact(q.x),
+                    crate::project::schema::compact(q.y)
                 )));
             }
         }

@@ -479,6 +479,37 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn sizes_out_of_range_points_outside_the_frame_and_one_name_twice_are_refused() {
+        type Edit = fn(&mut Model);
+        let cases: [(Edit, &str); 4] = [
+            (
+                |m| m.cameras[0].width = 0,
+                "camera 1 is 0 × 1024 px: expected 1 … 65535 px a side",
+            ),
+            (
+                |m| m.cameras[0].height = 1_000_000_000_000,
+                "camera 1 is 1536 × 1000000000000 px",
+            ),
+            (
+                |m| m.images[1].points[1].x = 1600.0,
+                "image 2 (IMG_0002): 2-D point 1 at (1600, 4) lies outside its camera's 1536 × 1024 px frame",
+            ),
+            (
+                |m| m.images[1].name = "IMG_0001.JPG".into(),
+                "images 1 and 2 are both named \"IMG_0001.JPG\"",
+            ),
+        ];
+        for (edit, wanted) in cases {
+            let dir = tempfile::tempdir().unwrap();
+            let mut m = sample();
+            edit(&mut m);
+            write_to(dir.path(), &m);
+            let e = read(dir.path()).unwrap_err().to_string();
+            assert!(e.contains(wanted), "{e:?} lacks {wanted:?}");
+        }
+    }
+
+    #[test]
     fn a_track_that_does_not_match_its_image_is_refused() {
         let dir = tempfile::tempdir().unwrap();
         let mut m = sample();
