@@ -7,6 +7,7 @@ pub(crate) mod declination;
 pub(crate) mod features;
 pub mod field_sim;
 pub(crate) mod files;
+pub(crate) mod gnss;
 pub mod output;
 pub(crate) mod passcom;
 pub(crate) mod ranges;

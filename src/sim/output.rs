@@ -108,6 +108,18 @@ pub fn simulate_to_dir(scenario: &Scenario, dir: &Path) -> Result<Simulated, Sim
             write(&sub, name, text.as_bytes())?;
         }
     }
+    if let Some(rtk) = &scenario.rtk {
+        // Observations from orbits at the rover and a base, for `packmap gnss` (issue 32).
+        let sub = dir.join(super::gnss::files::DIR);
+        std::fs::create_dir_all(&sub).map_err(|source| SimulateError::Write {
+            path: sub.clone(),
+            source,
+        })?;
+        let session = super::gnss::session::generate(&survey, rtk);
+        for (name, text) in super::gnss::files::texts(&session, rtk, scenario.time.leap_seconds) {
+            write(&sub, name, text.as_bytes())?;
+        }
+    }
     let config = config_for(scenario);
     let config_text = toml::to_string(&config).unwrap_or_default();
     let stream_path = dir.join(files::STREAM);

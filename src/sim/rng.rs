@@ -74,6 +74,10 @@ pub(crate) const STREAM_CORRUPT: u64 = 5;
 pub(crate) const STREAM_COMPASS_DRIFT: u64 = 6;
 pub(crate) const STREAM_GNSS_OFFSET: u64 = 7;
 pub(crate) const STREAM_FEATURES: u64 = 8;
+/// Satellite clock terms of the nominal constellation (sim/gnss/constellation.rs).
+pub(crate) const STREAM_SAT_CLOCKS: u64 = 9;
+/// Code and phase noise, ambiguities, receiver clocks (sim/gnss/observe.rs).
+pub(crate) const STREAM_OBSERVATIONS: u64 = 10;
 
 #[cfg(test)]
 mod tests {

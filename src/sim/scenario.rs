@@ -51,6 +51,10 @@ pub struct Scenario {
     /// Optional; without it nothing else changes.
     #[serde(default)]
     pub(crate) features: Option<Features>,
+    /// GNSS observations from orbits, a base station and RINEX files for RTKLIB (issue 32,
+    /// docs/postprocess.md §8). Optional; without it nothing else changes.
+    #[serde(default)]
+    pub(crate) rtk: Option<crate::sim::gnss::session::RtkScenario>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -462,6 +466,9 @@ impl Scenario {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         self.validate_names(origin)?;
         if let Some(Err((field, message))) = self.features.as_ref().map(|f| f.check()) {
+            return Err(bad(&field, message));
+        }
+        if let Some(Err((field, message))) = self.rtk.as_ref().map(|r| r.check()) {
             return Err(bad(&field, message));
         }
         let positive = [

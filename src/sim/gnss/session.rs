@@ -1,0 +1,217 @@
+//! The scenario's `[rtk]` table and the GNSS session it asks for: the nominal constellation over
+//! the survey, the rover's observations along the true antenna track, and a base station's at a
+//! surveyed marker a few km away (docs/postprocess.md §8).
+
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+use super::constellation::nominal_sets;
+use super::ephemeris::Ephemeris;
+use super::observe::{CycleSlip, Epoch, ErrorModel, Receiver, observe};
+use crate::geodesy::{Geodetic, ecef_to_enu_rotation, geodetic_to_ecef};
+use crate::sim::survey::Survey;
+
+fn one() -> f64 {
+    1.0
+}
+fn five() -> f64 {
+    5.0
+}
+fn code_sigma() -> [f64; 2] {
+    [0.25, 0.35]
+}
+fn phase_sigma() -> [f64; 2] {
+    [0.002, 0.0025]
+}
+fn rover_clock() -> f64 {
+    35.0
+}
+fn base_clock() -> f64 {
+    -20.0
+}
+
+/// One injected cycle slip: `t_s` after the first epoch, on `prn`, by whole cycles on L1 and L2.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SlipSpec {
+    pub(crate) t_s: f64,
+    pub(crate) prn: u8,
+    pub(crate) l1_cycles: i64,
+    pub(crate) l2_cycles: i64,
+}
+
+/// A gap with no observations at the rover (under a bridge, in a doorway).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct OutageSpec {
+    pub(crate) t_s: f64,
+    pub(crate) duration_s: f64,
+}
+
+/// `[rtk]`: GNSS observations from orbits for RTKLIB.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RtkScenario {
+    /// Observation rate of rover and base, Hz.
+    #[serde(default = "one")]
+    pub(crate) rate_hz: f64,
+    /// The base's marker in the site's ENU frame, m (a few km: a short RTK baseline).
+    pub(crate) base_enu_m: [f64; 3],
+    /// Antenna reference point above the base marker, m (RINEX `ANTENNA: DELTA H/E/N`).
+    pub(crate) base_antenna_height_m: f64,
+    /// Tracking mask, deg.
+    #[serde(default = "five")]
+    pub(crate) mask_deg: f64,
+    /// Zenith σ of code L1, L2, m (NovAtel OEM7 L1 C/A ≈ 0.25 m, L2 P(Y) semi-codeless worse).
+    #[serde(default = "code_sigma")]
+    pub(crate) code_sigma_m: [f64; 2],
+    /// Zenith σ of carrier phase L1, L2, m.
+    #[serde(default = "phase_sigma")]
+    pub(crate) phase_sigma_m: [f64; 2],
+    /// Code multipath amplitude at the horizon, m (rover only; the base is on a clear site).
+    #[serde(default)]
+    pub(crate) multipath_m: f64,
+    /// Rover only.
+    #[serde(default)]
+    pub(crate) cycle_slips: Vec<SlipSpec>,
+    /// Rover only.
+    #[serde(default)]
+    pub(crate) outages: Vec<OutageSpec>,
+    /// Receiver clock offsets, ns (steered clocks: constant).
+    #[serde(default = "rover_clock")]
+    pub(crate) rover_clock_ns: f64,
+    #[serde(default = "base_clock")]
+    pub(crate) base_clock_ns: f64,
+}
+
+impl RtkScenario {
+    /// The field and the reason of the first bad value.
+    pub(crate) fn check(&self) -> Result<(), (String, String)> {
+        let bad = |f: &str, m: &str| Err((format!("rtk.{f}"), m.to_string()));
+        if !(self.rate_hz > 0.0 && self.rate_hz <= 20.0) {
+            return bad("rate_hz", "must be in (0, 20] Hz");
+        }
+        if !(0.0..=10.0).contains(&self.base_antenna_height_m) {
+            return bad("base_antenna_height_m", "must be in [0, 10] m");
+        }
+        if self
+            .base_enu_m
+            .iter()
+            .any(|x| !x.is_finite() || x.abs() > 50_000.0)
+        {
+            return bad(
+                "base_enu_m",
+                "each component must be finite and within 50 km",
+            );
+        }
+        if !(0.0..=30.0).contains(&self.mask_deg) {
+            return bad("mask_deg", "must be in [0, 30] deg");
+        }
+        let sigmas = self.code_sigma_m.iter().chain(&self.phase_sigma_m);
+        if sigmas
+            .chain([&self.multipath_m])
+            .any(|s| !(0.0..=100.0).contains(s))
+        {
+            return bad("code_sigma_m", "σ and multipath must be in [0, 100] m");
+        }
+        for (i, s) in self.cycle_slips.iter().enumerate() {
+            if s.t_s.is_nan() || s.t_s < 0.0 || s.prn == 0 || s.prn > 32 {
+                return bad(&format!("cycle_slips[{i}]"), "t_s ≥ 0 and prn in 1..=32");
+            }
+        }
+        for (i, o) in self.outages.iter().enumerate() {
+            if o.t_s.is_nan() || o.t_s < 0.0 || o.duration_s.is_nan() || o.duration_s <= 0.0 {
+                return bad(&format!("outages[{i}]"), "t_s ≥ 0 and duration_s > 0");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the simulator hands to the RINEX writers and to the test's truth.
+pub(crate) struct RtkSession {
+    pub(crate) ephemerides: Vec<Ephemeris>,
+    pub(crate) rover: Vec<Epoch>,
+    pub(crate) base: Vec<Epoch>,
+    pub(crate) base_marker_ecef: Vector3<f64>,
+    /// The rover's true antenna position at each of its epochs.
+    pub(crate) rover_truth: Vec<(f64, Vector3<f64>)>,
+}
+
+/// Observations of rover and base from the first FINESTEERING second to the end of the survey.
+pub(crate) fn generate(v: &Survey, rtk: &RtkScenario) -> RtkSession {
+    let s = &v.scenario;
+    let seed = s.scenario.seed;
+    let t0 = (v.fine_from * rtk.rate_hz).ceil() / rtk.rate_hz;
+    let n = ((v.end - t0) * rtk.rate_hz).floor().max(0.0) as u64 + 1;
+    let ephemerides = nominal_sets(t0, v.end, seed);
+    let site = Geodetic {
+        lat_deg: s.site.lat_deg,
+        lon_deg: s.site.lon_deg,
+        h_m: s.site.h_m,
+    };
+    let enu_to_ecef = ecef_to_enu_rotation(site.lat_deg, site.lon_deg).transpose();
+    let base_marker_ecef = geodetic_to_ecef(site) + enu_to_ecef * Vector3::from(rtk.base_enu_m);
+    let base_geo = crate::geodesy::ecef_to_geodetic(&base_marker_ecef);
+    let up = ecef_to_enu_rotation(base_geo.lat_deg, base_geo.lon_deg).transpose()
+        * Vector3::new(0.0, 0.0, rtk.base_antenna_height_m);
+    let base_antenna = base_marker_ecef + up;
+    let rover_model = ErrorModel {
+        code_sigma_m: rtk.code_sigma_m,
+        phase_sigma_m: rtk.phase_sigma_m,
+        multipath_m: rtk.multipath_m,
+        mask_deg: rtk.mask_deg,
+        cycle_slips: rtk
+            .cycle_slips
+            .iter()
+            .map(|c| CycleSlip {
+                t_s: c.t_s,
+                prn: c.prn,
+                cycles: [c.l1_cycles, c.l2_cycles],
+            })
+            .collect(),
+        outages: rtk.outages.iter().map(|o| (o.t_s, o.duration_s)).collect(),
+    };
+    let base_model = ErrorModel {
+        multipath_m: 0.0,
+        cycle_slips: Vec::new(),
+        outages: Vec::new(),
+        ..rover_model.clone()
+    };
+    let rover_rx = Receiver {
+        id: 1,
+        clock_offset_s: rtk.rover_clock_ns * 1e-9,
+    };
+    let base_rx = Receiver {
+        id: 2,
+        clock_offset_s: rtk.base_clock_ns * 1e-9,
+    };
+    let track = |t: f64| v.pose_at(t).antenna_ecef;
+    let rover = observe(
+        &ephemerides,
+        rover_rx,
+        &rover_model,
+        seed,
+        (t0, rtk.rate_hz, n),
+        &track,
+    );
+    let base = observe(
+        &ephemerides,
+        base_rx,
+        &base_model,
+        seed,
+        (t0, rtk.rate_hz, n),
+        &|_| base_antenna,
+    );
+    let rover_truth = rover
+        .iter()
+        .map(|e| (e.time, track(e.time - rover_rx.clock_offset_s)))
+        .collect();
+    RtkSession {
+        ephemerides,
+        rover,
+        base,
+        base_marker_ecef,
+        rover_truth,
+    }
+}
