@@ -9,6 +9,7 @@ pub mod decode;
 pub mod demo;
 pub mod export;
 pub mod generate;
+pub mod gnss;
 pub mod import;
 pub mod log;
 pub mod measure;

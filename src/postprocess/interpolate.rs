@@ -354,6 +354,7 @@ mod tests {
             ecef: x,
             cov: Some(Matrix3::identity() * sigma * sigma),
             quality: Quality::Fix,
+            ratio: None,
             line: 0,
         }
     }

@@ -24,6 +24,7 @@ pub(crate) mod photo_row;
 pub mod pipeline;
 pub(crate) mod project;
 pub(crate) mod report;
+pub(crate) mod rtklib_run;
 pub mod trajectory;
 
 pub use error::PostError;

@@ -224,6 +224,12 @@ fn trajectory(o: &mut String, run: &Run) {
         );
         let counts: Vec<String> = hist.iter().map(|(q, n)| format!("{q} {n}")).collect();
         let _ = writeln!(o, "quality: {}", counts.join(", "));
+        if tr.source == "rtklib" {
+            fix_lines(
+                o,
+                &crate::postprocess::trajectory::fix::fix_summary(&tr.epochs),
+            );
+        }
         for w in tr.epochs.windows(2) {
             let gap = w[1].t.seconds_since(w[0].t);
             if gap > run.project.interpolation.max_gap_s {
@@ -232,6 +238,31 @@ fn trajectory(o: &mut String, run: &Run) {
         }
     }
     let _ = writeln!(o);
+}
+
+/// The carrier-phase lines of an RTKLIB trajectory: fix rate, ratio test, float stretches.
+fn fix_lines(o: &mut String, s: &crate::postprocess::trajectory::fix::FixSummary) {
+    let ratio = match (s.ratio_min, s.ratio_median) {
+        (Some(min), Some(median)) => {
+            format!("; ratio on fixed epochs min {min:.1}, median {median:.1}")
+        }
+        _ => String::new(),
+    };
+    let _ = writeln!(
+        o,
+        "fix rate: {:.1} % ({} fixed, {} float, {} other){ratio}",
+        100.0 * s.fix_rate,
+        s.fixed,
+        s.float,
+        s.other
+    );
+    for f in &s.float_stretches {
+        let _ = writeln!(
+            o,
+            "float stretch: {} {:.3} … {:.3} ({} epochs, {:.1} s)",
+            f.from_week, f.from_tow_s, f.to_tow_s, f.epochs, f.duration_s
+        );
+    }
 }
 
 /// `== Marks and images`: the matching method and each image's mark (or none), the marks left

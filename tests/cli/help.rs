@@ -20,6 +20,7 @@ const COMMANDS: &[&[&str]] = &[
     &["export", "raw"],
     &["export", "csv"],
     &["export", "colmap"],
+    &["gnss"],
     &["import"],
     &["import", "colmap"],
     &["import", "photomodeler"],

@@ -7,4 +7,5 @@ mod support;
 mod colmap;
 mod export_csv;
 mod export_rtklib;
+mod gnss_rtklib;
 mod output_crs;

@@ -56,6 +56,7 @@ fn run(
             ecef: truth(k as f64) + noise(&mut rng, k),
             cov: Some(c),
             quality: Quality::Fix,
+            ratio: None,
             line: 0,
         })
         .collect();

@@ -117,6 +117,7 @@ pub fn parse_csv(text: &str, path: &Path, map: &CsvMap, leap_s: Option<i64>) -> 
             ecef,
             cov,
             quality,
+            ratio: None,
             line,
         });
     }

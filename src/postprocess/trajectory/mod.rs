@@ -3,6 +3,7 @@
 //! BESTPOS ([`receiver`]). MARKPOS is no trajectory (no interpolation) and is handled by the pipeline.
 
 pub mod csv_map;
+pub(crate) mod fix;
 pub mod pos;
 pub(crate) mod receiver;
 
@@ -80,6 +81,8 @@ pub struct Epoch {
     /// ECEF covariance, m². `None` when the source gives no σ.
     pub cov: Option<Matrix3<f64>>,
     pub quality: Quality,
+    /// RTKLIB's ambiguity ratio test value (`ratio` column of a `.pos`); `None` for other sources.
+    pub ratio: Option<f64>,
     /// Source line (1-based) for messages; 0 for records from a session.
     pub line: u64,
 }

@@ -86,6 +86,8 @@ struct Layout {
     position: [usize; 3],
     quality: usize,
     sigma: Option<[usize; 6]>,
+    /// The `ratio` column (RTKLIB's ambiguity validation ratio), when present.
+    ratio: Option<usize>,
     velocity: bool,
 }
 
@@ -197,6 +199,7 @@ fn parse_layout(path: &Path, line_no: u64, text: &str) -> Result<Layout> {
     let velocity = columns
         .iter()
         .any(|c| c.label.starts_with('v') && c.label.contains("(m/s)"));
+    let ratio = columns.iter().find(|c| c.label == "ratio").map(|c| c.start);
     Ok(Layout {
         line: line_no,
         separator,
@@ -207,6 +210,7 @@ fn parse_layout(path: &Path, line_no: u64, text: &str) -> Result<Layout> {
         position,
         quality,
         sigma,
+        ratio,
         velocity,
     })
 }
@@ -316,11 +320,13 @@ pub fn parse_pos(text: &str, path: &Path, leap_s: Option<i64>) -> Result<Traject
         if l.velocity {
             with_velocity += 1;
         }
+        let ratio = l.ratio.map(|i| row.number(i)).transpose()?;
         epochs.push(Epoch {
             t,
             ecef,
             cov,
             quality: Quality::from_q(q),
+            ratio,
             line: line_no,
         });
     }

@@ -76,6 +76,7 @@ pub(crate) fn from_bestpos(
             ecef: llh_to_ecef(b.latitude_deg, b.longitude_deg, h),
             cov: Some(enu_cov_to_ecef(b.latitude_deg, b.longitude_deg, &c_enu)),
             quality: quality_of(&b.position_type),
+            ratio: None,
             line: 0,
         });
     }

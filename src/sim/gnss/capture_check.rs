@@ -1,5 +1,5 @@
 //! The orbit and clock code against a real receiver: the OEMV capture `oemv_200911218.gps`
-//! (novatel.md §8) carries RAWEPHEM, RANGECMP and BESTPOS. Each L1 C/A pseudorange, less the range
+//! (novatel.md §7) carries RAWEPHEM, RANGECMP and BESTPOS. Each L1 C/A pseudorange, less the range
 //! from the receiver's own BESTPOS to the satellite by [`transmit_position`], the satellite clock,
 //! T_GD and the two delay models, leaves the receiver clock plus metre-level errors (BESTPOS's own
 //! error, the broadcast orbit and clock, the default Klobuchar coefficients of that day).

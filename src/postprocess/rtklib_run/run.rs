@@ -1,0 +1,103 @@
+//! Running `rnx2rtkp`: found on PATH (Debian package `rtklib`), one process per solution, its
+//! output checked for data lines.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The Debian package that installs RTKLIB's command-line programs.
+pub(crate) const DEBIAN_PACKAGE: &str = "rtklib";
+
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum RunError {
+    #[error(
+        "{program} not found on PATH: install RTKLIB (Debian/Ubuntu: `apt install {DEBIAN_PACKAGE}`) or put its directory on PATH"
+    )]
+    NotFound { program: String },
+    #[error("{program}: cannot run")]
+    Spawn {
+        program: String,
+        source: std::io::Error,
+    },
+    #[error("{program} failed ({status}): {stderr}")]
+    Failed {
+        program: String,
+        status: String,
+        stderr: String,
+    },
+    #[error("{pos}: {program} wrote no solution (its last message: {stderr})")]
+    NoSolution {
+        program: String,
+        pos: PathBuf,
+        stderr: String,
+    },
+}
+
+/// The first executable `program` in the directories of PATH.
+pub(crate) fn find_on_path(program: &str) -> Result<PathBuf, RunError> {
+    use std::os::unix::fs::PermissionsExt;
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    std::env::split_paths(&path)
+        .map(|d| d.join(program))
+        .find(|p| {
+            std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+        })
+        .ok_or_else(|| RunError::NotFound {
+            program: program.to_string(),
+        })
+}
+
+/// The last line of the program's progress output that says something (rnx2rtkp overwrites
+/// its `processing :` line with carriage returns).
+fn last_message(stderr: &[u8]) -> String {
+    let text = String::from_utf8_lossy(stderr);
+    text.split(['\r', '\n'])
+        .map(str::trim)
+        .rfind(|l| !l.is_empty())
+        .unwrap_or("(nothing)")
+        .to_string()
+}
+
+/// `rnx2rtkp -k CONFIG -o POS ROVER BASE NAV...`.
+pub(crate) fn rnx2rtkp(
+    config: &Path,
+    pos: &Path,
+    rover: &Path,
+    base: &Path,
+    nav: &[PathBuf],
+) -> Result<(), RunError> {
+    let program = "rnx2rtkp";
+    let exe = find_on_path(program)?;
+    let out = Command::new(exe)
+        .arg("-k")
+        .arg(config)
+        .arg("-o")
+        .arg(pos)
+        .arg(rover)
+        .arg(base)
+        .args(nav)
+        .output()
+        .map_err(|source| RunError::Spawn {
+            program: program.into(),
+            source,
+        })?;
+    let stderr = last_message(&out.stderr);
+    if !out.status.success() {
+        return Err(RunError::Failed {
+            program: program.into(),
+            status: out.status.to_string(),
+            stderr,
+        });
+    }
+    let has_data = std::fs::read_to_string(pos).is_ok_and(|t| {
+        t.lines()
+            .any(|l| !l.starts_with('%') && !l.trim().is_empty())
+    });
+    if !has_data {
+        return Err(RunError::NoSolution {
+            program: program.into(),
+            pos: pos.to_path_buf(),
+            stderr,
+        });
+    }
+    Ok(())
+}
