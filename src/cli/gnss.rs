@@ -15,6 +15,9 @@ use crate::postprocess::trajectory::pos::parse_pos;
 pub(crate) const CONFIG_FILE: &str = "rtklib.conf";
 /// The summary written into the output directory.
 pub(crate) const SUMMARY_FILE: &str = "gnss_summary.json";
+/// A session rover's receiver stream and its RINEX by convbin, in the output directory.
+pub(crate) const SESSION_STREAM: &str = "rover_session.gps";
+pub(crate) const SESSION_OBS: &str = "rover_session.obs";
 /// The solution's name in the output directory when no project names one.
 pub(crate) const POS_FILE: &str = "trajectory.pos";
 
@@ -29,7 +32,9 @@ pub(crate) const POS_FILE: &str = "trajectory.pos";
 /// -o sim/gnss --project sim/project.toml --force`
 #[derive(Debug, clap::Args)]
 pub struct GnssArgs {
-    /// The rover's RINEX observation file (the backpack's antenna).
+    /// The rover (the backpack's antenna): a RINEX observation file, or a recorded session (`.mcap`
+    /// segments' directory, a segment, or a raw `.gps` stream), which goes through `export raw` and
+    /// RTKLIB's `convbin -r nov` into DIR/rover_session.gps and DIR/rover_session.obs first.
     #[arg(long)]
     rover: PathBuf,
     /// The base station's RINEX observation file; its header's APPROX POSITION XYZ and ANTENNA:
@@ -95,6 +100,43 @@ fn solution_path(args: &GnssArgs) -> anyhow::Result<PathBuf> {
     }
 }
 
+/// Whether `path` is a RINEX file (its first line is `RINEX VERSION / TYPE`).
+fn is_rinex(path: &Path) -> bool {
+    use std::io::BufRead;
+    std::fs::File::open(path)
+        .ok()
+        .and_then(|f| std::io::BufReader::new(f).lines().next())
+        .and_then(Result::ok)
+        .is_some_and(|l| l.contains("RINEX VERSION / TYPE"))
+}
+
+/// The rover's RINEX observations: the file itself, or a session's receiver stream (`export raw`,
+/// byte-exact) converted by `convbin` into DIR/rover.obs.
+fn rover_rinex(rover: &Path, dir: &Path) -> anyhow::Result<PathBuf> {
+    if rover.is_file() && is_rinex(rover) {
+        return Ok(rover.to_path_buf());
+    }
+    let raw = dir.join(SESSION_STREAM);
+    let obs = dir.join(SESSION_OBS);
+    for out in [&raw, &obs] {
+        super::overwrite::refuse_output_over_input(out, [rover])?;
+    }
+    let stream = if rover.extension().is_some_and(|e| e == "gps") {
+        rover.to_path_buf()
+    } else {
+        let segments = crate::record::session::expand_session_paths(&[rover.to_path_buf()])?;
+        let file = std::fs::File::create(&raw)
+            .with_context(|| format!("{}: cannot create", raw.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        crate::postprocess::export::export_raw(&segments, &mut out, &raw)?;
+        std::io::Write::flush(&mut out)
+            .with_context(|| format!("{}: cannot write", raw.display()))?;
+        raw
+    };
+    crate::postprocess::rtklib_run::run::convbin_novatel(&stream, &obs)?;
+    Ok(obs)
+}
+
 pub fn run(args: GnssArgs) -> anyhow::Result<()> {
     check_range("elevation-mask", args.elevation_mask, 0.0..=60.0)?;
     check_range("ratio", args.ratio, 1.0..=100.0)?;
@@ -103,11 +145,16 @@ pub fn run(args: GnssArgs) -> anyhow::Result<()> {
         args.rover_antenna_height,
         0.0..=10.0,
     )?;
-    for input in [&args.rover, &args.base].into_iter().chain(&args.nav) {
+    if !args.rover.exists() {
+        anyhow::bail!("{}: no such file or session", args.rover.display());
+    }
+    for input in [&args.base].into_iter().chain(&args.nav) {
         if !input.is_file() {
             anyhow::bail!("{}: no such file", input.display());
         }
     }
+    // RTKLIB first: its absence should be the one message, before any file is written.
+    crate::postprocess::rtklib_run::run::find_on_path("rnx2rtkp")?;
     let pos = solution_path(&args)?;
     let mut inputs: Vec<&Path> = vec![&args.rover, &args.base];
     inputs.extend(args.nav.iter().map(PathBuf::as_path));
@@ -126,6 +173,7 @@ pub fn run(args: GnssArgs) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create", args.output.display()))?;
+    let rover = rover_rinex(&args.rover, &args.output)?;
     let config = RtkConfig {
         ar_mode: args.ar_mode,
         elevation_mask_deg: args.elevation_mask,
@@ -138,7 +186,7 @@ pub fn run(args: GnssArgs) -> anyhow::Result<()> {
         .with_context(|| format!("{}: cannot write", config_path.display()))?;
     // RTKLIB writes its output in place; a failed run must not leave a partial solution behind.
     let partial = pos.with_extension("pos.part");
-    if let Err(e) = rnx2rtkp(&config_path, &partial, &args.rover, &args.base, &args.nav) {
+    if let Err(e) = rnx2rtkp(&config_path, &partial, &rover, &args.base, &args.nav) {
         let _ = std::fs::remove_file(&partial);
         return Err(e.into());
     }
@@ -150,7 +198,7 @@ pub fn run(args: GnssArgs) -> anyhow::Result<()> {
     let summary = serde_json::json!({
         "pos": pos.display().to_string(),
         "config": config_path.display().to_string(),
-        "rover": args.rover.display().to_string(),
+        "rover": rover.display().to_string(),
         "base": args.base.display().to_string(),
         "nav": args.nav.iter().map(|n| n.display().to_string()).collect::<Vec<_>>(),
         "ratio_threshold": args.ratio,

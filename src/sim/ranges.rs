@@ -1,7 +1,8 @@
 //! Synthetic RANGECMP observations (novatel.md §2.6), so the stream carries the observation log a
-//! survey records and RTKLIB's converter has something to convert (recording.md §6.1). The ranges
-//! follow a simple per-satellite linear model, not orbits: they are for decoding and conversion tests,
-//! not for positioning.
+//! survey records and RTKLIB's converter has something to convert (recording.md §6.1). Without the
+//! scenario's `[rtk]` the ranges follow a simple per-satellite linear model, not orbits: they are for
+//! decoding and conversion tests, not for positioning. With it, [`rangecmp_from_orbits`] carries the
+//! rover's observations from orbits (docs/postprocess.md §8), the same values as `gnss/rover.obs`.
 
 use packmap_drivers::novatel::logs::range::TrackingStatus;
 use packmap_drivers::novatel::logs::rangecmp::{RangeCmp, RangeCmpRecord};
@@ -83,6 +84,38 @@ fn record(
         glonass_frequency: 0,
         reserved: 0,
     }
+}
+
+/// One epoch of observations from orbits as RANGECMP: L1 C/A and L2 P(Y) records per satellite.
+/// NovAtel's ADR is −Φ (novatel.md §2.5), rolled over as RANGECMP stores it; RTKLIB's
+/// `decode_rangecmpb` restores the roll-overs from the pseudorange. A loss of lock restarts the lock
+/// time, which is how RTKLIB sees a slip in RANGECMP.
+pub(crate) fn rangecmp_from_orbits(epoch: &crate::sim::gnss::observe::Epoch) -> RangeCmp {
+    let mut records = Vec::with_capacity(epoch.satellites.len() * 2);
+    for (i, s) in epoch.satellites.iter().enumerate() {
+        for (f, (status, freq_hz)) in [(STATUS_L1, L1_HZ), (STATUS_L2, L2_HZ)]
+            .into_iter()
+            .enumerate()
+        {
+            let channel = 2 * i as u32 + f as u32;
+            let adr = -s.phase_cycles[f];
+            let adr_wrapped = adr - ADR_ROLLOVER * (adr / ADR_ROLLOVER).round();
+            records.push(RangeCmpRecord {
+                tracking_status: TrackingStatus((status & !0x3E0) | ((channel & 0x1F) << 5)),
+                doppler_raw: (s.doppler_hz[f] * 256.0).round() as i32,
+                pseudorange_raw: (s.code_m[f] * 128.0).round() as u64,
+                adr_raw: (adr_wrapped * 256.0).round() as i32,
+                pseudorange_sigma_index: if freq_hz == L1_HZ { 0 } else { 2 },
+                adr_sigma_index: 2,
+                prn: s.prn,
+                lock_time_raw: ((s.lock_s * 32.0).round() as u32).min(0x1F_FFFF),
+                cn0_raw: ((s.cn0_dbhz[f] - 20.0).round().clamp(0.0, 31.0)) as u8,
+                glonass_frequency: 0,
+                reserved: 0,
+            });
+        }
+    }
+    RangeCmp { records }
 }
 
 /// Tracking-status words of the real MiLLennium RGEB (`oem3_20090410.gps`, novatel.md §7): GPS, parity

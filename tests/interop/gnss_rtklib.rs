@@ -1,101 +1,16 @@
 //! `packmap gnss` and RTKLIB's `rnx2rtkp` on simulated RINEX from orbits (docs/postprocess.md §8):
 //! the walk of `config/scenarios/demo-rtk.toml` at 0.5 m/s, RTKLIB's fixed solution against the
-//! simulator's true antenna track; cycle slips and a 30 s outage as float stretches and gaps in the
+//! simulator's true antenna track, from the recorded session's RANGECMP (`export raw`, `convbin`);
+//! the simulator's RINEX writer against what convbin reads and converts; cycle slips and a 30 s outage as float stretches and gaps in the
 //! summary and the post-processing report, and the exposures in them flagged as the project's
 //! settings say.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-use packmap::geodesy::{ecef_to_enu_rotation, ecef_to_geodetic};
-use packmap::postprocess::trajectory::Quality;
-use packmap::postprocess::trajectory::pos::parse_pos;
 
 use crate::support;
-
-pub(crate) fn scenario_text() -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scenarios/demo-rtk.toml");
-    std::fs::read_to_string(&path).expect("demo-rtk.toml")
-}
-
-pub(crate) fn rtklib_available() -> bool {
-    if std::process::Command::new("rnx2rtkp")
-        .arg("-?")
-        .output()
-        .is_ok()
-    {
-        return true;
-    }
-    support::external::missing("rnx2rtkp is not installed (apt-get install rtklib)");
-    false
-}
-
-/// Simulate `scenario` into `dir` and run `packmap gnss` with the project: the summary JSON.
-pub(crate) fn simulate_and_solve(dir: &Path, scenario: &str, extra: &[&str]) -> serde_json::Value {
-    let file = dir.join("scenario.toml");
-    std::fs::write(&file, scenario).expect("scenario");
-    let sim = dir.join("sim");
-    support::cli::ok([
-        "simulate".as_ref(),
-        "--scenario".as_ref(),
-        file.as_os_str(),
-        "-o".as_ref(),
-        sim.as_os_str(),
-    ]);
-    let g = sim.join("gnss");
-    let mut args: Vec<PathBuf> = ["gnss", "--rover"].iter().map(PathBuf::from).collect();
-    args.extend([
-        g.join("rover.obs"),
-        "--base".into(),
-        g.join("base.obs"),
-        "--nav".into(),
-        g.join("nav.rnx"),
-        "-o".into(),
-        g.clone(),
-        "--project".into(),
-        sim.join("project.toml"),
-        "--force".into(),
-        "--json".into(),
-    ]);
-    args.extend(extra.iter().map(PathBuf::from));
-    let out = support::cli::ok(&args);
-    serde_json::from_str(&out).expect("summary JSON")
-}
-
-/// (fixed, epochs, horizontal RMS, vertical RMS) of the fixed epochs of `sim/trajectory.pos`
-/// against `sim/gnss/rover_truth.csv`.
-pub(crate) fn accuracy(sim: &Path) -> (usize, usize, f64, f64) {
-    let pos = sim.join("trajectory.pos");
-    let text = std::fs::read_to_string(&pos).expect("pos");
-    let tr = parse_pos(&text, &pos, None).expect("RTKLIB's .pos parses");
-    let truth_text = std::fs::read_to_string(sim.join("gnss/rover_truth.csv")).expect("truth");
-    let truth: BTreeMap<i64, nalgebra::Vector3<f64>> = truth_text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.parse().expect("number")).collect();
-            let key = (v[0] * 604_800.0 + v[1]).round() as i64;
-            (key, nalgebra::Vector3::new(v[2], v[3], v[4]))
-        })
-        .collect();
-    let (mut h2, mut v2, mut fixed) = (0.0, 0.0, 0);
-    for e in &tr.epochs {
-        if e.quality != Quality::Fix {
-            continue;
-        }
-        let key = (f64::from(e.t.week()) * 604_800.0 + e.t.tow()).round() as i64;
-        let t = truth
-            .get(&key)
-            .expect("a true position at every solution epoch");
-        let g = ecef_to_geodetic(t);
-        let d = ecef_to_enu_rotation(g.lat_deg, g.lon_deg) * (e.ecef - t);
-        h2 += d.x * d.x + d.y * d.y;
-        v2 += d.z * d.z;
-        fixed += 1;
-    }
-    let n = fixed.max(1) as f64;
-    (fixed, tr.epochs.len(), (h2 / n).sqrt(), (v2 / n).sqrt())
-}
+use crate::support::gnss::{
+    Rover, accuracy, rtklib_available, scenario_text, simulate_and_solve, slips_and_outage,
+};
 
 #[test]
 fn a_walk_at_half_a_metre_per_second_fixes_to_centimetres() {
@@ -103,7 +18,8 @@ fn a_walk_at_half_a_metre_per_second_fixes_to_centimetres() {
         return;
     }
     let dir = support::external::temp_dir("gnss-walk");
-    let summary = simulate_and_solve(dir.path(), &scenario_text(), &[]);
+    // The recorded session, as `packmap log` would have it: RANGECMP → export raw → convbin.
+    let summary = simulate_and_solve(dir.path(), &scenario_text(), Rover::Session, &[]);
     let (fixed, epochs, h, v) = accuracy(&dir.path().join("sim"));
     println!("{fixed}/{epochs} fixed, horizontal RMS {h:.4} m, vertical {v:.4} m");
     // The summary counts what the .pos holds.
@@ -123,21 +39,6 @@ fn a_walk_at_half_a_metre_per_second_fixes_to_centimetres() {
     assert!(conf.contains("pos1-posmode       =kinematic"));
 }
 
-/// The demo-rtk scenario with slips on two satellites and a 30 s outage from 45 s.
-pub(crate) fn slips_and_outage(text: &str) -> String {
-    text.replacen(
-        "cycle_slips = []",
-        "cycle_slips = [{ t_s = 20.0, prn = 6, l1_cycles = 3, l2_cycles = 2 }, \
-         { t_s = 90.0, prn = 13, l1_cycles = -5, l2_cycles = 1 }]",
-        1,
-    )
-    .replacen(
-        "outages = []",
-        "outages = [{ t_s = 45.0, duration_s = 30.0 }]",
-        1,
-    )
-}
-
 fn tow_of(row: &str, header: &[&str], column: &str) -> f64 {
     let i = header.iter().position(|h| *h == column).expect("column");
     row.split(',')
@@ -152,7 +53,12 @@ fn slips_and_an_outage_show_as_float_stretches_and_flag_the_exposures_in_them() 
         return;
     }
     let dir = support::external::temp_dir("gnss-outage");
-    let summary = simulate_and_solve(dir.path(), &slips_and_outage(&scenario_text()), &[]);
+    let summary = simulate_and_solve(
+        dir.path(),
+        &slips_and_outage(&scenario_text()),
+        Rover::Rinex,
+        &[],
+    );
     let sim = dir.path().join("sim");
     // The outage: 30 epochs missing, one gap of 31 s between the solutions around it.
     let gaps = summary["gaps"].as_array().expect("gaps");
@@ -260,7 +166,11 @@ fn without_rtklib_the_error_names_the_debian_package() {
     let sim = dir.path().join("sim");
     std::fs::create_dir_all(&sim).expect("dir");
     for f in ["rover.obs", "base.obs", "nav.rnx"] {
-        std::fs::write(sim.join(f), "").expect("file");
+        std::fs::write(
+            sim.join(f),
+            format!("{:<60}RINEX VERSION / TYPE\n", "     3.04"),
+        )
+        .expect("file");
     }
     let out = support::cli::command()
         .env("PATH", dir.path())
@@ -303,4 +213,130 @@ fn without_rtklib_the_error_names_the_debian_package() {
     let (ok, _, stderr) = support::cli::parts(&out);
     assert!(!ok);
     assert!(stderr.contains("--ratio 0.5: allowed 1 … 100"), "{stderr}");
+}
+
+/// Every observation of a RINEX 3 file: (epoch line, satellite, type) → value.
+fn rinex_values(text: &str) -> BTreeMap<(String, String, String), f64> {
+    let mut types: Vec<String> = Vec::new();
+    let mut out = BTreeMap::new();
+    let mut epoch = String::new();
+    let mut in_header = true;
+    for line in text.lines() {
+        if in_header {
+            if line
+                .get(60..)
+                .is_some_and(|l| l.starts_with("SYS / # / OBS TYPES"))
+            {
+                types = line[7..60].split_whitespace().map(String::from).collect();
+            }
+            in_header = !line.contains("END OF HEADER");
+            continue;
+        }
+        if let Some(rest) = line.strip_prefix('>') {
+            // The date and time as numbers: " 4.0000000" and "04.0000000" are one epoch.
+            let fields: Vec<f64> = rest
+                .split_whitespace()
+                .take(6)
+                .map(|f| f.parse().expect("time"))
+                .collect();
+            epoch = format!("{fields:?}");
+            continue;
+        }
+        let sat = line[..3].to_string();
+        for (k, ty) in types.iter().enumerate() {
+            let field = line.get(3 + 16 * k..3 + 16 * k + 14).unwrap_or("").trim();
+            if !field.is_empty() {
+                let v: f64 = field.parse().expect("a number");
+                out.insert((epoch.clone(), sat.clone(), ty.clone()), v);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn convbin_reads_the_simulators_rinex_as_written() {
+    if !rtklib_available() {
+        return;
+    }
+    let dir = support::external::temp_dir("gnss-convbin");
+    let file = dir.path().join("scenario.toml");
+    std::fs::write(&file, slips_and_outage(&scenario_text())).expect("scenario");
+    let sim = dir.path().join("sim");
+    support::cli::ok([
+        "simulate".as_ref(),
+        "--scenario".as_ref(),
+        file.as_os_str(),
+        "-o".as_ref(),
+        sim.as_os_str(),
+    ]);
+    // The recorded RANGECMP, through export raw and convbin -r nov, against the writer's rover.obs:
+    // equal to RANGECMP's resolution (code 1/128 m, phase and Doppler 1/256, RINEX's 0.001).
+    let gnss_dir = dir.path().join("from-session");
+    std::fs::create_dir_all(&gnss_dir).expect("dir");
+    let out = support::cli::run([
+        "gnss".as_ref(),
+        "--rover".as_ref(),
+        sim.join("session.mcap").as_os_str(),
+        "--base".as_ref(),
+        sim.join("gnss/base.obs").as_os_str(),
+        "--nav".as_ref(),
+        sim.join("gnss/nav.rnx").as_os_str(),
+        "-o".as_ref(),
+        gnss_dir.as_os_str(),
+    ]);
+    assert!(out.status.success(), "{}", support::cli::text(&out));
+    let ours = rinex_values(&std::fs::read_to_string(sim.join("gnss/rover.obs")).expect("ours"));
+    let converted = rinex_values(
+        &std::fs::read_to_string(gnss_dir.join("rover_session.obs")).expect("convbin's"),
+    );
+    assert_eq!(
+        ours.len(),
+        converted.len(),
+        "observations in rover.obs and from the session"
+    );
+    for (key, v) in &ours {
+        let w = converted
+            .get(key)
+            .unwrap_or_else(|| panic!("{key:?} not in the session's RINEX"));
+        let tolerance = match key.2.as_bytes()[0] {
+            b'C' => 0.005,
+            b'L' | b'D' => 0.0035,
+            _ => 0.51, // C/N0: RANGECMP carries whole dB-Hz
+        };
+        assert!(
+            (v - w).abs() <= tolerance,
+            "{key:?}: {v} written, {w} from RANGECMP"
+        );
+    }
+    for name in ["rover.obs", "base.obs"] {
+        let ours = sim.join("gnss").join(name);
+        let theirs = dir.path().join(format!("convbin-{name}"));
+        let out = std::process::Command::new("convbin")
+            .args(["-r", "rinex", "-v", "3.03", "-od", "-os", "-o"])
+            .arg(&theirs)
+            .arg(&ours)
+            .output()
+            .expect("convbin runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let a = rinex_values(&std::fs::read_to_string(&ours).expect("ours"));
+        let b = rinex_values(&std::fs::read_to_string(&theirs).expect("convbin's"));
+        let epochs = a
+            .keys()
+            .map(|k| &k.0)
+            .collect::<std::collections::BTreeSet<_>>()
+            .len();
+        assert_eq!(epochs, if name == "rover.obs" { 92 } else { 122 }, "{name}");
+        assert_eq!(a.len(), b.len(), "{name}: observation counts");
+        for (key, v) in &a {
+            let w = b
+                .get(key)
+                .unwrap_or_else(|| panic!("{name}: {key:?} missing in convbin's file"));
+            assert!((v - w).abs() < 5e-4, "{name} {key:?}: {v} vs {w}");
+        }
+    }
 }

@@ -3,7 +3,7 @@
 //! `packmap` binary ([`cli`]), temporary directories, the shared data folder and external tools
 //! ([`external`]), the daemon and fake-receiver harness ([`daemon`]), the point picker's fixtures and
 //! HTTP client ([`pick`]), the synthetic bundle networks ([`bundle_sim`]) and large simulated
-//! projects on disk ([`facade_project`]).
+//! projects on disk ([`facade_project`]), the simulated GNSS session solved by RTKLIB ([`gnss`]).
 
 #![allow(dead_code)] // each test binary uses a different subset
 
@@ -13,4 +13,5 @@ pub mod cli;
 pub mod daemon;
 pub mod external;
 pub mod facade_project;
+pub mod gnss;
 pub mod pick;

@@ -24,7 +24,7 @@ pub(crate) enum RunError {
         status: String,
         stderr: String,
     },
-    #[error("{pos}: {program} wrote no solution (its last message: {stderr})")]
+    #[error("{pos}: {program} wrote nothing usable (its last message: {stderr})")]
     NoSolution {
         program: String,
         pos: PathBuf,
@@ -55,6 +55,42 @@ fn last_message(stderr: &[u8]) -> String {
         .rfind(|l| !l.is_empty())
         .unwrap_or("(nothing)")
         .to_string()
+}
+
+/// `convbin -r nov -v 3.03 -od -os -o OBS STREAM`: a NovAtel byte stream (`export raw`) to RINEX
+/// observations with Doppler and signal strength (RTKLIB decodes RANGECMP and RANGE).
+pub(crate) fn convbin_novatel(stream: &Path, obs: &Path) -> Result<(), RunError> {
+    let program = "convbin";
+    let exe = find_on_path(program)?;
+    let out = Command::new(exe)
+        .args(["-r", "nov", "-v", "3.03", "-od", "-os", "-o"])
+        .arg(obs)
+        .arg(stream)
+        .output()
+        .map_err(|source| RunError::Spawn {
+            program: program.into(),
+            source,
+        })?;
+    let stderr = last_message(&out.stderr);
+    if !out.status.success() {
+        return Err(RunError::Failed {
+            program: program.into(),
+            status: out.status.to_string(),
+            stderr,
+        });
+    }
+    let has_epoch =
+        std::fs::read_to_string(obs).is_ok_and(|t| t.lines().any(|l| l.starts_with('>')));
+    if !has_epoch {
+        return Err(RunError::NoSolution {
+            program: program.into(),
+            pos: obs.to_path_buf(),
+            stderr: format!(
+                "no observation epoch; is there RANGECMP or RANGE in the stream? {stderr}"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// `rnx2rtkp -k CONFIG -o POS ROVER BASE NAV...`.

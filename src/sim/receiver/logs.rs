@@ -121,6 +121,9 @@ pub struct Emission {
 pub struct LogFactory<'a> {
     pub(crate) survey: &'a Survey,
     satellites: Vec<Satellite>,
+    /// With the scenario's `[rtk]`: the rover's observations from orbits by receiver time tag (ms),
+    /// which RANGECMP carries instead of the linear model.
+    orbit_epochs: std::collections::BTreeMap<i64, crate::sim::gnss::observe::Epoch>,
     compass_chunks: Vec<Chunk>,
     port: PortAddress,
 }
@@ -144,6 +147,14 @@ impl<'a> LogFactory<'a> {
         LogFactory {
             survey,
             satellites: ranges::satellites(s.scenario.seed, s.receiver.rangecmp_satellites),
+            orbit_epochs: s
+                .rtk
+                .as_ref()
+                .map(|rtk| crate::sim::gnss::session::generate(survey, rtk).rover)
+                .unwrap_or_default()
+                .into_iter()
+                .map(|e| ((e.time * 1000.0).round() as i64, e))
+                .collect(),
             compass_chunks: passcom::chunks_closing_on(
                 &line,
                 s.receiver.passcom_max_bytes,
@@ -156,6 +167,18 @@ impl<'a> LogFactory<'a> {
             ),
             port,
         }
+    }
+
+    /// RANGECMP at `t`: the observations from orbits with `[rtk]` (none at an epoch without them:
+    /// before fine time, in an outage), else the linear model.
+    fn rangecmp_body(&self, t: GpsSeconds) -> packmap_drivers::novatel::logs::rangecmp::RangeCmp {
+        if self.survey.scenario.rtk.is_none() {
+            return ranges::rangecmp(&self.satellites, t - self.survey.start);
+        }
+        self.orbit_epochs
+            .get(&((t * 1000.0).round() as i64))
+            .map(ranges::rangecmp_from_orbits)
+            .unwrap_or_default()
     }
 
     /// The time status the receiver reports at `t` (UNKNOWN → COARSE → FINESTEERING, recording.md §5).
@@ -244,9 +267,14 @@ impl<'a> LogFactory<'a> {
                     let body = match kind {
                         LogKind::Time => Body::Time(self.time_body(t)),
                         LogKind::BestPos => Body::BestPos(self.bestpos_body(t, &v.gnss_at(t))),
-                        _ => Body::RangeCmp(ranges::rangecmp(&self.satellites, t - v.start)),
+                        _ => Body::RangeCmp(self.rangecmp_body(t)),
                     };
-                    push(t + kind.latency(), self.frame(&h, &body, format)?);
+                    // With observations from orbits an epoch without any (before fine time, in an
+                    // outage) sends no RANGECMP, as a receiver tracking nothing logs no ranges.
+                    let empty = matches!(&body, Body::RangeCmp(r) if r.records.is_empty());
+                    if !(empty && v.scenario.rtk.is_some()) {
+                        push(t + kind.latency(), self.frame(&h, &body, format)?);
+                    }
                     k += 1.0;
                 }
             }
