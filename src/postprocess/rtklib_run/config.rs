@@ -212,3 +212,45 @@ impl RtkConfig {
         o
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn value<'a>(text: &'a str, key: &str) -> Option<&'a str> {
+        text.lines().find_map(|l| {
+            let (k, rest) = l.split_once('=')?;
+            (k.trim() == key).then(|| rest.split('#').next().unwrap_or("").trim())
+        })
+    }
+
+    #[test]
+    fn every_line_is_key_value_reason_and_the_choices_land() {
+        let config = RtkConfig {
+            ar_mode: ArMode::FixAndHold,
+            elevation_mask_deg: 12.5,
+            ratio_threshold: 3.0,
+            rover_antenna_height_m: 1.8,
+            antex: Some(PathBuf::from("/data/igs20.atx")),
+        };
+        let text = config.text();
+        for line in text.lines() {
+            assert!(line.contains('=') && line.contains(" # "), "{line}");
+        }
+        assert_eq!(value(&text, "pos2-armode"), Some("fix-and-hold"));
+        assert_eq!(value(&text, "pos1-elmask"), Some("12.5"));
+        assert_eq!(value(&text, "pos2-arthres"), Some("3"));
+        assert_eq!(value(&text, "ant1-antdelu"), Some("1.8"));
+        assert_eq!(value(&text, "file-rcvantfile"), Some("/data/igs20.atx"));
+        assert_eq!(value(&text, "out-timesys"), Some("gpst"));
+        let plain = RtkConfig {
+            ar_mode: ArMode::Continuous,
+            antex: None,
+            ..config
+        }
+        .text();
+        assert_eq!(value(&plain, "pos2-armode"), Some("continuous"));
+        assert_eq!(value(&plain, "ant1-anttype"), Some(""));
+        assert_eq!(value(&plain, "file-rcvantfile"), None);
+    }
+}

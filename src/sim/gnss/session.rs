@@ -215,3 +215,45 @@ pub(crate) fn generate(v: &Survey, rtk: &RtkScenario) -> RtkSession {
         rover_truth,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::sim::scenario::{Scenario, ScenarioError};
+
+    const RTK: &str = include_str!("../../../config/scenarios/demo-rtk.toml");
+
+    fn refused(from: &str, to: &str) -> (String, String) {
+        let text = RTK.replacen(from, to, 1);
+        assert_ne!(text, RTK, "{from} not in demo-rtk.toml");
+        match Scenario::parse(&text, "demo-rtk.toml") {
+            Err(ScenarioError::Invalid { field, message, .. }) => (field, message),
+            other => panic!("{to}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn demo_rtk_parses_and_bad_values_name_their_field() {
+        let s = Scenario::parse(RTK, "demo-rtk.toml").expect("demo-rtk parses");
+        let rtk = s.rtk.expect("[rtk]");
+        assert_eq!(rtk.base_antenna_height_m, 1.5);
+        assert_eq!(
+            refused("\nrate_hz = 1.0", "\nrate_hz = 0.0"),
+            ("rtk.rate_hz".into(), "must be in (0, 20] Hz".into())
+        );
+        assert_eq!(
+            refused("mask_deg = 5.0", "mask_deg = 45.0").0,
+            "rtk.mask_deg"
+        );
+        assert_eq!(
+            refused(
+                "outages = []",
+                "outages = [{ t_s = 10.0, duration_s = 0.0 }]"
+            )
+            .0,
+            "rtk.outages[0]"
+        );
+        let unknown = RTK.replacen("mask_deg = 5.0", "mask_deg = 5.0\nmaks = 1", 1);
+        let err = Scenario::parse(&unknown, "demo-rtk.toml").expect_err("unknown key");
+        assert!(err.to_string().contains("maks"), "{err}");
+    }
+}
