@@ -7,6 +7,8 @@
 
 use std::collections::BTreeMap;
 
+use packmap::postprocess::trajectory::pos::parse_pos;
+
 use crate::support;
 use crate::support::gnss::{
     Rover, accuracy, rtklib_available, scenario_text, simulate_and_solve, slips_and_outage,
@@ -37,6 +39,33 @@ fn a_walk_at_half_a_metre_per_second_fixes_to_centimetres() {
     let conf = std::fs::read_to_string(dir.path().join("sim/gnss/rtklib.conf")).expect("conf");
     assert!(conf.contains("pos2-arthres       =3 "), "{conf}");
     assert!(conf.contains("pos1-posmode       =kinematic"));
+    // The same solution with UTC time columns (`rnx2rtkp -u`) reads back to the same GPS epochs with
+    // the session's 18 leap seconds: the .pos time scale and packmap's agree.
+    let sim = dir.path().join("sim");
+    let utc = dir.path().join("utc.pos");
+    let out = std::process::Command::new("rnx2rtkp")
+        .arg("-k")
+        .arg(sim.join("gnss/rtklib.conf"))
+        .arg("-u")
+        .arg("-o")
+        .arg(&utc)
+        .arg(sim.join("gnss/rover_session.obs"))
+        .arg(sim.join("gnss/base.obs"))
+        .arg(sim.join("gnss/nav.rnx"))
+        .output()
+        .expect("rnx2rtkp runs");
+    assert!(out.status.success());
+    let read = |p: &std::path::Path| {
+        let text = std::fs::read_to_string(p).expect("pos");
+        parse_pos(&text, p, Some(18)).expect("parses")
+    };
+    let (gpst, utc) = (read(&sim.join("trajectory.pos")), read(&utc));
+    assert!(utc.variant.contains("UTC"), "{}", utc.variant);
+    assert_eq!(gpst.epochs.len(), utc.epochs.len());
+    for (a, b) in gpst.epochs.iter().zip(&utc.epochs) {
+        assert_eq!(a.t, b.t, "GPST {} vs UTC + 18 s {}", a.t, b.t);
+        assert!((a.ecef - b.ecef).norm() < 1e-4);
+    }
 }
 
 fn tow_of(row: &str, header: &[&str], column: &str) -> f64 {
