@@ -18,6 +18,7 @@ pub mod imaging;
 pub mod input;
 pub mod measure;
 pub mod pick;
+pub mod planning;
 pub mod postprocess;
 pub mod project;
 pub mod record;

@@ -26,6 +26,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("pick", 6),
     ("calibrate", 7),
     ("measure", 7),
+    ("planning", 7),
     ("demo", 8),
     ("cli", 9),
 ];

@@ -20,6 +20,7 @@
 pub mod adjust;
 pub mod bal;
 pub mod boresight;
+pub mod budget;
 pub mod camera;
 pub mod cascade;
 pub mod datum;

@@ -344,9 +344,10 @@ pub(crate) fn project_toml(v: &Survey) -> String {
     );
     let _ = writeln!(
         out,
-        "[observations]\nimage.sigma_px = {:?}\ngps = {{ use = true, sigma_scale = 1.0, sigma_floor_m = [0.01, 0.01, 0.02]{offset} }}\nattitude = {{ use = \"observations\", sigma_scale = 1.0, sigma_floor_deg = [0.3, 0.3, 1.0] }}\ncontrol.use = true\n",
+        "[observations]\nimage.sigma_px = {:?}\ngps = {{ use = true, sigma_scale = 1.0, sigma_floor_m = [0.01, 0.01, 0.02]{offset} }}\nattitude = {{ use = {attitude_use:?}, sigma_scale = 1.0, sigma_floor_deg = [0.3, 0.3, 1.0] }}\ncontrol.use = true\n",
         s.image.stated_sigma(),
-        offset = gnss_offset_key(s)
+        offset = gnss_offset_key(s),
+        attitude_use = s.compass.attitude_use
     );
     let _ = writeln!(
         out,

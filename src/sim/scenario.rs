@@ -199,6 +199,16 @@ pub struct Compass {
     pub counts_per_rev: u32,
     /// Phase of the first record after the stream start, s (makes records straddle chunks).
     pub(crate) start_offset_s: f64,
+    /// Optional: how the simulated project uses the compass angles, the project's `[observations]
+    /// attitude.use`: `observations` (default) or `initial_values` (the thesis' Table 6.16: every
+    /// prototype test found the DMC angles degraded the result, so they gave initial values only,
+    /// §6.3.3).
+    #[serde(default = "default_attitude_use")]
+    pub(crate) attitude_use: String,
+}
+
+fn default_attitude_use() -> String {
+    "observations".into()
 }
 
 fn default_drift_time_s() -> f64 {
@@ -458,7 +468,7 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
+    pub(crate) fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         self.validate_names(origin)?;
         if let Some(Err((field, message))) = self.features.as_ref().map(|f| f.check()) {
@@ -539,6 +549,15 @@ impl Scenario {
                     format!("{other:?}: expected \"oem7\", \"oem6\", \"oem4\" or \"oem3\""),
                 ));
             }
+        }
+        if !["observations", "initial_values"].contains(&self.compass.attitude_use.as_str()) {
+            return Err(bad(
+                "compass.attitude_use",
+                format!(
+                    "{:?}: expected \"observations\" or \"initial_values\"",
+                    self.compass.attitude_use
+                ),
+            ));
         }
         match self.declination.source.as_str() {
             "wmm" | "fixed" => {}

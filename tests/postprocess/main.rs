@@ -11,6 +11,7 @@ mod field_day;
 mod interpolation;
 mod knocked_camera;
 mod marks;
+mod plan_design;
 mod pos;
 mod session;
 mod simulated;
