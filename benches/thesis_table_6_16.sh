@@ -4,7 +4,8 @@
 # (direct georeferencing: every target a check point, no control) over SEEDS seeds each and prints a
 # Markdown table of the check-point errors pooled over the seeds and points: horizontal d_h =
 # sqrt(dE² + dN²) and the signed vertical dU, each as mean, σ and RMSE, next to the thesis' values.
-# Only the thesis values known to us are printed; "–" marks the others (none is made up).
+# The thesis made Table 6.16 with the DMC for initial values only (§6.3.3); these scenarios observe the
+# DMC. benches/thesis_as_run.sh runs the thesis' own mode.
 #
 # usage: PACKMAP_BIN=target/release/packmap benches/thesis_table_6_16.sh [SEEDS]
 #   SEEDS          seeds per test (default 50)
@@ -29,12 +30,11 @@ done
 python3 - "$work" "$seeds" "$extra" <<'PY'
 import json, sys
 work, seeds, extra = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-# Thesis Table 6.16 (Ellum 2001, §6.2): (images, points) of each test and the values known to us.
-# None = not known to us; printed as "–".
+# Thesis Table 6.16 (Ellum 2001, §6.3): (images, points) of each test, H and V (mean, σ, RMSE).
 THESIS = {
-    1: {"images": 5, "points": 14, "h": (None, None, None), "v": (None, None, None)},
-    2: {"images": 7, "points": 12, "h": (None, None, None), "v": (None, None, None)},
-    3: {"images": 12, "points": 13, "h": (None, None, 0.13), "v": (None, None, 0.09)},
+    1: {"images": 5, "points": 14, "h": (0.14, 0.11, 0.17), "v": (-0.22, 0.07, 0.23)},
+    2: {"images": 7, "points": 12, "h": (0.07, 0.05, 0.09), "v": (-0.03, 0.02, 0.04)},
+    3: {"images": 12, "points": 13, "h": (0.13, 0.04, 0.13), "v": (0.09, 0.02, 0.09)},
 }
 def f(x, d=3):
     return "–" if x is None else f"{x:.{d}f}"
@@ -57,8 +57,8 @@ for t, r in runs.items():
           f"| {f(h['mean'])} | {f(h['sigma'])} | {f(h['rmse'])} | {f(th['h'][2], 2)} "
           f"| {f(v['mean'])} | {f(v['sigma'])} | {f(v['rmse'])} | {f(th['v'][2], 2)} |")
 print()
-print("Thesis mean and σ are not known to us (–); the prototype's horizontal RMSE over the three tests "
-      "ranged 0.09–0.17 m. Images and points: packmap's (the thesis' in brackets). Horizontal: "
+print("Thesis: Table 6.16, made with the DMC for initial values only (§6.3.3); these scenarios observe the "
+      "DMC (benches/thesis_as_run.sh runs the thesis' mode). Images and points: packmap's (the thesis' in brackets). Horizontal: "
       "d_h = sqrt(dE² + dN²) ≥ 0; vertical: signed dU, adjusted − known.")
 print()
 print("### Consistency of packmap's σ")

@@ -107,6 +107,23 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
         (None, None) => Target::default(),
     };
     let t = (target.horizontal_m, target.vertical_m);
+    if let Some(n) = args.monte_carlo
+        && !(1..=10_000).contains(&n)
+    {
+        bail!("--monte-carlo {n}: expected 1 … 10000 seeds");
+    }
+    // Every varied file is read before anything is simulated: a bad value fails at once.
+    let origin = input.origin();
+    let mut vary_scenarios = Vec::new();
+    if let Some(v) = &vary {
+        for value in &v.values {
+            let text = v.apply(&input.text, value, &origin)?;
+            let (s, _) = input
+                .scenario(&text)
+                .with_context(|| format!("--vary {}={value}", v.key))?;
+            vary_scenarios.push((value.clone(), s));
+        }
+    }
     let work = tempfile::tempdir().context("a temporary directory for the planned surveys")?;
     let mut runs = 0usize;
     let mut predict_in = |s: &Scenario| -> anyhow::Result<Prediction> {
@@ -114,7 +131,6 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
         Ok(predict(s, &work.path().join(runs.to_string()))?)
     };
     let base = predict_in(&scenario)?;
-    let origin = input.origin();
     // Changes are tried only for a design that misses the target.
     let meets = base.horizontal_m <= t.0 && base.vertical_m <= t.1;
     let (candidates, first) = if meets {
@@ -130,20 +146,11 @@ pub fn run(args: PlanArgs) -> anyhow::Result<()> {
         recommend(design_input, (&scenario, &base), t, &mut changed)?
     };
     let mut varied = Vec::new();
-    if let Some(v) = &vary {
-        for value in &v.values {
-            let text = v.apply(&input.text, value, &origin)?;
-            let (s, _) = input
-                .scenario(&text)
-                .with_context(|| format!("--vary {}={value}", v.key))?;
-            varied.push((value.clone(), predict_in(&s)?));
-        }
+    for (value, s) in vary_scenarios {
+        varied.push((value, predict_in(&s)?));
     }
     let mut checks = Vec::new();
     if let Some(n) = args.monte_carlo {
-        if !(1..=10_000).contains(&n) {
-            bail!("--monte-carlo {n}: expected 1 … 10000 seeds");
-        }
         let mc_dir = work.path().join("monte-carlo");
         let first_seed = scenario.scenario.seed;
         checks.push((

@@ -19,3 +19,4 @@ mod pick_adjusted;
 mod pick_browser;
 mod pick_centring;
 mod plan_monte_carlo;
+mod thesis_as_run;

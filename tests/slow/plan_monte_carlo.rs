@@ -55,13 +55,13 @@ fn within_ten_percent(v: &serde_json::Value) {
     debug_assertions,
     ignore = "300-seed Monte Carlo: cargo test --release --test slow"
 )]
-fn a_designs_prediction_and_its_recommendation_hold_over_100_seeds() {
+fn a_designs_prediction_and_its_recommendation_hold_over_300_seeds() {
     let design = root().join("config/designs/street-40m.toml");
     let v = plan_json(&[
         "--design",
         design.to_str().expect("utf-8"),
         "--monte-carlo",
-        "100",
+        "300",
     ]);
     let checks = v["monte_carlo"].as_array().expect("checks");
     assert_eq!(checks.len(), 2, "the design and its recommendation: {v}");
@@ -76,13 +76,13 @@ fn a_designs_prediction_and_its_recommendation_hold_over_100_seeds() {
     debug_assertions,
     ignore = "300-seed Monte Carlo: cargo test --release --test slow"
 )]
-fn the_demo_and_its_recommended_control_point_hold_over_100_seeds() {
+fn the_demo_and_its_recommended_control_point_hold_over_300_seeds() {
     let demo = root().join("config/scenarios/demo.toml");
     let v = plan_json(&[
         "--scenario",
         demo.to_str().expect("utf-8"),
         "--monte-carlo",
-        "100",
+        "300",
     ]);
     within_ten_percent(&v);
     let r = &v["recommendation"];
@@ -116,7 +116,7 @@ fn silencing_one_source_removes_its_share_of_the_variance() {
         "--scenario",
         path.to_str().expect("utf-8"),
         "--monte-carlo",
-        "100",
+        "300",
     ]);
     let (h, u) = (
         num(&v, "predicted_horizontal_rmse_m"),
