@@ -240,7 +240,7 @@ impl Report<'_> {
         let candidate = |c: &Candidate| {
             serde_json::json!({"change": c.change, "photos": c.photos, "check_points": c.check_points,
                 "predicted_horizontal_rmse_m": c.horizontal_m, "predicted_vertical_rmse_m": c.vertical_m,
-                "meets_target": c.meets})
+                "meets_target": c.meets, "error": c.error})
         };
         let vary = self.vary.map(|(key, rows)| {
             let designs: Vec<_> = rows
@@ -368,6 +368,10 @@ impl Report<'_> {
         }
         let _ = writeln!(t, "\nchanges tried, in order of effort:");
         for c in self.candidates {
+            if let Some(e) = &c.error {
+                let _ = writeln!(t, "  fails   {}: {e}", c.change);
+                continue;
+            }
             let _ = writeln!(
                 t,
                 "  {:6}  H {:.3} m, V {:.3} m  {}",

@@ -20,32 +20,45 @@ pub struct Candidate {
     pub horizontal_m: f64,
     pub vertical_m: f64,
     pub meets: bool,
+    /// Why the change could not be predicted (e.g. no target in view any more); its RMSE are NaN.
+    pub error: Option<String>,
     /// The changed survey, for a Monte Carlo to confirm.
     pub scenario: Scenario,
+    /// Its place in the order of effort.
+    rank: u8,
 }
 
 /// The σ of a control point a crew surveys [m] (the thesis' target field: about 1 cm).
 pub const CONTROL_SIGMA_M: f64 = 0.01;
 
-/// A change of a design file: its description and the keys it sets.
-type Change = (String, Vec<(&'static str, String)>);
+/// A change of a design file: its rank in the order of effort, its description and the keys it sets.
+/// Control points rank 5 and 6: after the walk changes a crew makes alone, before halving the
+/// distance to the object.
+type Change = (u8, String, Vec<(&'static str, String)>);
 
 /// The walk changes of a design file.
 fn walk_changes(design: &Design, photos: usize) -> Vec<Change> {
     let more = |f: f64| ((photos as f64) * f).ceil() as usize;
     let d = design.object.distance_m;
-    let mut out = vec![
-        (
-            format!("{} photos instead of {photos} on the same walk", more(1.5)),
-            vec![("walk.photos", more(1.5).to_string())],
-        ),
-        (
-            format!("{} photos instead of {photos} on the same walk", more(2.0)),
-            vec![("walk.photos", more(2.0).to_string())],
-        ),
-    ];
+    let mut out = Vec::new();
+    // Listed stations have no photo count to change.
+    if design.walk.shape != "stations" {
+        out.extend([
+            (
+                1,
+                format!("{} photos instead of {photos} on the same walk", more(1.5)),
+                vec![("walk.photos", more(1.5).to_string())],
+            ),
+            (
+                2,
+                format!("{} photos instead of {photos} on the same walk", more(2.0)),
+                vec![("walk.photos", more(2.0).to_string())],
+            ),
+        ]);
+    }
     if design.walk.shape != "two_lines" && design.walk.shape != "stations" {
         out.push((
+            3,
             format!(
                 "a second line of {photos} photos {:.0} m closer to the object",
                 design.walk.line_separation_m
@@ -56,10 +69,11 @@ fn walk_changes(design: &Design, photos: usize) -> Vec<Change> {
             ],
         ));
     }
-    for f in [0.75, 0.5] {
+    for (rank, f) in [(4, 0.75), (7, 0.5)] {
         let to = d * f;
         if to - design.object.depth_m / 2.0 > 2.0 {
             out.push((
+                rank,
                 format!("the walk {to:.0} m from the object instead of {d:.0} m"),
                 vec![("object.distance_m", format!("{to:?}"))],
             ));
@@ -77,18 +91,25 @@ pub fn recommend(
 ) -> Result<(Vec<Candidate>, Option<usize>), PlanError> {
     let (scenario, base) = base;
     let mut tried = Vec::new();
-    let candidate = |change: String, p: &Prediction, s: &Scenario| Candidate {
-        scenario: s.clone(),
-        change,
-        photos: p.photos,
-        check_points: p.points.len(),
-        horizontal_m: p.horizontal_m,
-        vertical_m: p.vertical_m,
-        meets: worst((p.horizontal_m, p.vertical_m), target) <= 1.0,
+    let candidate = |rank: u8, change: String, p: Result<Prediction, PlanError>, s: Scenario| {
+        let (photos, checks, h, v, error) = match p {
+            Ok(p) => (p.photos, p.points.len(), p.horizontal_m, p.vertical_m, None),
+            Err(e) => (0, 0, f64::NAN, f64::NAN, Some(e.to_string())),
+        };
+        Candidate {
+            scenario: s,
+            change,
+            photos,
+            check_points: checks,
+            horizontal_m: h,
+            vertical_m: v,
+            meets: error.is_none() && worst((h, v), target) <= 1.0,
+            error,
+            rank,
+        }
     };
     if let Some((design, text, origin)) = design {
-        let mut walk: Vec<(String, Prediction, Scenario)> = Vec::new();
-        for (change, keys) in walk_changes(design, base.photos) {
+        for (rank, change, keys) in walk_changes(design, base.photos) {
             let mut changed = text.to_string();
             for (key, value) in keys {
                 let vary = Vary {
@@ -97,19 +118,15 @@ pub fn recommend(
                 };
                 changed = vary.apply(&changed, &value, origin)?;
             }
-            let s = Design::parse(&changed, origin)?.scenario(origin)?;
-            walk.push((change, predict(&s)?, s));
+            // A change the design cannot take (the object out of view) is reported, not fatal.
+            match Design::parse(&changed, origin).and_then(|d| d.scenario(origin)) {
+                Ok(s) => tried.push(candidate(rank, change, predict(&s), s)),
+                Err(e) => tried.push(candidate(rank, change, Err(e), scenario.clone())),
+            }
         }
-        // The control points first after the cheaper walk changes: in effort order, after the
-        // second line and the first approach (index 3), before the walk at half the distance.
-        let split = walk.len().min(4);
-        let rest = walk.split_off(split);
-        tried.extend(walk.iter().map(|(c, p, s)| candidate(c.clone(), p, s)));
-        tried.extend(control_candidates(scenario, base, target));
-        tried.extend(rest.iter().map(|(c, p, s)| candidate(c.clone(), p, s)));
-    } else {
-        tried.extend(control_candidates(scenario, base, target));
     }
+    tried.extend(control_candidates(scenario, base, target));
+    tried.sort_by_key(|c| c.rank);
     let first = tried.iter().position(|c| c.meets);
     Ok((tried, first))
 }
@@ -154,7 +171,9 @@ fn control_candidates(
                 horizontal_m: h,
                 vertical_m: v,
                 meets: worst((h, v), target) <= 1.0,
+                error: None,
                 scenario: changed,
+                rank: 4 + count as u8,
             })
         })
         .collect()

@@ -8,6 +8,7 @@ mod support;
 
 mod adjust_cli;
 mod attitude;
+mod budget;
 mod cold_building;
 mod datums;
 mod dlt;

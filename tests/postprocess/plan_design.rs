@@ -191,3 +191,53 @@ fn bad_plan_arguments_say_what_is_allowed() {
         "{err}"
     );
 }
+
+/// Listed stations: no photo count to change, and a change that leaves a station without a target in
+/// view is reported as failing, not fatal.
+#[test]
+fn a_change_the_design_cannot_take_is_reported_and_the_others_stand() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let path = dir.path().join("stations.toml");
+    std::fs::write(
+        &path,
+        "[object]\ndistance_m = 30\nwidth_m = 20\ndepth_m = 4\nheight_m = 10\npoints = 10\n\n[walk]\nshape = \"stations\"\nstations = [[-10.0, 0.0, 1.7], [0.0, 3.0, 1.7], [10.0, 0.0, 1.7], [0.0, 10.0, 1.7]]\n\n[gnss]\nquality = \"rtk\"\n",
+    )
+    .expect("write");
+    let v = plan_json(&[
+        "--design",
+        path.to_str().expect("utf-8"),
+        "--target",
+        "0.1,0.1",
+    ]);
+    let candidates = v["candidates"].as_array().expect("candidates");
+    let changes: Vec<&str> = candidates
+        .iter()
+        .filter_map(|c| c["change"].as_str())
+        .collect();
+    assert_eq!(changes.len(), 4, "{changes:?}");
+    assert!(
+        changes.iter().all(|c| !c.contains("photos instead")),
+        "{changes:?}"
+    );
+    let failed: Vec<_> = candidates
+        .iter()
+        .filter(|c| c["error"].is_string())
+        .collect();
+    assert_eq!(failed.len(), 1, "{candidates:?}");
+    assert!(
+        failed[0]["change"]
+            .as_str()
+            .is_some_and(|c| c.contains("15 m")),
+        "{failed:?}"
+    );
+    assert!(
+        failed[0]["error"]
+            .as_str()
+            .is_some_and(|e| e.contains("no point is visible"))
+    );
+    assert!(
+        v["recommendation"]["meets_target"] == true,
+        "{}",
+        v["recommendation"]
+    );
+}
