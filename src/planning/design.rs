@@ -321,11 +321,11 @@ impl Design {
                 ),
             ));
         }
-        if !(3..=500).contains(&o.points) {
+        if !(1..=500).contains(&o.points) {
             return Err(bad(
                 origin,
                 "object.points",
-                format!("{}: expected 3 … 500", o.points),
+                format!("{}: expected 1 … 500", o.points),
             ));
         }
         Ok((1..=o.points)
