@@ -54,7 +54,7 @@ pub struct Scenario {
     /// GNSS observations from orbits, a base station and RINEX files for RTKLIB (issue 32,
     /// docs/postprocess.md §8). Optional; without it nothing else changes.
     #[serde(default)]
-    pub(crate) rtk: Option<crate::sim::gnss::session::RtkScenario>,
+    pub(crate) rtk: Option<crate::sim::gnss::rtk_scenario::RtkScenario>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -145,6 +145,12 @@ impl RtkConfig {
             "0.003",
             "m; phase σ growth with 1/sin(elevation)",
         );
+        self.antennas_and_output(&mut opt);
+        o
+    }
+
+    /// The antennas' options and the solution file's format.
+    fn antennas_and_output(&self, opt: &mut dyn FnMut(&str, &str, &str)) {
         opt("ant1-postype", "llh", "rover: solved every epoch");
         opt(
             "ant1-antdelu",
@@ -209,7 +215,6 @@ impl RtkConfig {
         );
         opt("out-solstatic", "all", "every epoch");
         opt("out-outstat", "off", "no residual file");
-        o
     }
 }
 

@@ -13,6 +13,7 @@ pub(crate) mod files;
 pub(crate) mod observe;
 pub(crate) mod rinex_nav;
 pub(crate) mod rinex_obs;
+pub(crate) mod rtk_scenario;
 pub(crate) mod session;
 
 /// Speed of light, m/s (IS-GPS-200 §20.3.4.3).
