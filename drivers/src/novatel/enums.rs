@@ -133,6 +133,39 @@ code_enum! {
         INS_RTKFIXED = 56 => "INS_RTKFIXED",
         PPP_CONVERGING = 68 => "PPP_CONVERGING",
         PPP = 69 => "PPP",
+        INS_PPP_CONVERGING = 73 => "INS_PPP_CONVERGING",
+        INS_PPP = 74 => "INS_PPP",
+    }
+}
+
+code_enum! {
+    /// Inertial solution status of INSPVA(S) @84, INSPVAX @0 and MARKxPVA @84 (novatel.md §2.14; OEM7
+    /// Commands and Logs Reference Manual, SPAN logs, "Inertial Solution Status" table). Only
+    /// INS_SOLUTION_GOOD is an aligned, GNSS-aided solution; INS_SOLUTION_FREE is the INS coasting without
+    /// GNSS (its σ grows, and the logs' σ say by how much).
+    InsStatus(u32) {
+        INS_INACTIVE = 0 => "INS_INACTIVE",
+        INS_ALIGNING = 1 => "INS_ALIGNING",
+        INS_HIGH_VARIANCE = 2 => "INS_HIGH_VARIANCE",
+        INS_SOLUTION_GOOD = 3 => "INS_SOLUTION_GOOD",
+        INS_SOLUTION_FREE = 6 => "INS_SOLUTION_FREE",
+        INS_ALIGNMENT_COMPLETE = 7 => "INS_ALIGNMENT_COMPLETE",
+        DETERMINING_ORIENTATION = 8 => "DETERMINING_ORIENTATION",
+        WAITING_INITIALPOS = 9 => "WAITING_INITIALPOS",
+        WAITING_AZIMUTH = 10 => "WAITING_AZIMUTH",
+        INITIALIZING_BIASES = 11 => "INITIALIZING_BIASES",
+        MOTION_DETECT = 12 => "MOTION_DETECT",
+        WAITING_ALIGNMENTORIENTATION = 14 => "WAITING_ALIGNMENTORIENTATION",
+    }
+}
+
+impl InsStatus {
+    /// Whether the attitude is usable for georeferencing: aligned and either GNSS-aided (GOOD), coasting
+    /// (FREE, σ grown) or aligned but not yet converged (ALIGNMENT_COMPLETE, σ still large, e.g. 14° azimuth
+    /// in `oem7_ins1.gps`). The σ of INSSTDEV / INSPVAX decide the weight; this only excludes the states with
+    /// no attitude at all.
+    pub const fn has_attitude(self) -> bool {
+        matches!(self.0, 2 | 3 | 6 | 7)
     }
 }
 

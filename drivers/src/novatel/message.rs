@@ -15,6 +15,9 @@ use super::header::{
 use super::logs::bestpos::BestPos;
 use super::logs::bestxyz::BestXyz;
 use super::logs::gpsephem::GpsEphem;
+use super::logs::inspva::InsPva;
+use super::logs::inspvax::InsPvax;
+use super::logs::insstdev::InsStdDev;
 use super::logs::ionutc::IonUtc;
 use super::logs::mark::{MarkTime, mark_of_message};
 use super::logs::pass::{PassCom, PassThrough, pass_source};
@@ -49,6 +52,12 @@ pub mod ids {
     pub const MARK1TIME: u16 = 1130;
     pub const PASSTHROUGH: u16 = 1342;
     pub const MARK3POS: u16 = 1738;
+    pub const INSPVA: u16 = 507;
+    pub const INSPVAS: u16 = 508;
+    pub const MARK1PVA: u16 = 1067;
+    pub const MARK2PVA: u16 = 1068;
+    pub const INSPVAX: u16 = 1465;
+    pub const INSSTDEV: u16 = 2051;
 }
 
 /// Largest frame the framer accepts (novatel.md §1.11, EDIE `MESSAGE_SIZE_MAX`).
@@ -75,6 +84,12 @@ pub enum Body<'a> {
     Time(Time),
     Version(Version),
     RxStatus(RxStatus),
+    /// INSPVA (long header) or INSPVAS (short header).
+    InsPva(InsPva),
+    /// MARK1PVA / MARK2PVA (which one: [`Message::mark_input`]).
+    MarkPva(InsPva),
+    InsPvax(InsPvax),
+    InsStdDev(InsStdDev),
     /// OEM3 POSB / MKPB.
     Oem3Position(Oem3Position),
     Oem3MarkTime(Oem3MarkTime),
@@ -102,6 +117,10 @@ impl Body<'_> {
             Body::Time(_) => id == ids::TIME,
             Body::Version(_) => id == ids::VERSION,
             Body::RxStatus(_) => id == ids::RXSTATUS,
+            Body::InsPva(_) => matches!(id, ids::INSPVA | ids::INSPVAS),
+            Body::MarkPva(_) => matches!(id, ids::MARK1PVA | ids::MARK2PVA),
+            Body::InsPvax(_) => id == ids::INSPVAX,
+            Body::InsStdDev(_) => id == ids::INSSTDEV,
             Body::Raw(_) => true,
             Body::Oem3Position(_)
             | Body::Oem3MarkTime(_)
@@ -138,6 +157,9 @@ impl Body<'_> {
             Body::Time(b) => b.encode(out),
             Body::Version(b) => b.encode(out),
             Body::RxStatus(b) => b.encode(out),
+            Body::InsPva(b) | Body::MarkPva(b) => b.encode(out),
+            Body::InsPvax(b) => b.encode(out),
+            Body::InsStdDev(b) => b.encode(out),
             Body::Oem3Position(b) => b.encode(out),
             Body::Oem3MarkTime(b) => b.encode(out),
             Body::Oem3PassThrough(b) => b.encode(out),
@@ -265,7 +287,7 @@ pub fn decode<'a>(frame: &Frame<'a>) -> Result<Message<'a>, DecodeError> {
                 })?;
             Ok(Message {
                 header: Header::ShortBinary(header),
-                body: Body::Raw(body),
+                body: decode_short_binary_body(header.message_id, body)?,
             })
         }
         Format::Oem3Binary => {
@@ -353,7 +375,20 @@ pub fn decode_binary_body(id: u16, body: &[u8]) -> Result<Body<'_>, DecodeError>
         ids::TIME => Body::Time(Time::decode(body)?),
         ids::VERSION => Body::Version(Version::decode(body)?),
         ids::RXSTATUS => Body::RxStatus(RxStatus::decode(body)?),
+        ids::INSPVA => Body::InsPva(InsPva::decode(body, "INSPVA body")?),
+        ids::MARK1PVA | ids::MARK2PVA => Body::MarkPva(InsPva::decode(body, "MARKxPVA body")?),
+        ids::INSPVAX => Body::InsPvax(InsPvax::decode(body)?),
+        ids::INSSTDEV => Body::InsStdDev(InsStdDev::decode(body)?),
         id if pass_source(id).is_some() => Body::PassCom(PassCom::decode(body)?),
+        _ => Body::Raw(body),
+    })
+}
+
+/// Decodes a short-header binary body (§1.6) by message ID: INSPVAS typed, the other short logs
+/// (CORRIMUS, IMURATECORRIMUS, …) raw.
+pub fn decode_short_binary_body(id: u16, body: &[u8]) -> Result<Body<'_>, DecodeError> {
+    Ok(match id {
+        ids::INSPVAS => Body::InsPva(InsPva::decode(body, "INSPVAS body")?),
         _ => Body::Raw(body),
     })
 }
@@ -417,6 +452,22 @@ pub fn encode_binary(header: &LongHeader, body: &Body<'_>) -> Result<Vec<u8>, En
     let crc = crc32(&out);
     out.put_u32(crc);
     Ok(out)
+}
+
+/// Encodes a short binary frame (§1.6) around a typed body (INSPVAS) or a raw one.
+pub fn encode_short_binary_body(
+    header: &ShortHeader,
+    body: &Body<'_>,
+) -> Result<Vec<u8>, EncodeError> {
+    if !body.fits_id(header.message_id) {
+        return Err(EncodeError::Mismatch {
+            what: "short binary frame",
+            detail: "body type does not belong to the message ID",
+        });
+    }
+    let mut bytes = Vec::with_capacity(128);
+    body.encode_body(&mut bytes);
+    encode_short_binary(header, &bytes)
 }
 
 /// Encodes a short binary frame (§1.6) around a raw body.
@@ -547,7 +598,7 @@ pub fn encode(message: &Message<'_>) -> Result<Vec<u8>, EncodeError> {
     };
     match &message.header {
         Header::Binary(h) => encode_binary(h, &message.body),
-        Header::ShortBinary(h) => encode_short_binary(h, raw("short binary frame")?),
+        Header::ShortBinary(h) => encode_short_binary_body(h, &message.body),
         Header::Oem3(h) => encode_oem3(h.message_id, &message.body),
         Header::Ascii(h) => encode_ascii_named(h.name, &h.header, &message.body),
         Header::ShortAscii(h) => {

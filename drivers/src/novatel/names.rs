@@ -56,6 +56,7 @@ const NAMES: &[(u16, &str)] = &[
     (973, "RAWSBASFRAME"),
     (1066, "RAWCNAVFRAME"),
     (1067, "MARK1PVA"),
+    (1068, "MARK2PVA"),
     (1075, "MARK3TIME"),
     (1076, "MARK4TIME"),
     (1122, "GALEPHEMERIS"),

@@ -8,6 +8,7 @@ mod codec_support;
 mod captures;
 mod commands;
 mod errors;
+mod ins;
 mod names;
 mod props;
 mod vectors;

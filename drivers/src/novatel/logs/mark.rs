@@ -77,12 +77,12 @@ impl MarkTime {
     }
 }
 
-/// The mark input a MARKxPOS / MARKxTIME message ID refers to (§2.1, §2.9: MARKTIME and MARK1TIME both mean
+/// The mark input a MARKxPOS / MARKxTIME / MARKxPVA message ID refers to (§2.1, §2.9: MARKTIME and MARK1TIME both mean
 /// mark 1).
 pub fn mark_of_message(id: u16) -> Option<Mark> {
     match id {
-        181 | 231 | 1130 => Some(Mark::MARK1),
-        615 | 616 => Some(Mark::MARK2),
+        181 | 231 | 1130 | 1067 => Some(Mark::MARK1),
+        615 | 616 | 1068 => Some(Mark::MARK2),
         1738 | 1075 => Some(Mark::MARK3),
         1076 => Some(Mark::MARK4),
         _ => None,

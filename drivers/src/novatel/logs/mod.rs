@@ -4,6 +4,9 @@
 pub mod bestpos;
 pub mod bestxyz;
 pub mod gpsephem;
+pub mod inspva;
+pub mod inspvax;
+pub mod insstdev;
 pub mod ionutc;
 pub mod mark;
 pub mod pass;
