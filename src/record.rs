@@ -3,6 +3,7 @@
 //! post-processing all read and write these types; nothing else defines a topic or a schema.
 
 pub(crate) mod clock;
+pub mod ins;
 pub mod latch;
 pub(crate) mod metadata;
 pub(crate) mod schemas;
@@ -14,6 +15,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+pub use ins::{InsPoseRecord, InsPvaRecord, InsStdDevRecord, MarkPvaRecord};
 pub use time::TimeFields;
 
 /// `packmap.schema_version` on decoded channels (§1.1, §1.4).
@@ -102,8 +104,18 @@ pub(crate) const PACKMAP_LOG: Topic = topic!(11, "/packmap/log", "foxglove.Log",
 pub(crate) const PACKMAP_STATS: Topic =
     topic!(12, "/packmap/stats", "packmap.Stats", schemas::STATS);
 
+pub const INS_PVA: Topic = topic!(13, "/ins/pva", "packmap.InsPva", schemas::INS_PVA);
+pub const INS_STDEV: Topic = topic!(14, "/ins/stdev", "packmap.InsStdDev", schemas::INS_STDEV);
+pub const INS_MARKPVA: Topic = topic!(15, "/ins/markpva", "packmap.MarkPva", schemas::MARK_PVA);
+pub const INS_POSE: Topic = topic!(
+    16,
+    "/ins/pose",
+    "foxglove.PoseInFrame",
+    schemas::POSE_IN_FRAME
+);
+
 /// Every topic in table order: the order in which each segment registers them (§1.1).
-pub const TOPICS: [Topic; 12] = [
+pub const TOPICS: [Topic; 16] = [
     RAW,
     GNSS_FIX,
     GNSS_BESTPOS,
@@ -116,6 +128,10 @@ pub const TOPICS: [Topic; 12] = [
     RECEIVER_RESPONSE,
     PACKMAP_LOG,
     PACKMAP_STATS,
+    INS_PVA,
+    INS_STDEV,
+    INS_MARKPVA,
+    INS_POSE,
 ];
 
 /// The topic with this name, if it is one of the table's.
@@ -424,6 +440,10 @@ pub enum Record {
     Response(CommandResponse),
     Log(LogRecord),
     Stats(Stats),
+    InsPva(InsPvaRecord),
+    InsStdDev(InsStdDevRecord),
+    MarkPva(MarkPvaRecord),
+    InsPose(InsPoseRecord),
 }
 
 impl Record {
@@ -440,6 +460,10 @@ impl Record {
             Record::Response(_) => &RECEIVER_RESPONSE,
             Record::Log(_) => &PACKMAP_LOG,
             Record::Stats(_) => &PACKMAP_STATS,
+            Record::InsPva(_) => &INS_PVA,
+            Record::InsStdDev(_) => &INS_STDEV,
+            Record::MarkPva(_) => &INS_MARKPVA,
+            Record::InsPose(_) => &INS_POSE,
         }
     }
 
@@ -456,6 +480,10 @@ impl Record {
             Record::Response(r) => &r.time,
             Record::Log(r) => &r.time,
             Record::Stats(r) => &r.time,
+            Record::InsPva(r) => &r.time,
+            Record::InsStdDev(r) => &r.time,
+            Record::MarkPva(r) => &r.time,
+            Record::InsPose(r) => &r.time,
         }
     }
 
@@ -475,13 +503,20 @@ impl Record {
             Record::Response(r) => serde_json::to_vec(r),
             Record::Log(r) => serde_json::to_vec(r),
             Record::Stats(r) => serde_json::to_vec(r),
+            Record::InsPva(r) => serde_json::to_vec(r),
+            Record::InsStdDev(r) => serde_json::to_vec(r),
+            Record::MarkPva(r) => serde_json::to_vec(r),
+            Record::InsPose(r) => serde_json::to_vec(r),
         };
         r.unwrap_or_else(|_| b"{}".to_vec())
     }
 
     /// Marks and mark positions are flushed promptly by the recorder (§2.3 `flush_after`).
     pub(crate) fn flush_after(&self) -> bool {
-        matches!(self, Record::CameraMark(_) | Record::MarkPos(_))
+        matches!(
+            self,
+            Record::CameraMark(_) | Record::MarkPos(_) | Record::MarkPva(_)
+        )
     }
 }
 

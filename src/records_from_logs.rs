@@ -4,6 +4,7 @@
 //! pass-through chunks (attitude.md §1). The daemon's reader, `replay` and post-processing of raw
 //! streams use this one conversion after the one decode path (`decode.rs`).
 
+mod ins;
 pub(crate) mod stream;
 
 use std::collections::{BTreeMap, VecDeque};
@@ -32,8 +33,9 @@ use crate::geodesy::gpstime::GPS_EPOCH_UNIX_S;
 
 use crate::record::time::{self, TimeFields};
 use crate::record::{
-    AttitudeRecord, BestPos, CameraMark, ChunkTag, FoxgloveTime, Header, LocationFix, MarkPos,
-    ReceiverStatus, ReceiverTime, ReceiverVersion, Record, StatusWord, VersionComponent,
+    AttitudeRecord, BestPos, CameraMark, ChunkTag, FoxgloveTime, Header, InsPvaRecord, LocationFix,
+    MarkPos, MarkPvaRecord, ReceiverStatus, ReceiverTime, ReceiverVersion, Record, StatusWord,
+    VersionComponent,
 };
 
 /// What the conversion needs from the configuration.
@@ -216,6 +218,33 @@ impl RecordBuilder {
                     b,
                 )));
             }
+            Body::InsPva(p) => {
+                let Some(header) = header else { return };
+                // The solution epoch is the body's (equal to the header's on every real INSPVAS).
+                let time = self.body_time(message, p.week, p.seconds, host_time_ns);
+                self.push_pva(ins::pva_record(time, header, p), out);
+            }
+            Body::InsPvax(x) => {
+                let Some(header) = header else { return };
+                self.push_pva(ins::pvax_record(time_fields, header, x), out);
+            }
+            Body::InsStdDev(s) => {
+                let Some(header) = header else { return };
+                out.push(Record::InsStdDev(ins::stdev_record(time_fields, header, s)));
+            }
+            Body::MarkPva(p) => {
+                let Some(header) = header else { return };
+                let input = mark_name(id as u16);
+                let time = self.body_time(message, p.week, p.seconds, host_time_ns);
+                let number = self.pair_mark(input, time.gps_week, time.gps_seconds);
+                out.push(Record::MarkPva(MarkPvaRecord {
+                    time,
+                    header,
+                    mark_input: input.to_string(),
+                    mark_number: number,
+                    solution: ins::solution_of_pva(p),
+                }));
+            }
             Body::PassCom(_) | Body::PassThrough(_) | Body::Oem3PassThrough(_) => {
                 self.pass_through(message, host_time_ns, out);
             }
@@ -324,6 +353,40 @@ impl RecordBuilder {
             }
             _ => TimeFields::host(host_time_ns),
         }
+    }
+
+    /// §1.3 fields at a body time (INSPVA, MARKxPVA) with the header's time status.
+    fn body_time(
+        &self,
+        message: &Message<'_>,
+        week: u32,
+        seconds: f64,
+        host_time_ns: u64,
+    ) -> TimeFields {
+        match message.time_status() {
+            Some(status) => TimeFields::receiver(
+                week,
+                seconds,
+                &status.to_string(),
+                Some(u32::from(status.0)),
+                host_time_ns,
+            ),
+            None => {
+                TimeFields::receiver(week, seconds, time::STATUS_UNREPORTED, None, host_time_ns)
+            }
+        }
+    }
+
+    /// An INS solution record and its Foxglove pose.
+    fn push_pva(&self, pva: InsPvaRecord, out: &mut Vec<Record>) {
+        let record = Record::InsPva(pva);
+        let log_time = self.log_time_ns(&record);
+        let pose = match &record {
+            Record::InsPva(pva) => Some(Record::InsPose(ins::pose_record(pva, log_time))),
+            _ => None,
+        };
+        out.push(record);
+        out.extend(pose);
     }
 
     /// MARKPOS takes the number of the same input's mark within 1 ms (§1.5), else none.
@@ -498,6 +561,17 @@ fn record_header(message: &Message<'_>) -> Option<Header> {
             message_id: h.message_id,
             format: "oem3".to_string(),
             port: "COM1".to_string(),
+            sequence: None,
+            idle_time_pct: None,
+            receiver_status: None,
+            sw_version: None,
+        }),
+        // The short header (SPAN logs, novatel.md §1.6) carries no port, sequence, idle or status.
+        WireHeader::ShortBinary(h) => Some(Header {
+            message: name,
+            message_id: u32::from(h.message_id),
+            format: "short_binary".to_string(),
+            port: time::STATUS_UNREPORTED.to_string(),
             sequence: None,
             idle_time_pct: None,
             receiver_status: None,

@@ -171,3 +171,83 @@ pub(crate) const STATS: &str = concat!(
     time_required!(),
     r#","uptime_s","segment","link_up","baud","reconnects","bytes_total","bytes_interval","frames_ok","crc_errors","unknown_bytes","responses","by_message","marks","attitude_hz","queue_bytes","queue_peak_bytes","decode_suspended","undecoded_bytes","durable_lag_max_ms","fsync_max_ms","durability_overruns","disk_free_bytes","host_minus_gps_ms","cpu_s","rss_bytes"],"additionalProperties":false}"#
 );
+
+/// The INS solution fields shared by `/ins/pva` and `/ins/markpva` (recording.md §1.5 "INS").
+macro_rules! ins_solution_properties {
+    () => {
+        r#""ins_status":{"type":"string"},"ins_status_code":{"type":"integer"},"latitude_deg":{"type":"number"},"longitude_deg":{"type":"number"},"height_m":{"type":"number"},"north_velocity_mps":{"type":"number"},"east_velocity_mps":{"type":"number"},"up_velocity_mps":{"type":"number"},"roll_deg":{"type":"number"},"pitch_deg":{"type":"number"},"azimuth_deg":{"type":"number"}"#
+    };
+}
+
+macro_rules! ins_solution_required {
+    () => {
+        r#""ins_status","ins_status_code","latitude_deg","longitude_deg","height_m","north_velocity_mps","east_velocity_mps","up_velocity_mps","roll_deg","pitch_deg","azimuth_deg""#
+    };
+}
+
+/// The nine INS σ as an object (nullable where `$null` says so).
+macro_rules! ins_sigma_object {
+    ($types:literal) => {
+        concat!(
+            r#""sigma":{"type":"#,
+            $types,
+            r#","properties":{"latitude_m":{"type":"number"},"longitude_m":{"type":"number"},"height_m":{"type":"number"},"north_velocity_mps":{"type":"number"},"east_velocity_mps":{"type":"number"},"up_velocity_mps":{"type":"number"},"roll_deg":{"type":"number"},"pitch_deg":{"type":"number"},"azimuth_deg":{"type":"number"}},"required":["latitude_m","longitude_m","height_m","north_velocity_mps","east_velocity_mps","up_velocity_mps","roll_deg","pitch_deg","azimuth_deg"],"additionalProperties":false}"#
+        )
+    };
+}
+
+/// `packmap.InsPva` (`/ins/pva`).
+pub(crate) const INS_PVA: &str = concat!(
+    r#"{"title":"packmap.InsPva","description":"An INS solution (INSPVA, INSPVAS, INSPVAX): ellipsoidal height, attitude of the vehicle frame, azimuth from true north; INSPVAX adds position type, undulation and sigma","type":"object","properties":{"#,
+    time_properties!(),
+    ",",
+    header_property!(),
+    ",",
+    ins_solution_properties!(),
+    r#","position_type":{"type":["string","null"]},"position_type_code":{"type":["integer","null"]},"undulation_m":{"type":["number","null"]},"#,
+    ins_sigma_object!(r#"["object","null"]"#),
+    r#","extended_status":{"type":["integer","null"]},"time_since_update_s":{"type":["integer","null"]}},"required":["#,
+    time_required!(),
+    r#","header","#,
+    ins_solution_required!(),
+    r#","position_type","position_type_code","undulation_m","sigma","extended_status","time_since_update_s"],"additionalProperties":false}"#
+);
+
+/// `packmap.InsStdDev` (`/ins/stdev`).
+pub(crate) const INS_STDEV: &str = concat!(
+    r#"{"title":"packmap.InsStdDev","description":"An INSSTDEV log: the sigma of the INS solution (m, m/s, deg)","type":"object","properties":{"#,
+    time_properties!(),
+    ",",
+    header_property!(),
+    ",",
+    ins_sigma_object!(r#""object""#),
+    r#","extended_status":{"type":"integer"},"time_since_update_s":{"type":"integer"}},"required":["#,
+    time_required!(),
+    r#","header","sigma","extended_status","time_since_update_s"],"additionalProperties":false}"#
+);
+
+/// `packmap.MarkPva` (`/ins/markpva`).
+pub(crate) const MARK_PVA: &str = concat!(
+    r#"{"title":"packmap.MarkPva","description":"A MARK1PVA or MARK2PVA log: the INS solution at the mark; gps_* is the mark time of the body","type":"object","properties":{"#,
+    time_properties!(),
+    ",",
+    header_property!(),
+    r#","mark_input":{"type":"string"},"mark_number":{"type":["integer","null"]},"#,
+    ins_solution_properties!(),
+    r#"},"required":["#,
+    time_required!(),
+    r#","header","mark_input","mark_number","#,
+    ins_solution_required!(),
+    r#"],"additionalProperties":false}"#
+);
+
+/// `foxglove.PoseInFrame` plus the §1.3 fields (`/ins/pose`).
+pub(crate) const POSE_IN_FRAME: &str = concat!(
+    r#"{"title":"foxglove.PoseInFrame","description":"The INS pose in frame ecef (WGS84 ECEF, m); the orientation rotates vehicle-frame vectors into ECEF","type":"object","properties":{"#,
+    foxglove_time!("timestamp"),
+    r#","frame_id":{"type":"string"},"pose":{"type":"object","properties":{"position":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}},"required":["x","y","z"],"additionalProperties":false},"orientation":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}},"required":["x","y","z","w"],"additionalProperties":false}},"required":["position","orientation"],"additionalProperties":false},"#,
+    time_properties!(),
+    r#","ins_status":{"type":"string"}},"required":["timestamp","frame_id","pose","#,
+    time_required!(),
+    r#","ins_status"],"additionalProperties":true}"#
+);

@@ -4,6 +4,7 @@
 #[path = "../support/mod.rs"]
 mod support;
 
+mod ins_mcap;
 mod roundtrip;
 mod schemas;
 mod sim_determinism;
