@@ -405,6 +405,9 @@ pub fn decode_ascii_body(id: u16, body: &[u8]) -> Result<Body<'_>, DecodeError> 
             Body::MarkTime(MarkTime::parse_ascii(body)?)
         }
         ids::PASSTHROUGH => Body::PassThrough(PassThrough::parse_ascii(body)?),
+        ids::MARK1PVA | ids::MARK2PVA => {
+            Body::MarkPva(InsPva::parse_ascii(body, "MARKxPVAA body")?)
+        }
         ids::TIME => Body::Time(Time::parse_ascii(body)?),
         ids::VERSION => Body::Version(Version::parse_ascii(body)?),
         id if pass_source(id).is_some() => Body::PassCom(PassCom::parse_ascii(body)?),
@@ -562,6 +565,10 @@ fn encode_ascii_named(
             ascii::trim_separator(&mut out);
         }
         Body::Version(b) => {
+            b.write_ascii(&mut out);
+            ascii::trim_separator(&mut out);
+        }
+        Body::MarkPva(b) => {
             b.write_ascii(&mut out);
             ascii::trim_separator(&mut out);
         }

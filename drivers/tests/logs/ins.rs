@@ -332,3 +332,33 @@ fn short_ins_bodies_are_errors() {
     let bytes = encode_short_binary(&header, &[0u8; 87]).unwrap();
     assert!(decode(&frame(&bytes)).is_err());
 }
+
+/// DOC7 `SPAN_Logs/MARKxPVA.htm` ASCII examples (the CRCs of the page's "ASCII Example", recomputed with
+/// §1.5; the page's abbreviated example prints other, wrong CRCs for the same lines).
+const MARK1PVAA: &str = "#MARK1PVAA,COM1,0,74.5,FINESTEERING,1732,247231.455,02040020,5790,12002;1732,247231.454623850,51.11693182283,-114.03885213810,1047.4525,0.0004,0.0004,-0.0006,0.847121689,1.124640813,278.577037489,INS_SOLUTION_GOOD*47b2778f";
+const MARK2PVAA: &str = "#MARK2PVAA,COM1,0,74.5,FINESTEERING,1732,247232.271,02040020,2425,12002;1732,247232.271459820,51.11693179023,-114.03885206704,1047.4529,0.0004,-0.0011,-0.0007,0.837101074,1.134127754,278.346498557,INS_SOLUTION_GOOD*9282f407";
+
+#[test]
+fn doc7_markpva_ascii_lines_decode_and_print_back() {
+    for (text, mark, seconds, azimuth) in [
+        (MARK1PVAA, Mark::MARK1, 247_231.454_623_85, 278.577_037_489),
+        (MARK2PVAA, Mark::MARK2, 247_232.271_459_82, 278.346_498_557),
+    ] {
+        let bytes = format!("{text}\r\n").into_bytes();
+        let m = decode(&frame(&bytes)).unwrap_or_else(|e| panic!("{e}"));
+        let Body::MarkPva(p) = m.body else {
+            panic!("{:?}", m.body)
+        };
+        assert_eq!(m.mark_input(), Some(mark));
+        assert_eq!((p.week, p.seconds, p.azimuth_deg), (1732, seconds, azimuth));
+        assert_eq!(p.status, InsStatus::INS_SOLUTION_GOOD);
+        // The header carries the mark's time to the millisecond; the body to 10 ns.
+        let header_s = f64::from(m.header.milliseconds().unwrap()) / 1000.0;
+        assert!(
+            (header_s - p.seconds).abs() < 0.001,
+            "{header_s} {}",
+            p.seconds
+        );
+        assert_eq!(encode(&m).unwrap(), bytes);
+    }
+}

@@ -3,6 +3,7 @@
 //! "INSPVAS" and "MARKxPVA": the same fields at the same offsets; INSPVAS differs only by its short header,
 //! MARKxPVA is the solution at the mark's leading edge instead of at a 1 ms epoch.
 
+use crate::novatel::ascii::{self, Fields};
 use crate::novatel::bytes::{PutLe, Reader};
 use crate::novatel::enums::InsStatus;
 use crate::novatel::error::DecodeError;
@@ -70,6 +71,44 @@ impl InsPva {
             out.put_f64(v);
         }
         out.put_u32(self.status.0);
+    }
+
+    /// Parses the ASCII body (DOC7 `SPAN_Logs/MARKxPVA.htm` example `#MARK1PVAA,…;1732,247231.454623850,…`).
+    pub(crate) fn parse_ascii(body: &[u8], what: &'static str) -> Result<Self, DecodeError> {
+        let mut f = Fields::new(body, what);
+        let out = Self {
+            week: f.parse("week", "an integer")?,
+            seconds: f.parse("seconds", "a number")?,
+            latitude_deg: f.parse("latitude", "a number")?,
+            longitude_deg: f.parse("longitude", "a number")?,
+            height_m: f.parse("height", "a number")?,
+            north_velocity_mps: f.parse("north velocity", "a number")?,
+            east_velocity_mps: f.parse("east velocity", "a number")?,
+            up_velocity_mps: f.parse("up velocity", "a number")?,
+            roll_deg: f.parse("roll", "a number")?,
+            pitch_deg: f.parse("pitch", "a number")?,
+            azimuth_deg: f.parse("azimuth", "a number")?,
+            status: f.name("INS status", InsStatus::parse)?,
+        };
+        f.finish()?;
+        Ok(out)
+    }
+
+    /// The receiver's print form (the DOC7 example): seconds and angles 9 decimals, latitude and
+    /// longitude 11, height and velocities 4.
+    pub(crate) fn write_ascii(&self, out: &mut String) {
+        ascii::field(out, self.week);
+        ascii::fixed(out, self.seconds, 9);
+        ascii::fixed(out, self.latitude_deg, 11);
+        ascii::fixed(out, self.longitude_deg, 11);
+        ascii::fixed(out, self.height_m, 4);
+        ascii::fixed(out, self.north_velocity_mps, 4);
+        ascii::fixed(out, self.east_velocity_mps, 4);
+        ascii::fixed(out, self.up_velocity_mps, 4);
+        ascii::fixed(out, self.roll_deg, 9);
+        ascii::fixed(out, self.pitch_deg, 9);
+        ascii::fixed(out, self.azimuth_deg, 9);
+        ascii::field(out, self.status);
     }
 
     /// GPS time of the solution, s since the GPS epoch (full week on OEM7).
