@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+mod ins;
+pub(crate) use ins::Ins;
+
 /// The commented default configuration, also what `packmap log` uses without `--config`.
 pub const DEFAULT_TOML: &str = include_str!("../config/packmap.toml");
 
@@ -47,6 +50,8 @@ pub struct Config {
     pub(crate) compass: Compass,
     pub(crate) mark: Mark,
     pub(crate) attitude: Attitude,
+    /// The SPAN set-up, used when `receiver.ins` is true.
+    pub(crate) ins: Ins,
     /// Empty means the family's default logs (novatel.md §4.4, §6.4).
     pub(crate) logs: Vec<LogRequest>,
     pub(crate) sensors: Sensors,
@@ -98,6 +103,8 @@ pub(crate) struct Receiver {
     pub(crate) save_config: bool,
     /// `"auto"` (nearest the host date) or a GPS week number, for OEM3 weeks modulo 1024.
     pub(crate) gps_week_era: String,
+    /// A SPAN receiver: log the INS solution and set its lever arm and rotation from `[ins]` (OEM7).
+    pub(crate) ins: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -281,6 +288,7 @@ impl Default for Receiver {
             extra_commands: Vec::new(),
             save_config: false,
             gps_week_era: "auto".into(),
+            ins: false,
         }
     }
 }
@@ -468,6 +476,19 @@ impl Config {
             ));
         }
         check_attitude(&self.attitude)?;
+        if self.receiver.ins {
+            // SETINSTRANSLATION / SETINSROTATION are OEM7 commands (OEM6 SPAN spelled them otherwise).
+            if self.receiver.family != Family::Oem7 {
+                return Err((
+                    "receiver.ins",
+                    format!(
+                        "the SPAN set-up needs family = \"oem7\" (this is {:?})",
+                        self.receiver.family
+                    ),
+                ));
+            }
+            ins::check_ins(&self.ins)?;
+        }
         check_logs(&self.logs)?;
         check_sensors(&self.sensors)?;
         check_recording(&self.recording)?;

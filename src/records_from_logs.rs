@@ -5,6 +5,7 @@
 //! streams use this one conversion after the one decode path (`decode.rs`).
 
 mod ins;
+pub(crate) mod ins_readback;
 pub(crate) mod stream;
 
 use std::collections::{BTreeMap, VecDeque};
@@ -49,6 +50,8 @@ pub struct RecordsConfig {
     /// `None`: the week of the host time the block was received at, or of the host clock for files,
     /// whose blocks carry no receive time (recording.md §1.3, novatel.md §6.1).
     pub(crate) gps_week_era: Option<u32>,
+    /// The SPAN offsets the set-up sends (`receiver.ins`), checked against each INSCONFIG.
+    pub(crate) ins_expected: Option<ins_readback::InsExpected>,
 }
 
 impl Default for RecordsConfig {
@@ -60,6 +63,7 @@ impl Default for RecordsConfig {
                 PortConfig::leica_dmc(Default::default()),
             )),
             gps_week_era: None,
+            ins_expected: None,
         }
     }
 }
@@ -244,6 +248,13 @@ impl RecordBuilder {
                     mark_number: number,
                     solution: ins::solution_of_pva(p),
                 }));
+            }
+            Body::InsConfig(c) => {
+                if let Some(want) = &self.config.ins_expected {
+                    for message in ins_readback::mismatches(c, want) {
+                        out.push(Record::Log(warning(message, &time_fields)));
+                    }
+                }
             }
             Body::PassCom(_) | Body::PassThrough(_) | Body::Oem3PassThrough(_) => {
                 self.pass_through(message, host_time_ns, out);
@@ -490,6 +501,19 @@ impl RecordBuilder {
                 Record::Attitude(attitude_record(&r, host))
             }));
         }
+    }
+}
+
+/// A WARN (level 3) on `/packmap/log` at the time of the log that raised it.
+fn warning(message: String, time: &TimeFields) -> crate::record::LogRecord {
+    crate::record::LogRecord {
+        timestamp: FoxgloveTime::from_unix_ns(time.host_time_ns),
+        level: 3,
+        message,
+        name: module_path!().to_string(),
+        file: file!().to_string(),
+        line: line!(),
+        time: time.clone(),
     }
 }
 
@@ -807,5 +831,9 @@ pub fn records_config(config: &Config) -> RecordsConfig {
         compass,
         // Validated at load: "auto" or a week number.
         gps_week_era: config.receiver.gps_week_era.parse().ok(),
+        ins_expected: config.receiver.ins.then_some(ins_readback::InsExpected {
+            antenna_lever_arm_m: config.ins.antenna_lever_arm_m,
+            vehicle_rotation_deg: config.ins.vehicle_rotation_deg,
+        }),
     }
 }

@@ -111,6 +111,7 @@ pub fn samples_from_stream(
         exposure_offset_s: 0.0,
         compass: Some((port.to_string(), port_config)),
         gps_week_era: None,
+        ins_expected: None,
     })
     .map_err(|e| CalibrateError::Data(format!("record layout {:?}: {e}", layout.name)))?;
     let mut records = Vec::new();

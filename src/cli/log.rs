@@ -46,6 +46,11 @@ fn log_bytes(name: &str) -> f64 {
         "RANGE" => 1796.0,
         "BESTPOS" | "MARKPOS" | "MARK2POS" => 104.0,
         "TIME" | "MARKTIME" | "MARK1TIME" | "MARK2TIME" => 76.0,
+        // SPAN (novatel.md §4.6): INSPVAS has the 12-byte short header.
+        "INSPVAS" => 104.0,
+        "INSPVAX" => 158.0,
+        "INSSTDEV" => 84.0,
+        "MARK1PVA" | "MARK2PVA" => 120.0,
         n if n.starts_with("PASSCOM") => 1980.0,
         _ => 140.0,
     }

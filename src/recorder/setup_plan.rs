@@ -8,104 +8,15 @@
 use std::time::Duration;
 
 use packmap_drivers::attitude::send::{CompassPortAddress, send_hex};
-use packmap_drivers::novatel::command::{Command, LogMessage};
+use packmap_drivers::novatel::command::Command;
 use packmap_drivers::novatel::enums::{
-    CommPort, Enable, Handshake, InterfaceMode, LogTrigger, Mark, OnOff, Parity, Polarity,
-    PortAddress,
+    Enable, Handshake, InterfaceMode, Mark, OnOff, Parity, Polarity, PortAddress,
 };
 
 use crate::config::{Compass, CompassDecoder, Config, Family, LogRequest, Trigger, Unlog};
 
-/// What an `<ERROR` on the primary command leads to (novatel.md §4.4 last column).
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum OnError {
-    /// Stop start-up (exit 1, session `failed`).
-    Fail,
-    /// Record, log a warning, show in status, continue.
-    Warn,
-    /// Send this variant next; its own `<ERROR` then fails (or warns, when `warn_after`).
-    Fallback { command: String, warn_after: bool },
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Step {
-    /// The abbreviated ASCII line, without CR LF.
-    pub(crate) command: String,
-    pub(crate) on_error: OnError,
-    pub(crate) timeout: Duration,
-}
-
-#[derive(Debug, thiserror::Error)]
-pub(crate) enum PlanError {
-    #[error("{key}: {value:?} cannot be encoded as a receiver command: {why}")]
-    Encode {
-        key: &'static str,
-        value: String,
-        why: String,
-    },
-}
-
-fn encode(key: &'static str, command: &Command) -> Result<String, PlanError> {
-    command
-        .to_abbreviated_ascii()
-        .map(|line| line.trim_end().to_string())
-        .map_err(|e| PlanError::Encode {
-            key,
-            value: format!("{command:?}"),
-            why: e.to_string(),
-        })
-}
-
-fn port_address(key: &'static str, name: &str) -> Result<PortAddress, PlanError> {
-    PortAddress::from_name(&name.to_ascii_uppercase()).ok_or_else(|| PlanError::Encode {
-        key,
-        value: name.into(),
-        why: "not a receiver port name".into(),
-    })
-}
-
-fn comm_port(key: &'static str, name: &str) -> Result<CommPort, PlanError> {
-    CommPort::from_name(&name.to_ascii_uppercase()).ok_or_else(|| PlanError::Encode {
-        key,
-        value: name.into(),
-        why: "not a serial port name".into(),
-    })
-}
-
-fn trigger(t: Trigger) -> LogTrigger {
-    match t {
-        Trigger::Ontime => LogTrigger::ONTIME,
-        Trigger::Onnew => LogTrigger::ONNEW,
-        Trigger::Onchanged => LogTrigger::ONCHANGED,
-        Trigger::Once => LogTrigger::ONCE,
-        Trigger::Onmark => LogTrigger::ONMARK,
-    }
-}
-
-fn log_line(
-    port: PortAddress,
-    name: &str,
-    t: Trigger,
-    period: Option<f64>,
-    offset: Option<f64>,
-) -> Result<String, PlanError> {
-    let message = LogMessage::from_name(name).ok_or_else(|| PlanError::Encode {
-        key: "logs.message",
-        value: name.into(),
-        why: "not a log this receiver table knows".into(),
-    })?;
-    encode(
-        "logs",
-        &Command::Log {
-            port: Some(port),
-            message,
-            trigger: trigger(t),
-            period,
-            offset,
-            hold: None,
-        },
-    )
-}
+pub(crate) use super::setup_step::{OnError, PlanError, Step};
+use super::setup_step::{comm_port, encode, log_line, port_address};
 
 fn step(command: String, on_error: OnError, timeout: Duration) -> Step {
     Step {
@@ -178,9 +89,12 @@ fn plan_oem4_plus(config: &Config) -> Result<Vec<Step>, PlanError> {
     if let Some(c) = compass.filter(|c| c.configure_port) {
         steps.extend(compass_port_steps(family, c, timeout)?);
     }
-    // 4. The mark input.
+    // 4. The mark input, then the INS's lever arm and rotation (before any INS log, novatel.md §4.6).
     if config.mark.enabled {
         steps.push(mark_control(&config.mark, timeout)?);
+    }
+    if config.receiver.ins {
+        steps.extend(super::setup_ins::offset_steps(&config.ins, timeout));
     }
     // 5. The logs; TIMEB ONTIME 1 is the heartbeat and always present.
     let mut logs = if config.logs.is_empty() {
@@ -190,6 +104,9 @@ fn plan_oem4_plus(config: &Config) -> Result<Vec<Step>, PlanError> {
     };
     if config.mark.enabled {
         logs.extend(mark_logs(p, family, &config.mark)?);
+    }
+    if config.receiver.ins {
+        logs.extend(super::setup_ins::ins_logs(p, config)?);
     }
     for (command, on_error) in logs {
         steps.push(step(command, on_error, timeout));
@@ -568,5 +485,75 @@ mod tests {
             ]
         );
         assert_eq!(steps[4].timeout, Duration::from_secs(10));
+    }
+}
+
+#[cfg(test)]
+mod span_tests {
+    use super::*;
+
+    #[test]
+    fn span_set_up_sets_offsets_before_the_ins_logs() {
+        let mut config = Config::default();
+        config.receiver.ins = true;
+        config.compass.enabled = false;
+        config.ins.antenna_lever_arm_m = [0.1, -0.25, 0.9];
+        config.ins.antenna_lever_arm_sigma_m = [0.005, 0.005, 0.01];
+        config.ins.vehicle_rotation_deg = [0.0, 0.0, 90.0];
+        config.validate("test").unwrap();
+        let steps = plan(&config).unwrap();
+        let lines: Vec<&str> = steps.iter().map(|s| s.command.as_str()).collect();
+        assert_eq!(
+            lines,
+            [
+                "UNLOGALL COM1 TRUE",
+                "LOG COM1 VERSIONB ONCE",
+                "MARKCONTROL MARK1 ENABLE NEGATIVE 0 100",
+                "SETINSTRANSLATION ANT1 0.1 -0.25 0.9 0.005 0.005 0.01 IMUBODY",
+                "SETINSROTATION RBV 0 0 90 1 1 1",
+                "LOG COM1 RXSTATUSB ONCHANGED",
+                "LOG COM1 TIMEB ONTIME 1",
+                "LOG COM1 BESTPOSB ONTIME 1",
+                "LOG COM1 RANGECMPB ONTIME 1",
+                "LOG COM1 RAWEPHEMB ONCHANGED",
+                "LOG COM1 IONUTCB ONCHANGED",
+                "LOG COM1 MARK1TIMEB ONNEW",
+                "LOG COM1 MARKPOSB ONNEW",
+                "LOG COM1 INSPVASB ONTIME 0.05",
+                "LOG COM1 INSPVAXB ONTIME 1",
+                "LOG COM1 INSSTDEVB ONTIME 1",
+                "LOG COM1 INSCONFIGB ONCHANGED",
+                "LOG COM1 MARK1PVAB ONNEW",
+            ]
+        );
+        assert_eq!(steps[3].on_error, OnError::Fail);
+        assert_eq!(steps[16].on_error, OnError::Warn);
+        // Without receiver.ins, no SPAN command at all.
+        config.receiver.ins = false;
+        let plain = plan(&config).unwrap();
+        assert!(plain.iter().all(|s| !s.command.contains("INS")));
+    }
+
+    #[test]
+    fn span_settings_are_checked() {
+        let mut config = Config::default();
+        config.receiver.ins = true;
+        config.ins.pva_period_s = 0.03;
+        let err = config.validate("packmap.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("ins.pva_period_s") && err.contains("0.03"),
+            "{err}"
+        );
+        config.ins.pva_period_s = 0.05;
+        config.ins.antenna_lever_arm_sigma_m = [0.01, 0.0, 0.01];
+        let err = config.validate("packmap.toml").unwrap_err().to_string();
+        assert!(err.contains("ins.antenna_lever_arm_sigma_m"), "{err}");
+        config.ins.antenna_lever_arm_sigma_m = [0.01; 3];
+        config.receiver.family = crate::config::Family::Oem6;
+        let err = config.validate("packmap.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("receiver.ins") && err.contains("oem7"),
+            "{err}"
+        );
     }
 }

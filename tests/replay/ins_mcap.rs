@@ -102,3 +102,52 @@ fn ins2_capture_inspvax_carries_its_sigma() {
     assert_eq!(v["pose_checks"], 68);
     assert!(v["max_tilt_error_deg"].as_f64().unwrap() < 1e-9, "{v}");
 }
+
+#[test]
+fn insconfig_read_back_warns_when_the_set_up_did_not_take() {
+    let Some(path) = support::external::data_file("novatel/oem7_ins1.gps") else {
+        return;
+    };
+    let tmp = support::external::temp_dir("ins-readback");
+    let config = tmp.path().join("packmap.toml");
+    // The capture's receiver has no ANT1 translation and RBV 0 0 0: the lever arm asked for here was
+    // never applied, the rotation was.
+    std::fs::write(
+        &config,
+        "[receiver]\nins = true\n[ins]\nantenna_lever_arm_m = [0.1, -0.25, 0.9]\n",
+    )
+    .expect("write config");
+    let out = tmp.path().join("ins.mcap");
+    let run = support::cli::run([
+        OsStr::new("replay"),
+        path.as_os_str(),
+        OsStr::new("-o"),
+        out.as_os_str(),
+        OsStr::new("--config"),
+        config.as_os_str(),
+        OsStr::new("--quiet"),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let data = std::fs::read(&out).expect("mcap");
+    let warnings: Vec<String> = mcap::MessageStream::new(&data)
+        .expect("mcap")
+        .map(|m| m.expect("message"))
+        .filter(|m| m.channel.topic == "/packmap/log")
+        .map(|m| serde_json::from_slice::<Value>(&m.data).expect("JSON"))
+        .filter(|v| v["level"] == 3)
+        .map(|v| v["message"].as_str().unwrap_or_default().to_string())
+        .filter(|m| m.starts_with("INSCONFIG"))
+        .collect();
+    // One per INSCONFIG in the capture (2), each naming the missing translation only.
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(
+        warnings
+            .iter()
+            .all(|w| w.contains("no SETINSTRANSLATION ANT1") && w.contains("0.1000 -0.2500 0.9000")),
+        "{warnings:?}"
+    );
+}

@@ -159,6 +159,33 @@ code_enum! {
     }
 }
 
+code_enum! {
+    /// Offset type of SETINSTRANSLATION / SETINSROTATION and of INSCONFIG's arrays (novatel.md §2.17; OEM7
+    /// manual, SETINSTRANSLATION "Translation offset types"). RBV = 11 is what `oem7_ins1.gps` reports.
+    InsOffsetType(u32) {
+        ANT1 = 1 => "ANT1",
+        ANT2 = 2 => "ANT2",
+        EXTERNAL = 3 => "EXTERNAL",
+        USER = 4 => "USER",
+        MARK1 = 5 => "MARK1",
+        MARK2 = 6 => "MARK2",
+        GIMBAL = 7 => "GIMBAL",
+        ALIGN = 8 => "ALIGN",
+        MARK3 = 9 => "MARK3",
+        MARK4 = 10 => "MARK4",
+        RBV = 11 => "RBV",
+        RBM = 12 => "RBM",
+    }
+}
+
+code_enum! {
+    /// Input frame of an INS offset (OEM7 manual, SETINSTRANSLATION "InputFrame").
+    InsFrame(u32) {
+        IMUBODY = 0 => "IMUBODY",
+        VEHICLE = 1 => "VEHICLE",
+    }
+}
+
 impl InsStatus {
     /// Whether the attitude is usable for georeferencing: aligned and either GNSS-aided (GOOD), coasting
     /// (FREE, σ grown) or aligned but not yet converged (ALIGNMENT_COMPLETE, σ still large, e.g. 14° azimuth

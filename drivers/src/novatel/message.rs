@@ -15,6 +15,7 @@ use super::header::{
 use super::logs::bestpos::BestPos;
 use super::logs::bestxyz::BestXyz;
 use super::logs::gpsephem::GpsEphem;
+use super::logs::insconfig::InsConfig;
 use super::logs::inspva::InsPva;
 use super::logs::inspvax::InsPvax;
 use super::logs::insstdev::InsStdDev;
@@ -58,6 +59,7 @@ pub mod ids {
     pub const MARK2PVA: u16 = 1068;
     pub const INSPVAX: u16 = 1465;
     pub const INSSTDEV: u16 = 2051;
+    pub const INSCONFIG: u16 = 1945;
 }
 
 /// Largest frame the framer accepts (novatel.md §1.11, EDIE `MESSAGE_SIZE_MAX`).
@@ -90,6 +92,7 @@ pub enum Body<'a> {
     MarkPva(InsPva),
     InsPvax(InsPvax),
     InsStdDev(InsStdDev),
+    InsConfig(InsConfig),
     /// OEM3 POSB / MKPB.
     Oem3Position(Oem3Position),
     Oem3MarkTime(Oem3MarkTime),
@@ -121,6 +124,7 @@ impl Body<'_> {
             Body::MarkPva(_) => matches!(id, ids::MARK1PVA | ids::MARK2PVA),
             Body::InsPvax(_) => id == ids::INSPVAX,
             Body::InsStdDev(_) => id == ids::INSSTDEV,
+            Body::InsConfig(_) => id == ids::INSCONFIG,
             Body::Raw(_) => true,
             Body::Oem3Position(_)
             | Body::Oem3MarkTime(_)
@@ -160,6 +164,7 @@ impl Body<'_> {
             Body::InsPva(b) | Body::MarkPva(b) => b.encode(out),
             Body::InsPvax(b) => b.encode(out),
             Body::InsStdDev(b) => b.encode(out),
+            Body::InsConfig(b) => b.encode(out),
             Body::Oem3Position(b) => b.encode(out),
             Body::Oem3MarkTime(b) => b.encode(out),
             Body::Oem3PassThrough(b) => b.encode(out),
@@ -379,6 +384,7 @@ pub fn decode_binary_body(id: u16, body: &[u8]) -> Result<Body<'_>, DecodeError>
         ids::MARK1PVA | ids::MARK2PVA => Body::MarkPva(InsPva::decode(body, "MARKxPVA body")?),
         ids::INSPVAX => Body::InsPvax(InsPvax::decode(body)?),
         ids::INSSTDEV => Body::InsStdDev(InsStdDev::decode(body)?),
+        ids::INSCONFIG => Body::InsConfig(InsConfig::decode(body)?),
         id if pass_source(id).is_some() => Body::PassCom(PassCom::decode(body)?),
         _ => Body::Raw(body),
     })

@@ -362,3 +362,31 @@ fn doc7_markpva_ascii_lines_decode_and_print_back() {
         assert_eq!(encode(&m).unwrap(), bytes);
     }
 }
+
+#[test]
+fn insconfig_reads_back_the_rbv_rotation() {
+    use packmap_drivers::novatel::enums::{InsFrame, InsOffsetType};
+    for (name, count) in [("oem7_ins1.gps", 2), ("oem7_ins2.gps", 1)] {
+        let Some(data) = capture(name) else { return };
+        let all = messages(&data);
+        let configs: Vec<_> = all
+            .iter()
+            .filter_map(|m| match &m.body {
+                Body::InsConfig(c) => Some(c),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(configs.len(), count, "{name}");
+        let c = configs[0];
+        // As DOC7's INSCONFIGA example of a unit left at its defaults: no translation, RBV 0 0 0 ± 3°.
+        assert_eq!(
+            (c.imu_type, c.translations.len(), c.rotations.len()),
+            (41, 0, 1)
+        );
+        let rbv = c.rotation(InsOffsetType::RBV).expect("RBV");
+        assert_eq!(rbv.frame, InsFrame::IMUBODY);
+        assert_eq!((rbv.values, rbv.sigma, rbv.source), ([0.0; 3], [3.0; 3], 4));
+        assert!(c.translation(InsOffsetType::ANT1).is_none());
+        assert!(c.trailing.is_empty());
+    }
+}

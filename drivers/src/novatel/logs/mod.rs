@@ -4,6 +4,7 @@
 pub mod bestpos;
 pub mod bestxyz;
 pub mod gpsephem;
+pub mod insconfig;
 pub mod inspva;
 pub mod inspvax;
 pub mod insstdev;
