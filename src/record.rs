@@ -8,6 +8,7 @@ pub mod latch;
 pub(crate) mod metadata;
 pub(crate) mod schemas;
 pub mod session;
+pub(crate) mod session_ins;
 pub mod sink;
 pub(crate) mod time;
 

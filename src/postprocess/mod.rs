@@ -15,6 +15,7 @@ pub mod export;
 pub(crate) mod exposure_time;
 pub(crate) mod exposures;
 pub(crate) mod images;
+pub(crate) mod ins_attitude;
 pub mod interpolate;
 pub(crate) mod leap;
 pub(crate) mod matching;

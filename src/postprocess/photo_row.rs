@@ -115,6 +115,26 @@ pub(crate) fn photo_row(
     if let (Some(x), Some(g)) = (fix.position, geodetic) {
         row.position = Some(row_position(&x, g, &fix));
     }
+    if let Some(ins) = &project.ins_attitude {
+        let a = super::ins_attitude::estimate(
+            &inputs.session.ins,
+            t,
+            &project.mark_input,
+            mark.number,
+            ins,
+        );
+        row.flags.extend(a.flags.iter().copied());
+        row.att_samples = a.samples;
+        row.attitude = a.value.map(ins_row_attitude);
+        dedup_flags(&mut row.flags);
+        return Ok(PhotoRow {
+            row,
+            detail,
+            attitude: None,
+            declination: None,
+            antenna: fix.position,
+        });
+    }
     let a = attitude::estimate(
         &inputs.session.compass,
         t,
@@ -157,12 +177,7 @@ pub(crate) fn photo_row(
             omega_phi_kappa_deg: None,
         });
     }
-    let mut seen = Vec::new();
-    row.flags.retain(|f| {
-        let new = !seen.contains(f);
-        seen.push(f);
-        new
-    });
+    dedup_flags(&mut row.flags);
     Ok(PhotoRow {
         row,
         detail,
@@ -170,6 +185,33 @@ pub(crate) fn photo_row(
         declination,
         antenna: fix.position,
     })
+}
+
+/// Each flag once, in first-seen order.
+fn dedup_flags(flags: &mut Vec<&'static str>) {
+    let mut seen = Vec::new();
+    flags.retain(|f| {
+        let new = !seen.contains(f);
+        seen.push(f);
+        new
+    });
+}
+
+/// The attitude columns of an INS exposure: the azimuth is already true (no declination, `azimuth_ref`
+/// true, D = 0 ± 0), the σ the receiver's.
+fn ins_row_attitude(v: super::ins_attitude::InsAngles) -> RowAttitude {
+    RowAttitude {
+        roll_deg: v.roll_deg,
+        pitch_deg: v.pitch_deg,
+        azimuth_deg: v.azimuth_deg,
+        sigma_deg: v.sigma_deg,
+        correlation: None,
+        azimuth_true: true,
+        declination_deg: 0.0,
+        s_declination_deg: 0.0,
+        samples: 0,
+        omega_phi_kappa_deg: None,
+    }
 }
 
 /// The position columns: σ north/east/up and the ENU covariances from the ECEF covariance.

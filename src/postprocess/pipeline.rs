@@ -114,6 +114,7 @@ fn read_sessions(
     let options = ReadOptions {
         bestpos: matches!(project.trajectory, TrajectorySource::Receiver(_)),
         markpos: matches!(project.trajectory, TrajectorySource::Markpos),
+        ins: project.ins_attitude.is_some(),
     };
     let total = segments.len();
     Ok(read_session(&segments, options, |done| {

@@ -10,6 +10,7 @@ use super::attitude::{
 };
 use super::error::{PostError, Result};
 use super::exposure_time::ExposureOffset;
+use super::ins_attitude::{InsSettings, InsUse};
 use super::interpolate::{Correlation, Settings as InterpolationSettings};
 use super::trajectory::csv_map::CsvMap;
 use crate::project::schema::ProjectFile;
@@ -86,6 +87,8 @@ pub(crate) struct Project {
     pub(crate) on_gap: OnGap,
     pub(crate) interpolation_frame: String,
     pub(crate) attitude: att::Settings,
+    /// `[attitude] source`: the compass chain, or the INS (`Some`).
+    pub(crate) ins_attitude: Option<InsSettings>,
     pub(crate) declination: DeclinationSource,
     pub(crate) frame: MappingFrame,
     pub(crate) camera: CameraInfo,
@@ -137,6 +140,7 @@ impl Project {
         let (interpolation, on_gap) = interpolation(path, ip)?;
         let top = doc.attitude.clone().unwrap_or_default();
         let attitude = attitude_settings(path, &pp.attitude, &top)?;
+        let ins_attitude = ins_settings(path, &top)?;
         let declination = declination(path, &top.declination)?;
         let frame = mapping_frame(path, &doc)?;
         let camera = match doc.inputs.cameras.first() {
@@ -163,6 +167,7 @@ impl Project {
             on_gap,
             interpolation_frame: ip.frame.clone(),
             attitude,
+            ins_attitude,
             declination,
             frame,
             camera,
@@ -371,6 +376,58 @@ fn attitude_settings(
         ));
     }
     Ok(attitude)
+}
+
+/// `[attitude] source` and `[attitude.ins]` (postprocess.md §4.9): `None` for the compass.
+fn ins_settings(path: &Path, top: &AttitudeTable) -> Result<Option<InsSettings>> {
+    match top.source.as_str() {
+        "compass" => return Ok(None),
+        "ins" => {}
+        other => {
+            return Err(invalid(
+                path,
+                "[attitude] source",
+                format!("expected \"compass\" or \"ins\"; found {other:?}"),
+            ));
+        }
+    }
+    let t = &top.ins;
+    let use_solution = match t.use_solution.as_str() {
+        "interpolate" => InsUse::Interpolate,
+        "markpva" => InsUse::MarkPva,
+        other => {
+            return Err(invalid(
+                path,
+                "[attitude.ins] use",
+                format!("expected \"interpolate\" or \"markpva\"; found {other:?}"),
+            ));
+        }
+    };
+    for (key, v) in [
+        ("[attitude.ins] max_gap_s", t.max_gap_s),
+        ("[attitude.ins] sigma_max_age_s", t.sigma_max_age_s),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= 3600.0) {
+            return Err(invalid(path, key, format!("{v} is outside (0, 3600] s")));
+        }
+    }
+    if let Some(v) = t
+        .sigma_floor_deg
+        .iter()
+        .find(|v| !(v.is_finite() && **v >= 0.0 && **v <= 180.0))
+    {
+        return Err(invalid(
+            path,
+            "[attitude.ins] sigma_floor_deg",
+            format!("{v} is not a σ in 0 … 180°"),
+        ));
+    }
+    Ok(Some(InsSettings {
+        use_solution,
+        max_gap_s: t.max_gap_s,
+        sigma_max_age_s: t.sigma_max_age_s,
+        sigma_floor_deg: t.sigma_floor_deg,
+    }))
 }
 
 /// `[attitude.declination]`: the WMM, or a fixed value that then must be given.

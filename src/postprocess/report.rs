@@ -321,6 +321,10 @@ fn interpolation(o: &mut String, run: &Run) {
 fn attitude(o: &mut String, run: &Run) {
     let p = &run.project;
     let _ = writeln!(o, "== Attitude");
+    if let Some(ins) = &p.ins_attitude {
+        ins_attitude(o, run, ins);
+        return;
+    }
     let _ = writeln!(
         o,
         "method {}, window {} s ({}), floor {} {} {}°, warm-up {} s ({}), first compass record {}",
@@ -360,6 +364,47 @@ fn attitude(o: &mut String, run: &Run) {
                         s[0], s[1], s[2]
                     )),
                 a.samples
+            );
+        }
+    }
+    let _ = writeln!(o);
+}
+
+/// The attitude section of an INS project (postprocess.md §4.9): the settings, then each exposure's true
+/// attitude and the receiver's σ.
+fn ins_attitude(o: &mut String, run: &Run, ins: &super::ins_attitude::InsSettings) {
+    let _ = writeln!(
+        o,
+        "source ins ({:?}), max gap {} s, σ within {} s, floor {} {} {}°; azimuth from true north (no declination)",
+        ins.use_solution,
+        ins.max_gap_s,
+        ins.sigma_max_age_s,
+        ins.sigma_floor_deg[0],
+        ins.sigma_floor_deg[1],
+        ins.sigma_floor_deg[2],
+    );
+    let _ = writeln!(
+        o,
+        "INS solutions {}, σ records {}, mark solutions {}, untimed {}",
+        run.session.ins.pva.len(),
+        run.session.ins.sigma.len(),
+        run.session.ins.mark_pva.len(),
+        run.session.ins.untimed
+    );
+    for row in &run.rows {
+        if let Some(a) = &row.attitude {
+            let _ = writeln!(
+                o,
+                "{}: roll {:.4} pitch {:.4} azimuth {:.4}, {}",
+                row.photo,
+                a.roll_deg,
+                a.pitch_deg,
+                a.azimuth_deg,
+                a.sigma_deg
+                    .map_or("σ none (initial value only)".to_string(), |s| format!(
+                        "σ {:.4} {:.4} {:.4}°",
+                        s[0], s[1], s[2]
+                    )),
             );
         }
     }

@@ -226,6 +226,12 @@ fn inflate_word() -> String {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct AttitudeTable {
+    /// `compass` (the default) or `ins`: the SPAN solution (postprocess.md §4.9).
+    #[serde(default = "compass_word")]
+    pub(crate) source: String,
+    /// `[attitude.ins]`, read when `source = "ins"`.
+    #[serde(default)]
+    pub(crate) ins: InsAttitudeSection,
     #[serde(default)]
     pub(crate) declination: DeclinationSection,
     #[serde(default = "f1800")]
@@ -266,6 +272,8 @@ impl Default for DeclinationSection {
 impl Default for AttitudeTable {
     fn default() -> Self {
         AttitudeTable {
+            source: compass_word(),
+            ins: InsAttitudeSection::default(),
             declination: DeclinationSection::default(),
             warmup_s: f1800(),
             warmup_policy: inflate_word(),
@@ -279,6 +287,40 @@ impl Default for AttitudeTable {
 
 fn one() -> f64 {
     1.0
+}
+
+fn compass_word() -> String {
+    word("compass")
+}
+fn interpolate_word() -> String {
+    word("interpolate")
+}
+
+/// `[attitude.ins]` (postprocess.md §4.9).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct InsAttitudeSection {
+    /// `interpolate` (the INS solutions around the mid-exposure) or `markpva` (the mark's MARKxPVA).
+    #[serde(default = "interpolate_word", rename = "use")]
+    pub(crate) use_solution: String,
+    #[serde(default = "f0_5")]
+    pub(crate) max_gap_s: f64,
+    #[serde(default = "f2")]
+    pub(crate) sigma_max_age_s: f64,
+    #[serde(default)]
+    #[serde(deserialize_with = "crate::config::exact")]
+    pub(crate) sigma_floor_deg: [f64; 3],
+}
+
+impl Default for InsAttitudeSection {
+    fn default() -> Self {
+        InsAttitudeSection {
+            use_solution: interpolate_word(),
+            max_gap_s: 0.5,
+            sigma_max_age_s: 2.0,
+            sigma_floor_deg: [0.0; 3],
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]

@@ -10,7 +10,10 @@ use mcap::read::Options;
 use serde::Deserialize;
 
 use crate::geodesy::gpstime::GpsTime;
-use crate::record::{self, BestPos, CameraMark, MarkPos, ReceiverTime};
+use crate::record::session_ins::InsSeries;
+use crate::record::{
+    self, BestPos, CameraMark, InsPvaRecord, InsStdDevRecord, MarkPos, MarkPvaRecord, ReceiverTime,
+};
 
 /// A session that cannot be read; each message names the file.
 #[derive(Debug, thiserror::Error)]
@@ -180,6 +183,8 @@ pub struct CompassSample {
 pub struct ReadOptions {
     pub(crate) bestpos: bool,
     pub(crate) markpos: bool,
+    /// The SPAN topics (`/ins/pva`, `/ins/stdev`, `/ins/markpva`), for `[attitude] source = "ins"`.
+    pub(crate) ins: bool,
 }
 
 /// A session as time series, each sorted by GPS time.
@@ -194,6 +199,7 @@ pub struct Session {
     pub(crate) bestpos: Vec<BestPos>,
     pub(crate) markpos: Vec<MarkPos>,
     pub(crate) receiver_times: Vec<ReceiverTime>,
+    pub(crate) ins: InsSeries,
     pub duplicates: u64,
     /// Compass records without a receiver time (cannot be placed on the GPS time line).
     pub(crate) untimed_compass: u64,
@@ -320,6 +326,18 @@ pub fn read_session(
                     );
                     session.markpos.push(b);
                 }
+                t if t == record::INS_PVA.topic && options.ins => {
+                    let r: InsPvaRecord = parse_json(path, &m)?;
+                    span(session.ins.push_pva(&r), &mut report);
+                }
+                t if t == record::INS_STDEV.topic && options.ins => {
+                    let r: InsStdDevRecord = parse_json(path, &m)?;
+                    span(session.ins.push_stdev(&r), &mut report);
+                }
+                t if t == record::INS_MARKPVA.topic && options.ins => {
+                    let r: MarkPvaRecord = parse_json(path, &m)?;
+                    span(session.ins.push_mark_pva(&r), &mut report);
+                }
                 t if t == record::RECEIVER_TIME.topic => {
                     let r: ReceiverTime = parse_json(path, &m)?;
                     span(valid_gps(&r.time), &mut report);
@@ -341,6 +359,7 @@ pub fn read_session(
     session.bestpos.sort_by_key(|b| key(&b.time));
     session.markpos.sort_by_key(|b| key(&b.position.time));
     session.receiver_times.sort_by_key(|r| key(&r.time));
+    session.ins.sort();
     Ok(session)
 }
 
