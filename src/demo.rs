@@ -135,10 +135,16 @@ fn tail(path: &Path) -> String {
 /// not the default's (the daemon's set-up plan and decoding follow the family, recording.md §3.2).
 fn daemon_config(scenario: &Scenario) -> String {
     let family = scenario.receiver.family.as_str();
-    if family == "oem7" {
+    // SPAN scenarios (`[ins]`): the set-up also requests the INS logs (novatel.md §4.6).
+    let ins = if scenario.ins.is_some() {
+        "ins = true\n"
+    } else {
+        ""
+    };
+    if family == "oem7" && ins.is_empty() {
         DAEMON_CONFIG.to_string()
     } else {
-        format!("{DAEMON_CONFIG}\n[receiver]\nfamily = \"{family}\"\n")
+        format!("{DAEMON_CONFIG}\n[receiver]\nfamily = \"{family}\"\n{ins}")
     }
 }
 

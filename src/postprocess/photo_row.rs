@@ -125,7 +125,7 @@ pub(crate) fn photo_row(
         );
         row.flags.extend(a.flags.iter().copied());
         row.att_samples = a.samples;
-        row.attitude = a.value.map(ins_row_attitude);
+        row.attitude = a.value.map(|v| ins_row_attitude(v, a.samples));
         dedup_flags(&mut row.flags);
         return Ok(PhotoRow {
             row,
@@ -199,7 +199,7 @@ fn dedup_flags(flags: &mut Vec<&'static str>) {
 
 /// The attitude columns of an INS exposure: the azimuth is already true (no declination, `azimuth_ref`
 /// true, D = 0 ± 0), the σ the receiver's.
-fn ins_row_attitude(v: super::ins_attitude::InsAngles) -> RowAttitude {
+fn ins_row_attitude(v: super::ins_attitude::InsAngles, samples: usize) -> RowAttitude {
     RowAttitude {
         roll_deg: v.roll_deg,
         pitch_deg: v.pitch_deg,
@@ -209,7 +209,7 @@ fn ins_row_attitude(v: super::ins_attitude::InsAngles) -> RowAttitude {
         azimuth_true: true,
         declination_deg: 0.0,
         s_declination_deg: 0.0,
-        samples: 0,
+        samples,
         omega_phi_kappa_deg: None,
     }
 }

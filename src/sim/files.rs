@@ -342,9 +342,16 @@ pub(crate) fn project_toml(v: &Survey) -> String {
         out,
         "[inputs]\nexposures = \"exposures.csv\"\nmeasurements = \"{MEASUREMENTS}\"\ncontrol = \"{CONTROL}\"\ncameras = [\"{CAMERA}\"]\n"
     );
+    // The compass' floor covers what its σ leaves out (attitude.md §3.4); the simulated INS reports
+    // the σ of its own error model (sim/ins.rs), so a SPAN project adds none.
+    let attitude_floor = if s.ins.is_some() {
+        "[0.0, 0.0, 0.0]"
+    } else {
+        "[0.3, 0.3, 1.0]"
+    };
     let _ = writeln!(
         out,
-        "[observations]\nimage.sigma_px = {:?}\ngps = {{ use = true, sigma_scale = 1.0, sigma_floor_m = [0.01, 0.01, 0.02]{offset} }}\nattitude = {{ use = \"observations\", sigma_scale = 1.0, sigma_floor_deg = [0.3, 0.3, 1.0] }}\ncontrol.use = true\n",
+        "[observations]\nimage.sigma_px = {:?}\ngps = {{ use = true, sigma_scale = 1.0, sigma_floor_m = [0.01, 0.01, 0.02]{offset} }}\nattitude = {{ use = \"observations\", sigma_scale = 1.0, sigma_floor_deg = {attitude_floor} }}\ncontrol.use = true\n",
         s.image.stated_sigma(),
         offset = gnss_offset_key(s)
     );
@@ -366,6 +373,11 @@ pub(crate) fn project_toml(v: &Survey) -> String {
     );
     // The simulated compass has white noise only, no warm-up drift (attitude.md §4.4): it counts as
     // warmed up. The declination is the World Magnetic Model value the simulation used.
+    if s.ins.is_some() {
+        // SPAN: the attitude is the INS's (postprocess.md §4.9), from true north.
+        let _ = writeln!(out, "[attitude]\nsource = \"ins\"\n");
+        return out;
+    }
     let _ = writeln!(
         out,
         "[attitude]\nwarmup_s = 0.0\n\n[attitude.declination]\nsource = \"fixed\"\ndeg = {:.4}\nsigma_deg = {:.3}",

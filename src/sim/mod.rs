@@ -7,6 +7,8 @@ pub(crate) mod declination;
 pub(crate) mod features;
 pub mod field_sim;
 pub(crate) mod files;
+pub(crate) mod ins;
+pub(crate) mod ins_scenario;
 pub mod output;
 pub(crate) mod passcom;
 pub(crate) mod ranges;

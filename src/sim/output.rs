@@ -41,6 +41,9 @@ pub fn config_for(s: &Scenario) -> Config {
         _ => Family::Oem7,
     };
     c.receiver.port = s.receiver.port.clone();
+    // SPAN mode: the set-up requests the INS logs (novatel.md §4.6); the simulated INS solution is of
+    // the antenna, so the INS lever arm is zero.
+    c.receiver.ins = s.ins.is_some();
     c.compass.port = s.compass.port.clone();
     c.compass.baud = s.compass.baud;
     c.compass.dmc_counts_per_rev = s.compass.counts_per_rev;

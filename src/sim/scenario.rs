@@ -51,6 +51,9 @@ pub struct Scenario {
     /// Optional; without it nothing else changes.
     #[serde(default)]
     pub(crate) features: Option<Features>,
+    /// SPAN mode (issue 33): the receiver's INS and its error model. Optional.
+    #[serde(default)]
+    pub(crate) ins: Option<super::ins_scenario::InsScenario>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -461,6 +464,9 @@ impl Scenario {
     fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         self.validate_names(origin)?;
+        if let Some(Err((field, message))) = self.ins.as_ref().map(|f| f.check()) {
+            return Err(invalid(origin, &field, message));
+        }
         if let Some(Err((field, message))) = self.features.as_ref().map(|f| f.check()) {
             return Err(bad(&field, message));
         }

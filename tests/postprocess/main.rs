@@ -14,3 +14,4 @@ mod marks;
 mod pos;
 mod session;
 mod simulated;
+mod span;

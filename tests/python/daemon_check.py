@@ -5,7 +5,7 @@
 usage: daemon_check.py [--tee FILE] [--prefix] [--part FILE] SEGMENT.mcap...
 
 For every finished segment: it opens with make_reader (a SeekingReader), the summary's message count
-equals the messages iterated, all 12 channels and the session/sensors metadata are present, and every
+equals the messages iterated, all 16 channels (recording.md §1.1) and the session/sensors metadata are present, and every
 JSON message passes its channel's JSON Schema (Draft 2020-12). Across segments: per-channel sequences
 continue without a hole. With --tee: the concatenated /novatel/raw payloads equal the tee file
 (--prefix: are a byte-exact prefix of it). With --part: the unfinished file is streamed with
@@ -24,7 +24,7 @@ import jsonschema
 from mcap.reader import NonSeekingReader, make_reader
 
 RAW = "/novatel/raw"
-TOPICS = 12
+TOPICS = 16  # recording.md §1.1: ids 1–16, the INS topics 13–16 included
 
 
 def fail(message):

@@ -118,6 +118,8 @@ fn min_fields(command: &str) -> Option<usize> {
         "EVENTINCONTROL" => 2,
         "SEND" => 2,
         "SENDHEX" => 2,
+        // SPAN (novatel.md §4.6): type and three values at least.
+        "SETINSTRANSLATION" | "SETINSROTATION" => 4,
         "SAVECONFIG" | "RESET" | "FRESET" | "FIX" | "ECUTOFF" | "STATUSCONFIG" | "ASSIGNALL"
         | "ANTENNAPOWER" => 0,
         _ => return None,

@@ -16,6 +16,7 @@ use packmap_drivers::novatel::message::ids;
 use packmap_drivers::novatel::text::FixedStr;
 use packmap_drivers::novatel::{Body, EncodeError, LongHeader, encode_ascii, encode_binary};
 
+mod ins;
 mod oem3;
 
 pub(crate) use oem3::kind_of_oem3_id;
@@ -37,6 +38,11 @@ pub enum LogKind {
     Version,
     RxStatus,
     IonUtc,
+    /// SPAN (`sim/ins.rs`): INSPVAS (short header), INSPVAX, INSSTDEV, MARK1PVA / MARK2PVA.
+    InsPvas,
+    InsPvax,
+    InsStdDev,
+    MarkPva(u16),
 }
 
 impl LogKind {
@@ -52,6 +58,10 @@ impl LogKind {
             ids::VERSION => LogKind::Version,
             ids::RXSTATUS => LogKind::RxStatus,
             ids::IONUTC => LogKind::IonUtc,
+            ids::INSPVAS => LogKind::InsPvas,
+            ids::INSPVAX => LogKind::InsPvax,
+            ids::INSSTDEV => LogKind::InsStdDev,
+            ids::MARK1PVA | ids::MARK2PVA => LogKind::MarkPva(id),
             _ => return None,
         })
     }
@@ -61,11 +71,14 @@ impl LogKind {
             LogKind::Time => ids::TIME,
             LogKind::RangeCmp => ids::RANGECMP,
             LogKind::BestPos => ids::BESTPOS,
-            LogKind::PassCom(id) | LogKind::MarkTime(id) => id,
+            LogKind::PassCom(id) | LogKind::MarkTime(id) | LogKind::MarkPva(id) => id,
             LogKind::MarkPos => ids::MARKPOS,
             LogKind::Version => ids::VERSION,
             LogKind::RxStatus => ids::RXSTATUS,
             LogKind::IonUtc => ids::IONUTC,
+            LogKind::InsPvas => ids::INSPVAS,
+            LogKind::InsPvax => ids::INSPVAX,
+            LogKind::InsStdDev => ids::INSSTDEV,
         }
     }
 
@@ -73,13 +86,27 @@ impl LogKind {
     pub(crate) fn has_ascii_form(self) -> bool {
         !matches!(
             self,
-            LogKind::RangeCmp | LogKind::RxStatus | LogKind::IonUtc
+            LogKind::RangeCmp
+                | LogKind::RxStatus
+                | LogKind::IonUtc
+                | LogKind::InsPvas
+                | LogKind::InsPvax
+                | LogKind::InsStdDev
+                | LogKind::MarkPva(_)
         )
     }
 
     /// Whether a period applies (`ONTIME`); the others are event logs or once-only.
     pub fn periodic(self) -> bool {
-        matches!(self, LogKind::Time | LogKind::RangeCmp | LogKind::BestPos)
+        matches!(
+            self,
+            LogKind::Time
+                | LogKind::RangeCmp
+                | LogKind::BestPos
+                | LogKind::InsPvas
+                | LogKind::InsPvax
+                | LogKind::InsStdDev
+        )
     }
 
     /// Logs that report a state: output once when requested (ONCE/ONCHANGED; the state never changes).
@@ -95,6 +122,10 @@ impl LogKind {
             LogKind::BestPos => 0.030,
             LogKind::MarkTime(_) => 0.002,
             LogKind::MarkPos => 0.003,
+            LogKind::InsPvas => 0.004,
+            LogKind::InsPvax => 0.006,
+            LogKind::InsStdDev => 0.008,
+            LogKind::MarkPva(_) => 0.004,
             _ => 0.0,
         }
     }
@@ -123,6 +154,8 @@ pub struct LogFactory<'a> {
     satellites: Vec<Satellite>,
     compass_chunks: Vec<Chunk>,
     port: PortAddress,
+    /// The INS of a SPAN scenario (`[ins]`).
+    ins: Option<crate::sim::ins::InsTrack>,
 }
 
 fn fixed<const N: usize>(text: &str, what: &'static str) -> Result<FixedStr<N>, EncodeError> {
@@ -155,6 +188,10 @@ impl<'a> LogFactory<'a> {
                 },
             ),
             port,
+            ins: s
+                .ins
+                .as_ref()
+                .map(|i| crate::sim::ins::InsTrack::new(survey, i)),
         }
     }
 
@@ -296,6 +333,9 @@ impl<'a> LogFactory<'a> {
                     groups,
                 });
                 push(at, encode_binary(&h, &body)?);
+            }
+            LogKind::InsPvas | LogKind::InsPvax | LogKind::InsStdDev | LogKind::MarkPva(_) => {
+                out = self.ins_emissions(kind, format, period_s)?;
             }
             LogKind::IonUtc => {
                 let h = self.header(ids::IONUTC, at, format);
