@@ -18,3 +18,4 @@ mod measure_rendered;
 mod pick_adjusted;
 mod pick_browser;
 mod pick_centring;
+mod span_monte_carlo;
