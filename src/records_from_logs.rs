@@ -4,6 +4,8 @@
 //! pass-through chunks (attitude.md §1). The daemon's reader, `replay` and post-processing of raw
 //! streams use this one conversion after the one decode path (`decode.rs`).
 
+mod ins;
+pub(crate) mod ins_readback;
 pub(crate) mod stream;
 
 use std::collections::{BTreeMap, VecDeque};
@@ -32,8 +34,9 @@ use crate::geodesy::gpstime::GPS_EPOCH_UNIX_S;
 
 use crate::record::time::{self, TimeFields};
 use crate::record::{
-    AttitudeRecord, BestPos, CameraMark, ChunkTag, FoxgloveTime, Header, LocationFix, MarkPos,
-    ReceiverStatus, ReceiverTime, ReceiverVersion, Record, StatusWord, VersionComponent,
+    AttitudeRecord, BestPos, CameraMark, ChunkTag, FoxgloveTime, Header, InsPvaRecord, LocationFix,
+    MarkPos, MarkPvaRecord, ReceiverStatus, ReceiverTime, ReceiverVersion, Record, StatusWord,
+    VersionComponent,
 };
 
 /// What the conversion needs from the configuration.
@@ -47,6 +50,8 @@ pub struct RecordsConfig {
     /// `None`: the week of the host time the block was received at, or of the host clock for files,
     /// whose blocks carry no receive time (recording.md §1.3, novatel.md §6.1).
     pub(crate) gps_week_era: Option<u32>,
+    /// The SPAN offsets the set-up sends (`receiver.ins`), checked against each INSCONFIG.
+    pub(crate) ins_expected: Option<ins_readback::InsExpected>,
 }
 
 impl Default for RecordsConfig {
@@ -58,6 +63,7 @@ impl Default for RecordsConfig {
                 PortConfig::leica_dmc(Default::default()),
             )),
             gps_week_era: None,
+            ins_expected: None,
         }
     }
 }
@@ -216,6 +222,40 @@ impl RecordBuilder {
                     b,
                 )));
             }
+            Body::InsPva(p) => {
+                let Some(header) = header else { return };
+                // The solution epoch is the body's (equal to the header's on every real INSPVAS).
+                let time = self.body_time(message, p.week, p.seconds, host_time_ns);
+                self.push_pva(ins::pva_record(time, header, p), out);
+            }
+            Body::InsPvax(x) => {
+                let Some(header) = header else { return };
+                self.push_pva(ins::pvax_record(time_fields, header, x), out);
+            }
+            Body::InsStdDev(s) => {
+                let Some(header) = header else { return };
+                out.push(Record::InsStdDev(ins::stdev_record(time_fields, header, s)));
+            }
+            Body::MarkPva(p) => {
+                let Some(header) = header else { return };
+                let input = mark_name(id as u16);
+                let time = self.body_time(message, p.week, p.seconds, host_time_ns);
+                let number = self.pair_mark(input, time.gps_week, time.gps_seconds);
+                out.push(Record::MarkPva(MarkPvaRecord {
+                    time,
+                    header,
+                    mark_input: input.to_string(),
+                    mark_number: number,
+                    solution: ins::solution_of_pva(p),
+                }));
+            }
+            Body::InsConfig(c) => {
+                if let Some(want) = &self.config.ins_expected {
+                    for message in ins_readback::mismatches(c, want) {
+                        out.push(Record::Log(warning(message, &time_fields)));
+                    }
+                }
+            }
             Body::PassCom(_) | Body::PassThrough(_) | Body::Oem3PassThrough(_) => {
                 self.pass_through(message, host_time_ns, out);
             }
@@ -326,6 +366,40 @@ impl RecordBuilder {
         }
     }
 
+    /// §1.3 fields at a body time (INSPVA, MARKxPVA) with the header's time status.
+    fn body_time(
+        &self,
+        message: &Message<'_>,
+        week: u32,
+        seconds: f64,
+        host_time_ns: u64,
+    ) -> TimeFields {
+        match message.time_status() {
+            Some(status) => TimeFields::receiver(
+                week,
+                seconds,
+                &status.to_string(),
+                Some(u32::from(status.0)),
+                host_time_ns,
+            ),
+            None => {
+                TimeFields::receiver(week, seconds, time::STATUS_UNREPORTED, None, host_time_ns)
+            }
+        }
+    }
+
+    /// An INS solution record and its Foxglove pose.
+    fn push_pva(&self, pva: InsPvaRecord, out: &mut Vec<Record>) {
+        let record = Record::InsPva(pva);
+        let log_time = self.log_time_ns(&record);
+        let pose = match &record {
+            Record::InsPva(pva) => Some(Record::InsPose(ins::pose_record(pva, log_time))),
+            _ => None,
+        };
+        out.push(record);
+        out.extend(pose);
+    }
+
     /// MARKPOS takes the number of the same input's mark within 1 ms (§1.5), else none.
     fn pair_mark(&self, input: &str, week: Option<u32>, seconds: Option<f64>) -> Option<u64> {
         let (week, seconds) = (week?, seconds?);
@@ -430,6 +504,19 @@ impl RecordBuilder {
     }
 }
 
+/// A WARN (level 3) on `/packmap/log` at the time of the log that raised it.
+fn warning(message: String, time: &TimeFields) -> crate::record::LogRecord {
+    crate::record::LogRecord {
+        timestamp: FoxgloveTime::from_unix_ns(time.host_time_ns),
+        level: 3,
+        message,
+        name: module_path!().to_string(),
+        file: file!().to_string(),
+        line: line!(),
+        time: time.clone(),
+    }
+}
+
 /// The RXSTATUS log as a record: the error word and each status group by its name.
 fn receiver_status(time: TimeFields, header: Header, b: &WireRxStatus) -> ReceiverStatus {
     ReceiverStatus {
@@ -498,6 +585,17 @@ fn record_header(message: &Message<'_>) -> Option<Header> {
             message_id: h.message_id,
             format: "oem3".to_string(),
             port: "COM1".to_string(),
+            sequence: None,
+            idle_time_pct: None,
+            receiver_status: None,
+            sw_version: None,
+        }),
+        // The short header (SPAN logs, novatel.md §1.6) carries no port, sequence, idle or status.
+        WireHeader::ShortBinary(h) => Some(Header {
+            message: name,
+            message_id: u32::from(h.message_id),
+            format: "short_binary".to_string(),
+            port: time::STATUS_UNREPORTED.to_string(),
             sequence: None,
             idle_time_pct: None,
             receiver_status: None,
@@ -733,5 +831,9 @@ pub fn records_config(config: &Config) -> RecordsConfig {
         compass,
         // Validated at load: "auto" or a week number.
         gps_week_era: config.receiver.gps_week_era.parse().ok(),
+        ins_expected: config.receiver.ins.then_some(ins_readback::InsExpected {
+            antenna_lever_arm_m: config.ins.antenna_lever_arm_m,
+            vehicle_rotation_deg: config.ins.vehicle_rotation_deg,
+        }),
     }
 }

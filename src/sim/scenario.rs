@@ -55,6 +55,9 @@ pub struct Scenario {
     /// docs/postprocess.md §8). Optional; without it nothing else changes.
     #[serde(default)]
     pub(crate) rtk: Option<crate::sim::gnss::rtk_scenario::RtkScenario>,
+    /// SPAN mode (issue 33): the receiver's INS and its error model. Optional.
+    #[serde(default)]
+    pub(crate) ins: Option<super::ins_scenario::InsScenario>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -475,6 +478,9 @@ impl Scenario {
     pub(crate) fn validate(&self, origin: &str) -> Result<(), ScenarioError> {
         let bad = |field: &str, message: String| invalid(origin, field, message);
         self.validate_names(origin)?;
+        if let Some(Err((field, message))) = self.ins.as_ref().map(|f| f.check()) {
+            return Err(invalid(origin, &field, message));
+        }
         if let Some(Err((field, message))) = self.features.as_ref().map(|f| f.check()) {
             return Err(bad(&field, message));
         }

@@ -15,3 +15,4 @@ mod plan_design;
 mod pos;
 mod session;
 mod simulated;
+mod span;

@@ -21,3 +21,4 @@ mod pick_browser;
 mod pick_centring;
 mod plan_monte_carlo;
 mod thesis_as_run;
+mod span_monte_carlo;
