@@ -20,5 +20,5 @@ mod pick_adjusted;
 mod pick_browser;
 mod pick_centring;
 mod plan_monte_carlo;
-mod thesis_as_run;
 mod span_monte_carlo;
+mod thesis_as_run;
