@@ -102,15 +102,56 @@ pub fn read_to_string(path: impl AsRef<Path>) -> std::io::Result<String> {
 /// blocking open and unbounded read.
 pub fn decode_image(path: impl AsRef<Path>) -> Result<image::DynamicImage, image::ImageError> {
     let bytes = read(path).map_err(image::ImageError::IoError)?;
+    if let Some(problem) = jpeg_cut_short(&bytes) {
+        return Err(image::ImageError::IoError(std::io::Error::new(
+            std::io::ErrorKind::UnexpectedEof,
+            problem,
+        )));
+    }
     image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(image::ImageError::IoError)?
         .decode()
 }
 
+/// A JPEG whose main image has no end: the decoder fills a cut-off scan with grey and reports
+/// success, so a photo copied half-way would give no targets without a word. The end-of-image
+/// marker FF D9 must follow the last start-of-scan FF DA (ITU-T T.81 B.1.1.2 and B.2.1: neither
+/// pair can occur in entropy-coded data, and an EXIF thumbnail's markers come earlier, inside APP1;
+/// data a camera appends after the end is allowed).
+fn jpeg_cut_short(bytes: &[u8]) -> Option<String> {
+    if !bytes.starts_with(&[0xFF, 0xD8]) {
+        return None;
+    }
+    let last_scan = bytes.windows(2).rposition(|w| w == [0xFF, 0xDA])?;
+    let ended = bytes[last_scan..].windows(2).any(|w| w == [0xFF, 0xD9]);
+    (!ended).then(|| {
+        format!(
+            "the JPEG ends inside its image data ({} bytes, no end-of-image marker after the scan at byte {last_scan}): the file was cut short",
+            bytes.len()
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_jpeg_cut_short_is_refused_and_a_whole_one_decodes() {
+        let dir = tempfile::tempdir().expect("tmp");
+        let f = dir.path().join("IMG_0001.jpg");
+        image::RgbImage::from_fn(64, 48, |x, y| {
+            image::Rgb([(x * 4) as u8, (y * 5) as u8, 90])
+        })
+        .save(&f)
+        .expect("jpeg");
+        assert!(decode_image(&f).is_ok());
+        let whole = std::fs::read(&f).expect("read");
+        std::fs::write(&f, &whole[..whole.len() - 200]).expect("cut");
+        let e = decode_image(&f).expect_err("cut short").to_string();
+        assert!(e.contains("the file was cut short"), "{e}");
+    }
 
     #[test]
     fn a_fifo_a_device_and_a_directory_are_refused_without_blocking() {

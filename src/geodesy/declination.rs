@@ -63,7 +63,8 @@ pub(crate) fn wmm(
             lat_deg,
             lon_deg,
             h_m,
-            what: format!("{other:?}"),
+            // The crate's own words (its Display), never its Debug dump.
+            what: other.to_string(),
         },
     })?;
     Ok(Declination {

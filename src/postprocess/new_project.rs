@@ -221,6 +221,7 @@ fn check_inputs(request: &NewProject) -> Result<()> {
     if let Some(images) = request.images.as_ref().filter(|p| p.is_dir()) {
         super::images::list_images(images)?;
     }
+    check_passed_through(request)?;
     let optional = [
         ("--images", &request.images),
         ("--camera", &request.camera),
@@ -251,6 +252,28 @@ fn check_inputs(request: &NewProject) -> Result<()> {
 
 /// The project's folder, created where missing; the folders it created, deepest first, so that a
 /// project that is not written leaves none of them behind.
+/// The files `--camera`, `--measurements` and `--control` pass into the project are read as
+/// `adjust` reads them, so that c = NaN, an x_px of NaN or a row of two fields is refused here,
+/// naming the file and line, and not after the survey in the adjustment.
+fn check_passed_through(request: &NewProject) -> Result<()> {
+    if let Some(camera) = &request.camera {
+        crate::project::camera_file::CameraFile::read(camera)
+            .map_err(|e| PostError::Refused(format!("--camera {e}")))?;
+    }
+    if let Some(m) = &request.measurements {
+        let text = crate::input::read_to_string(m).map_err(|e| PostError::read(m, e))?;
+        crate::project::measurements_csv::parse(&text, &m.display().to_string())
+            .map_err(|e| PostError::Refused(format!("--measurements {e}")))?;
+    }
+    if let Some(c) = &request.control {
+        let text = crate::input::read_to_string(c).map_err(|e| PostError::read(c, e))?;
+        let at = |e: crate::project::csv::CsvError| PostError::at_line(c, e.line as u64, e.message);
+        let table = crate::project::csv::parse(&text).map_err(at)?;
+        crate::project::control::rows_of(&table).map_err(at)?;
+    }
+    Ok(())
+}
+
 fn project_dir(output: &Path) -> Result<(PathBuf, Vec<PathBuf>)> {
     let dir = match output.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),

@@ -16,6 +16,9 @@ pub(crate) use crate::bundle::rotation::NOMINAL_BORESIGHT_DEG;
 /// A camera file that cannot be used; the message names the file and the key.
 /// The largest image side accepted in a camera file, px.
 pub(crate) const MAX_IMAGE_SIDE_PX: u32 = 65_535;
+/// The smallest image side [px] a camera may have: below it no target can be centred and a
+/// distortion refit has no grid (a 1 × 1 px camera was converted without a word).
+pub(crate) const MIN_IMAGE_SIDE_PX: u32 = 16;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CameraFileError {
@@ -254,11 +257,11 @@ impl CameraFile {
         // is allocated from it.
         let c = &self.camera;
         for (key, v) in [("width_px", c.width_px), ("height_px", c.height_px)] {
-            if let Some(v) = v.filter(|v| !(1..=MAX_IMAGE_SIDE_PX).contains(v)) {
+            if let Some(v) = v.filter(|v| !(MIN_IMAGE_SIDE_PX..=MAX_IMAGE_SIDE_PX).contains(v)) {
                 return Err(invalid(
                     path,
                     format!(
-                        "[camera] {key} = {v}: expected 1 … {MAX_IMAGE_SIDE_PX} px (the largest aerial sensors are about 26,500 px wide)"
+                        "[camera] {key} = {v}: expected {MIN_IMAGE_SIDE_PX} … {MAX_IMAGE_SIDE_PX} px (the largest aerial sensors are about 26,500 px wide)"
                     ),
                 ));
             }

@@ -657,6 +657,60 @@ fn every_misused_command_is_refused_with_what_happened() {
             reject: vec!["memory allocation".into()],
         });
     }
+    // What project new passes through into the project is read as adjust reads it (issue 29 item 5).
+    let fs = d.join("flipped-sim");
+    let camera = std::fs::read_to_string(fs.join("camera.toml")).expect("camera");
+    assert!(camera.contains("\nc = 1702.4\n"), "{camera}");
+    std::fs::write(
+        d.join("nan_camera.toml"),
+        camera.replace("\nc = 1702.4\n", "\nc = nan\n"),
+    )
+    .expect("camera");
+    let rows = std::fs::read_to_string(fs.join("measurements.csv")).expect("measurements");
+    std::fs::write(
+        d.join("nan_rows.csv"),
+        rows.replacen("IMG_0001,1,281.274,", "IMG_0001,1,NaN,", 1),
+    )
+    .expect("measurements");
+    let control = std::fs::read_to_string(fs.join("control.csv")).expect("control");
+    std::fs::write(d.join("short_control.csv"), format!("{control}99,check\n")).expect("control");
+    for (name, flag, file, expect) in [
+        (
+            "project new --camera with c = nan",
+            "--camera",
+            "nan_camera.toml",
+            "[interior] c: expected a finite number",
+        ),
+        (
+            "project new --measurements with an x_px of NaN",
+            "--measurements",
+            "nan_rows.csv",
+            "line 2",
+        ),
+        (
+            "project new --control with a row of two fields",
+            "--control",
+            "short_control.csv",
+            ":15: expected 8 fields (as the header), found 2",
+        ),
+    ] {
+        cases.push(CommandCase {
+            name,
+            args: vec![
+                "project".into(),
+                "new".into(),
+                fs.join("session.mcap").display().to_string(),
+                "--trajectory".into(),
+                fs.join("trajectory.pos").display().to_string(),
+                flag.into(),
+                p(file),
+                "-o".into(),
+                p(&format!("passed_{file}/project.toml")),
+            ],
+            expect: vec![p(file), expect.into()],
+            reject: vec!["does not post-process".into()],
+        });
+    }
     cases.push(CommandCase {
         name: "recover a path that does not exist",
         args: vec!["recover".into(), p("nonexistent")],

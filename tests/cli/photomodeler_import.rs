@@ -252,7 +252,7 @@ fn malformed_exports_are_refused_naming_file_line_field_and_value() {
     );
     refused(
         &with_line(2, " 0.0005 20 6000 4000000"),
-        "line 2: field height: expected an image size in px from 1 to 100000, found \"4000000\"",
+        "line 2: field height: expected an image size in px from 16 to 65535, found \"4000000\"",
     );
     let feature = lines
         .iter()

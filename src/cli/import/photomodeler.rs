@@ -42,19 +42,21 @@ pub(crate) struct PhotoModelerArgs {
 }
 
 fn image_size(text: &str) -> Result<(u32, u32), String> {
-    let max = crate::project::photomodeler::export::MAX_IMAGE_SIDE_PX;
+    use crate::project::photomodeler::export::{
+        MAX_IMAGE_SIDE_PX as MAX, MIN_IMAGE_SIDE_PX as MIN,
+    };
     let side = |t: &str| {
         t.trim()
             .parse::<u32>()
             .ok()
-            .filter(|v| (1..=max).contains(v))
+            .filter(|v| (MIN..=MAX).contains(v))
     };
     match text.split_once(',') {
         Some((w, h)) => match (side(w), side(h)) {
             (Some(w), Some(h)) => Ok((w, h)),
-            _ => Err(format!("{text:?}: expected W,H in px, each 1 … {max}")),
+            _ => Err(format!("{text:?}: expected W,H in px, each {MIN} … {MAX}")),
         },
-        None => Err(format!("{text:?}: expected W,H in px, each 1 … {max}")),
+        None => Err(format!("{text:?}: expected W,H in px, each {MIN} … {MAX}")),
     }
 }
 

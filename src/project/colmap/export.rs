@@ -336,15 +336,31 @@ pub(crate) fn names_from_dir(
     let entries = std::fs::read_dir(dir)
         .map_err(|e| ExportError::Invalid(format!("{}: {e}", dir.display())))?;
     let mut by_stem: HashMap<String, String> = HashMap::new();
+    let is_image = |p: &Path| {
+        p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+            crate::project::read::IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str())
+        })
+    };
     for e in entries.flatten() {
         let p = e.path();
         if let (Some(stem), Some(name)) = (p.file_stem(), p.file_name())
             && p.is_file()
+            && is_image(&p)
         {
-            by_stem.insert(
-                stem.to_string_lossy().into_owned(),
-                name.to_string_lossy().into_owned(),
-            );
+            let name = name.to_string_lossy().into_owned();
+            // IMG_0001.JPG beside IMG_0001.png: which one COLMAP should read is the user's choice.
+            if let Some(other) = by_stem.insert(stem.to_string_lossy().into_owned(), name.clone()) {
+                let (a, b) = if other < name {
+                    (other, name)
+                } else {
+                    (name, other)
+                };
+                return Err(ExportError::Invalid(format!(
+                    "{}: two image files for photo {}: {a} and {b}; keep one",
+                    dir.display(),
+                    stem.to_string_lossy()
+                )));
+            }
         }
     }
     photos
@@ -514,6 +530,13 @@ mod tests {
             .to_string();
         assert!(
             e.contains("no image file named IMG_0003.* for photo IMG_0003"),
+            "{e}"
+        );
+        // Two images of one photo: refused, naming both, not chosen silently.
+        std::fs::write(dir.path().join("IMG_0001.png"), b"x").unwrap();
+        let e = names_from_dir(dir.path(), &ids).unwrap_err().to_string();
+        assert!(
+            e.contains("two image files for photo IMG_0001: IMG_0001.JPG and IMG_0001.png"),
             "{e}"
         );
     }

@@ -124,6 +124,16 @@ pub fn export_project(
             origin: loaded.origin,
         },
     )?;
+    // A refit that misses packmap's interior orientation moves every undistorted pixel by up to
+    // that much: said on stderr, not only in the JSON.
+    for (id, f) in &fits {
+        if f.worst_px > MISFIT_WARN_PX {
+            warnings.push(format!(
+                "camera {id}: COLMAP's {} fits packmap's interior orientation only to {:.3} px at worst (RMS {:.3} px); COLMAP's undistortion and reprojections are off by as much",
+                f.model, f.worst_px, f.rms_px
+            ));
+        }
+    }
     let files: Vec<(&str, String)> = text::write(&model).into_iter().chain(side).collect();
     let inputs = input_paths(&loaded);
     for (name, _) in &files {
@@ -183,6 +193,10 @@ fn photo_sizes(
         })
         .collect())
 }
+
+/// The worst refit misfit [px] exported without a warning: a tenth of the 1 px a measurement is
+/// good for.
+const MISFIT_WARN_PX: f64 = 0.1;
 
 /// How an import went, for the terminal and `--json`.
 #[derive(Debug, Clone)]

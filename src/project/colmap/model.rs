@@ -114,9 +114,6 @@ pub enum ModelError {
     Model { dir: String, message: String },
 }
 
-/// The largest image side [px] packmap reads (camera files and COLMAP models alike).
-pub(crate) const MAX_SIDE_PX: u64 = 65_535;
-
 impl Model {
     /// Checks what the readers cannot check line by line: every reference resolves, and a 2-D point's
     /// 3-D point lists it in its track (COLMAP's own invariant).
@@ -128,10 +125,12 @@ impl Model {
         let mut cameras: std::collections::HashMap<u32, (u64, u64)> =
             std::collections::HashMap::new();
         for c in &self.cameras {
-            // The image sides packmap reads anywhere (the camera file's limit).
-            if !(1..=MAX_SIDE_PX).contains(&c.width) || !(1..=MAX_SIDE_PX).contains(&c.height) {
+            // The image sides packmap reads anywhere (the camera file's limits).
+            use crate::project::camera_file::{MAX_IMAGE_SIDE_PX as MAX, MIN_IMAGE_SIDE_PX as MIN};
+            let side = u64::from(MIN)..=u64::from(MAX);
+            if !side.contains(&c.width) || !side.contains(&c.height) {
                 return Err(bad(format!(
-                    "camera {} is {} × {} px: expected 1 … {MAX_SIDE_PX} px a side",
+                    "camera {} is {} × {} px: expected {MIN} … {MAX} px a side",
                     c.id, c.width, c.height
                 )));
             }

@@ -484,7 +484,7 @@ pub(crate) mod tests {
         let cases: [(Edit, &str); 4] = [
             (
                 |m| m.cameras[0].width = 0,
-                "camera 1 is 0 × 1024 px: expected 1 … 65535 px a side",
+                "camera 1 is 0 × 1024 px: expected 16 … 65535 px a side",
             ),
             (
                 |m| m.cameras[0].height = 1_000_000_000_000,

@@ -20,8 +20,9 @@
 
 use std::path::Path;
 
-/// The largest image side accepted from the header [px] (a 2-gigapixel frame).
-pub(crate) const MAX_IMAGE_SIDE_PX: u32 = 100_000;
+/// The image sides accepted from the header [px]: the camera file's, which the imported project's
+/// camera is written to (a larger side would be imported and then refused by `adjust`).
+pub(crate) use crate::project::camera_file::{MAX_IMAGE_SIDE_PX, MIN_IMAGE_SIDE_PX};
 
 /// A PhotoModeler export or control file that cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -244,11 +245,11 @@ fn header(lines: &mut Lines<'_>) -> Result<Option<(u32, u32)>, ImportError> {
     }
     let side = |field: &str, text: &str| -> Result<u32, ImportError> {
         match text.parse::<u32>() {
-            Ok(v) if (1..=MAX_IMAGE_SIDE_PX).contains(&v) => Ok(v),
+            Ok(v) if (MIN_IMAGE_SIDE_PX..=MAX_IMAGE_SIDE_PX).contains(&v) => Ok(v),
             _ => Err(lines.at(
                 l,
                 format!(
-                    "field {field}: expected an image size in px from 1 to {MAX_IMAGE_SIDE_PX}, found {text:?}"
+                    "field {field}: expected an image size in px from {MIN_IMAGE_SIDE_PX} to {MAX_IMAGE_SIDE_PX}, found {text:?}"
                 ),
             )),
         }
