@@ -1,4 +1,4 @@
-//! SPAN mode of the simulator (issue 33): the INS of a GNSS/INS receiver, with a stated error model.
+//! SPAN mode of the simulator, for attitude from a GNSS/INS instead of the compass: the INS of a GNSS/INS receiver, with a stated error model.
 //!
 //! The INS attitude error per axis is a first-order Gauss–Markov process (stationary σ `sigma_deg`,
 //! correlation time `correlation_time_s`) — the slowly varying part a tactical-grade IMU's Kalman filter

@@ -1,4 +1,4 @@
-//! The scenario's `[ins]` table (SPAN mode, issue 33): the INS error model `sim/ins.rs` simulates.
+//! The scenario's `[ins]` table (SPAN mode): the INS error model `sim/ins.rs` simulates.
 
 use serde::Deserialize;
 

@@ -1,4 +1,4 @@
-//! GNSS observations from orbits (issue 32): GPS satellite positions and clocks from broadcast
+//! GNSS observations from orbits, so that a simulated session carries what RTKLIB needs: GPS satellite positions and clocks from broadcast
 //! ephemerides, L1 C/A and L2 code and carrier phase at a rover and a base station, and the RINEX
 //! files RTKLIB's `rnx2rtkp` reads (docs/postprocess.md §8).
 //!

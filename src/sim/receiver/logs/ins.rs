@@ -1,4 +1,4 @@
-//! The SPAN logs of a simulated survey (issue 33; novatel.md §2.14–§2.16): INSPVAS (short header),
+//! The SPAN logs of a simulated survey (novatel.md §2.14–§2.16): INSPVAS (short header),
 //! INSPVAX, INSSTDEV and MARKxPVA from the survey's walk and the scenario's INS error model
 //! (`sim/ins.rs`). A scenario without `[ins]` has none: the logs are accepted and never output.
 
